@@ -1,0 +1,208 @@
+// Assembly of one axis's tick QP for C1 (CMPC, paper eq. 15) and C2 (the paper's modified
+// intrinsically stable MPC), contract sections 4-6. Sizes are template parameters; all storage is
+// in the objects; nothing allocates; failure is a Status.
+#pragma once
+#include <cstdint>
+
+#include "cmpc/condensed_qp.hpp"
+#include "cmpc/disturbance_envelope.hpp"
+#include "cmpc/feasibility.hpp"
+#include "cmpc/lip_model.hpp"
+#include "cmpc/stability_constraint.hpp"
+#include "cmpc/zmp_region_plan.hpp"
+
+namespace cmpc {
+
+// Everything one axis's controller needs besides the gait.
+template <typename T>
+struct AxisControllerParams {
+  LipParams<T> model{};
+  T horizon_time = T(1);  // T_c, s
+  TailMode tail = TailMode::Hold;
+  T w_prev = T(0);        // weight of (U[0] - z_prev)^2, m^-2 (paper: 0)
+  DisturbanceBounds<T> bounds{};
+  T rho_scale = T(1e6);   // fallback slack weight, times the Hessian's largest diagonal entry
+};
+
+// What a tick measured, in the surface frame S, at t_k.
+template <typename T>
+struct AxisMeasurement {
+  T com = T(0);          // m
+  T com_vel = T(0);      // m/s
+  T surface_acc = T(0);  // m/s^2
+};
+
+// Per-tick telemetry of the assembly.
+template <typename T>
+struct TickTerms {
+  T dcm = T(0);
+  T b[2] = {T(0), T(0)};  // b_u, b_l (C1); b (C2) in b[0]
+  bool bound_violation = false;  // a_k outside [a_min, a_max], reported, not clamped
+  FeasibilityReport<T> feasibility{};
+};
+
+namespace detail {
+
+template <typename T, int N>
+class MpcAxisBase {
+  static_assert(N >= 1, "horizon N must be at least 1");
+
+ public:
+  [[nodiscard]] Status configure(const AxisControllerParams<T>& p, const GaitParams<T>& gait,
+                                 Axis axis) {
+    configured_ = false;
+    Status s = model_.configure(p.model);
+    if (s != Status::Ok) return s;
+    if (!is_finite(p.horizon_time) || !(p.horizon_time > T(0))) return Status::InvalidHorizon;
+    const T dt = p.horizon_time / T(N);
+    if (!is_finite(dt) || !(dt > T(0))) return Status::InvalidHorizon;
+    s = validate(p.bounds);
+    if (s != Status::Ok) return s;
+    if (!is_finite(p.w_prev) || p.w_prev < T(0) || !is_finite(p.rho_scale) || !(p.rho_scale > T(0)))
+      return Status::InvalidWeight;
+    s = plan_.configure(gait);
+    if (s != Status::Ok) return s;
+    params_ = p;
+    axis_ = axis;
+    dt_ = dt;
+    stability_weights<T, N>(model_.omega(), dt_, N, p.tail, A_);
+    configured_ = true;
+    return Status::Ok;
+  }
+
+  bool configured() const { return configured_; }
+  T dt() const { return dt_; }
+  T omega() const { return model_.omega(); }
+  const LipModel<T>& model() const { return model_; }
+  const ZmpRegionPlan<T>& plan() const { return plan_; }
+  const AxisControllerParams<T>& params() const { return params_; }
+  Axis axis() const { return axis_; }
+  const Eigen::Matrix<T, N, 1>& stability_weights_vector() const { return A_; }
+
+  // z_prev at tick 0: the region centre at t = 0.
+  T initial_zmp() const { return plan_.region(T(0), axis_).centre(); }
+
+ protected:
+  [[nodiscard]] Status check_inputs(const AxisMeasurement<T>& m, T z_prev) const {
+    if (!configured_) return Status::NotConfigured;
+    if (!is_finite(m.com) || !is_finite(m.com_vel) || !is_finite(m.surface_acc) || !is_finite(z_prev))
+      return Status::NonFiniteInput;
+    return Status::Ok;
+  }
+
+  // Common part of C1 and C2: weights, boxes, cost.
+  void fill_common(std::int64_t k, T z_prev, CondensedQp<T, N>& qp) const {
+    qp.horizon = N;
+    qp.diff_weight = T(2);
+    qp.h0 = T(2) * params_.w_prev;
+    qp.q0 = T(-2) * params_.w_prev * z_prev;
+    qp.A = A_;
+    for (int i = 0; i < N; ++i) {
+      const Interval<T> r = plan_.region(T(k + i) * dt_, axis_);
+      qp.lb(i) = r.lo;
+      qp.ub(i) = r.hi;
+    }
+    qp.soft = false;
+    qp.rho = T(0);
+  }
+
+  // The fallback of contract section 8: rho = rho_scale * max diag(P). Interior diagonal of
+  // diff_weight * C'C is 2 diff_weight; h0 adds at index 0.
+  T fallback_rho(const CondensedQp<T, N>& qp) const {
+    T max_diag = N >= 3 ? T(2) * qp.diff_weight : (N == 2 ? qp.diff_weight : T(0));
+    const T d0 = (N >= 2 ? qp.diff_weight : T(0)) + qp.h0;
+    if (d0 > max_diag) max_diag = d0;
+    if (!(max_diag > T(0))) max_diag = T(1);
+    return params_.rho_scale * max_diag;
+  }
+
+  LipModel<T> model_{};
+  ZmpRegionPlan<T> plan_{};
+  AxisControllerParams<T> params_{};
+  Axis axis_ = Axis::X;
+  T dt_ = T(0);
+  Eigen::Matrix<T, N, 1> A_ = Eigen::Matrix<T, N, 1>::Zero();
+  bool configured_ = false;
+};
+
+}  // namespace detail
+
+// C1: contingency MPC with two worst-case branches whose first n elements are shared.
+template <typename T, int N, int n = 1>
+class ContingencyMpc : public detail::MpcAxisBase<T, N> {
+  static_assert(n >= 1 && n <= N, "contingency length n must satisfy 1 <= n <= N");
+  using Base = detail::MpcAxisBase<T, N>;
+
+ public:
+  static constexpr int kHorizon = N;
+  static constexpr int kCoupled = n;
+  static constexpr ControllerKind kKind = ControllerKind::Contingency;
+
+  // Fills `qp` for tick k (t_k = k dt). On error nothing in `qp` or `terms` is meaningful.
+  [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
+                                CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    qp.kind = ControllerKind::Contingency;
+    qp.coupled = n;
+    this->fill_common(k, z_prev, qp);
+    const EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
+    const T omega = this->omega();
+    terms.dcm = this->model_.dcm(m.com, m.com_vel);
+    terms.b[0] = envelope_integral(env.upper, omega, this->params_.horizon_time, this->params_.tail);
+    terms.b[1] = envelope_integral(env.lower, omega, this->params_.horizon_time, this->params_.tail);
+    terms.bound_violation = env.bound_violation();
+    qp.rhs[0] = terms.dcm - terms.b[0];
+    qp.rhs[1] = terms.dcm - terms.b[1];
+    terms.feasibility = check_feasibility(qp);
+    return Status::Ok;
+  }
+
+  // Turns an assembled QP into the always-feasible fallback (slack on the stability rows).
+  void make_fallback(CondensedQp<T, N>& qp) const {
+    qp.soft = true;
+    qp.rho = this->fallback_rho(qp);
+  }
+};
+
+// C2: the paper's modified intrinsically stable MPC: the surface acceleration is assumed to stay at
+// a_k over the horizon (and after it, with the hold tail).
+template <typename T, int N>
+class RegularMpc : public detail::MpcAxisBase<T, N> {
+  using Base = detail::MpcAxisBase<T, N>;
+
+ public:
+  static constexpr int kHorizon = N;
+  static constexpr ControllerKind kKind = ControllerKind::Regular;
+
+  [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
+                                CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    qp.kind = ControllerKind::Regular;
+    qp.coupled = 0;
+    this->fill_common(k, z_prev, qp);
+    const T omega = this->omega();
+    const T w2 = omega * omega;
+    const DisturbanceBounds<T>& bd = this->params_.bounds;
+    terms.dcm = this->model_.dcm(m.com, m.com_vel);
+    terms.b[0] = this->params_.tail == TailMode::Hold
+                     ? m.surface_acc / w2
+                     : m.surface_acc * -std::expm1(-omega * this->params_.horizon_time) / w2;
+    terms.b[1] = terms.b[0];
+    terms.bound_violation = m.surface_acc > bd.a_max || m.surface_acc < bd.a_min;
+    qp.rhs[0] = terms.dcm - terms.b[0];
+    qp.rhs[1] = qp.rhs[0];
+    terms.feasibility = check_feasibility(qp);
+    return Status::Ok;
+  }
+
+  void make_fallback(CondensedQp<T, N>& qp) const {
+    qp.soft = true;
+    qp.rho = this->fallback_rho(qp);
+  }
+};
+
+}  // namespace cmpc

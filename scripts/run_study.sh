@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The whole study from a fresh Debian 12 machine: installs the packages and builds the release
+# preset (scripts/setup.sh), then runs `cmpc-sim report` with config/paper.toml into results/.
+# Usage: scripts/run_study.sh [extra cmpc-sim report options, e.g. --set horizon.tail=truncated]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$(date +%s)
+
+bash scripts/setup.sh
+build/host-release/tools/sim/cmpc-sim report --config config/paper.toml --out results "$@"
+
+echo "run_study: report at $(pwd)/results/report.md (figures in results/figures/, data in results/*.csv)"
+echo "run_study: total $(( $(date +%s) - start )) s"

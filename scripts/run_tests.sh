@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The project's test command: set-up (Debian packages), then for each host preset a configure,
+# a build and its CTest run. host-debug builds with ASan + UBSan; both build with -Werror.
+# Usage: scripts/run_tests.sh            Exit status: non-zero on the first failing step.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash scripts/setup.sh --no-build
+
+jobs=$(nproc 2>/dev/null || echo 2)
+start=$SECONDS
+for preset in host-debug host-release; do
+  echo "== ${preset}: configure, build, test"
+  cmake --preset "${preset}"
+  cmake --build --preset "${preset}" --parallel "${jobs}"
+  ctest --preset "${preset}" --parallel "${jobs}"
+done
+echo "== all presets passed in $((SECONDS - start)) s"

@@ -1,0 +1,59 @@
+// The whole controller tick (assembly, feasibility, solve, and the soft fallback when the hard QP
+// is infeasible) performs no heap allocation: AxisControllerT at the paper's N = 100, watched by
+// Eigen's run-time switch and the process-wide malloc count of allocation_counter.cpp (whose
+// positive controls are in test_tick_allocates_nothing.cpp).
+#include "eigen_heap_guard.hpp"  // first: it configures Eigen
+
+#include <cmath>
+#include <cstdint>
+
+#include "cmpc/axis_controller.hpp"
+#include "test_support.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+template <typename Controller, typename T>
+void check_ticks_allocate_nothing() {
+  static Controller controller;  // static: solver workspace of a few kB
+  CHECK(controller.configure(cmpc_test::paper_params_x<T>(), cmpc::GaitParams<T>{}, cmpc::Axis::X) ==
+        cmpc::Status::Ok);
+  cmpc::AxisTickOutput<T> out[3];
+  cmpc::Status status[3];
+  cmpc::AxisMeasurement<T> m;
+  unsigned long allocations = 0;
+  {
+    cmpc_test::HeapGuard guard;
+    status[0] = controller.tick(0, m, out[0]);  // cold start
+    m.surface_acc = T(0.02);
+    status[1] = controller.tick(1, m, out[1]);  // warm start
+    m.com = T(3);                               // far outside every box: fallback
+    status[2] = controller.tick(2, m, out[2]);
+    allocations = guard.stop();
+  }
+  for (cmpc::Status s : status) CHECK(s == cmpc::Status::Ok);
+  CHECK(out[0].feasible);
+  CHECK(out[1].feasible);
+  CHECK(out[2].fallback);
+  CHECK(cmpc_test::allocation_counter_installed());
+  LONGS_EQUAL(0, allocations);
+  LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
+}
+
+}  // namespace
+
+TEST_GROUP(ControllerTickAllocatesNothing){};
+
+TEST(ControllerTickAllocatesNothing, ContingencyDouble) {
+  check_ticks_allocate_nothing<cmpc::ContingencyAxisController<double, 100, 1>, double>();
+}
+TEST(ControllerTickAllocatesNothing, ContingencyFloat) {
+  check_ticks_allocate_nothing<cmpc::ContingencyAxisController<float, 100, 1>, float>();
+}
+TEST(ControllerTickAllocatesNothing, RegularDouble) {
+  check_ticks_allocate_nothing<cmpc::RegularAxisController<double, 100>, double>();
+}
+TEST(ControllerTickAllocatesNothing, RegularFloat) {
+  check_ticks_allocate_nothing<cmpc::RegularAxisController<float, 100>, float>();
+}

@@ -1,0 +1,32 @@
+# Suites of the simulator (tools/sim): one executable per behaviour, all on cmpc_sim_lib.
+if(NOT TARGET cmpc_sim_lib)
+  return()
+endif()
+
+function(cmpc_add_sim_suite name)
+  cmpc_add_suite(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE cmpc_sim_lib)
+endfunction()
+
+cmpc_add_sim_suite(sim_plant_matches_lip_solution test_plant_matches_lip_solution.cpp)
+cmpc_add_sim_suite(sim_splitmix64_reference test_splitmix64_reference.cpp)
+cmpc_add_sim_suite(sim_scenario_profiles test_scenario_profiles.cpp)
+cmpc_add_sim_suite(sim_margin_search test_margin_search.cpp)
+cmpc_add_sim_suite(sim_config_errors test_config_errors.cpp)
+target_compile_definitions(sim_config_errors PRIVATE CMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+cmpc_add_sim_suite(sim_undisturbed_walk_feasible test_undisturbed_walk_feasible.cpp)
+cmpc_add_sim_suite(sim_runs_are_deterministic test_runs_are_deterministic.cpp)
+
+# The command line: a configuration error is one line naming the key, with a non-zero exit.
+if(TARGET cmpc-sim)
+  function(cmpc_sim_cli_error name assignment regex)
+    add_test(NAME sim_cli_config_error_${name}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:cmpc-sim> -DARGS=--set=${assignment}
+                     -DEXPECT=${regex} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_error_${name}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_config_error.cmake)
+  endfunction()
+  cmpc_sim_cli_error(unknown_key "horizon.M=3" "config error: horizon.M: unknown key")
+  cmpc_sim_cli_error(wrong_type "horizon.N=abc" "config error: horizon.N: expected an integer, got string")
+  cmpc_sim_cli_error(out_of_range "model.l=-1" "config error: model.l: must be > 0, got -1")
+  cmpc_sim_cli_error(unsupported_N "horizon.N=37" "config error: horizon.N: unsupported horizon.*20, 50, 100, 200")
+endif()

@@ -1,0 +1,15 @@
+# Runs `EXE run ARGS...` and requires a non-zero exit and exactly one stderr line matching EXPECT.
+execute_process(COMMAND ${EXE} run ${ARGS} --out ${OUT}
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "expected a non-zero exit, got 0; stderr: ${err}")
+endif()
+string(STRIP "${err}" err_stripped)
+string(FIND "${err_stripped}" "\n" newline)
+if(NOT newline EQUAL -1)
+  message(FATAL_ERROR "expected one error line, got:\n${err}")
+endif()
+if(NOT err_stripped MATCHES "${EXPECT}")
+  message(FATAL_ERROR "stderr '${err_stripped}' does not match '${EXPECT}'")
+endif()
+message(STATUS "ok (exit ${rc}): ${err_stripped}")

@@ -1,0 +1,110 @@
+// One axis of one controller driven through one scenario in closed loop: every tick measures the
+// plant exactly (contract section 7), runs core's AxisController tick, and integrates the plant over
+// the tick with the commanded ZMP held. The controller is core's code, unchanged.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cmpc/axis_controller.hpp"
+#include "cmpc_sim/sim_config.hpp"
+#include "cmpc_sim/surface_motion.hpp"
+
+namespace cmpc::sim {
+
+enum class ControllerId { C1, C2 };
+inline const char* to_string(ControllerId c) { return c == ControllerId::C1 ? "c1" : "c2"; }
+inline const char* axis_name(Axis a) { return a == Axis::X ? "x" : "y"; }
+
+struct TickRecord {
+  double t = 0.0;            // t_k, s
+  double zmp = 0.0;          // applied ZMP, m (frame S)
+  double com = 0.0;          // measured at t_k
+  double com_vel = 0.0;
+  double dcm = 0.0;
+  double surface_acc = 0.0;  // a_k
+  bool feasible = false;     // hard QP feasible and solved optimally
+  bool fallback = false;
+  bool closed_form_feasible = false;  // contract section 8's closed form, before any solve
+  SolveStatus status = SolveStatus::InvalidProblem;
+  int iterations = 0;
+  double solve_us = 0.0;     // wall time of the controller tick (assembly + solve [+ fallback]), us
+  double feasibility_margin = 0.0;  // m of DCM, >= 0 feasible
+  double b_u = 0.0, b_l = 0.0;      // C2: b in both
+  double region_lo = 0.0, region_hi = 0.0;  // the box of slice 0
+  double kkt = 0.0;          // largest KKT residual the solver reported
+  bool bound_violation = false;
+};
+
+// The predicted plans of one tick (Fig. 5). C2 fills `upper` only.
+struct PlanSnapshot {
+  std::int64_t k = 0;
+  double t_k = 0.0;
+  bool feasible = false;  // false: this is the fallback's plan
+  std::vector<double> upper, lower, region_lo, region_hi;
+};
+
+// A QP of one tick in horizon-erased form, for --dump-qp.
+struct QpRecord {
+  std::int64_t k = 0;
+  double t_k = 0.0;
+  Axis axis = Axis::X;
+  ControllerId controller = ControllerId::C1;
+  bool fallback = false;
+  ControllerKind kind = ControllerKind::Contingency;
+  int horizon = 0;
+  int coupled = 0;
+  double diff_weight = 0.0, h0 = 0.0, q0 = 0.0;
+  std::vector<double> A, lb, ub;
+  double rhs[2] = {0.0, 0.0};
+  bool soft = false;
+  double rho = 0.0;
+  // The solver's optimum in the expanded layout (z, then the slacks when soft), empty when the
+  // solve did not end Optimal; objective of it.
+  std::vector<double> x;
+  double objective = 0.0;
+};
+using QpSink = std::function<void(const QpRecord&)>;
+
+struct AxisRunOptions {
+  bool record_ticks = true;       // false: only the outcome (sweeps)
+  bool stop_at_failure = false;   // true: end the run at the first failing tick
+  bool timing = true;             // false: solve_us = 0, so outputs are byte-identical across runs
+  std::vector<double> plan_at;    // times t_k whose plans are kept (nearest tick)
+  QpSink qp_sink;                 // every QP solved (the hard one and, when used, the fallback)
+};
+
+struct AxisRunResult {
+  ControllerId controller = ControllerId::C1;
+  Axis axis = Axis::X;
+  DisturbanceBounds<double> bounds{};
+  std::int64_t ticks_run = 0;
+  bool failed = false;
+  std::int64_t fail_tick = -1;
+  double fail_time = 0.0;
+  int fallback_ticks = 0;
+  // Ticks where the closed form said feasible but the solver did not return Optimal, and the
+  // reverse: either one means the solver and contract section 8 disagree.
+  int solver_disagreements = 0;
+  int unsolved_ticks = 0;  // not even the fallback returned Optimal
+  std::vector<TickRecord> ticks;
+  std::vector<PlanSnapshot> plans;
+};
+
+// The controller parameters of one axis: contract values from the config, bounds resolved against
+// the scenario (see sim_config.hpp).
+AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const SurfaceMotion& motion);
+
+// Runs one axis. Throws std::runtime_error when core refuses the configuration (the message carries
+// core's Status text); a config that passed load_config() does not.
+AxisRunResult run_axis(const SimConfig& c, ControllerId controller, Axis axis, const AxisRunOptions& opt);
+
+namespace detail {
+// Horizon-specific entry points, one translation unit each (closed_loop_n*.cpp).
+template <int N>
+AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis axis,
+                             const SurfaceMotion& motion, const AxisRunOptions& opt);
+}  // namespace detail
+
+}  // namespace cmpc::sim

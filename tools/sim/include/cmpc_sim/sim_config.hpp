@@ -1,0 +1,121 @@
+// The simulator's configuration: one TOML file (keys follow the contract's symbols), overridden by
+// `--set section.key=value`, validated as a whole. Every error is a ConfigError naming its key.
+//
+// Disturbance bounds: [x]/[y] a_min and a_max are optional. When absent, the scenario supplies them
+// (contract section 9: sine +-amplitude, random +-its generator bound, margin +-A (2 pi f)^2 on the
+// moving axis, 0 elsewhere). When given, explicitly in the file or with --set, the given value is
+// used as it is for every run of that config, including every grid point of a sweep: that is how a
+// mis-specified bound is studied.
+#pragma once
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cmpc/disturbance_envelope.hpp"
+#include "cmpc/zmp_region_plan.hpp"
+#include "cmpc_sim/surface_motion.hpp"
+
+namespace cmpc::sim {
+
+// Horizons compiled into the simulator (template instantiations); n may be 1, 2 or 3 with each.
+inline constexpr int kSupportedHorizons[] = {20, 50, 100, 200};
+inline constexpr int kMaxCoupled = 3;
+std::string supported_horizons_text();  // "20, 50, 100, 200"
+
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string key, const std::string& message)
+      : std::runtime_error(key + ": " + message), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+enum class ControllerChoice { C1, C2, Both };
+
+struct AxisBoundsConfig {
+  std::optional<double> a_min;  // m/s^2; absent: the scenario's bound
+  std::optional<double> a_max;
+  double j_min = -1.0;  // m/s^3
+  double j_max = 1.0;
+};
+
+struct MarginsConfig {
+  double amplitude_f = 1.25;       // Hz, frequency of the amplitude search
+  double amplitude_start = 0.01;   // m/s^2, acceleration amplitude A (2 pi f)^2
+  double amplitude_step = 0.01;
+  double amplitude_max = 3.0;      // grid upper limit
+  double frequency_A = 0.005;      // m, position amplitude of the frequency search
+  double frequency_start = 0.05;   // Hz
+  double frequency_step = 0.01;
+  double frequency_max = 8.0;      // grid upper limit
+  int paper_steps = 7;             // protocol "paper"
+  int sustained_steps = 20;        // protocol "sustained"
+  int workers = 2;                 // threads
+};
+
+struct MapConfig {
+  double f_min = 0.1;  // Hz
+  double f_max = 3.0;
+  int f_count = 30;
+  double acc_min = 0.02;  // m/s^2, acceleration amplitude
+  double acc_max = 1.5;
+  int acc_count = 75;
+  int steps = 7;  // gait steps of each cell's run
+};
+
+struct ReportConfig {
+  double plan_at_sine = 1.02;   // s, C1's predicted plans of Fig. 5
+  double plan_at_random = 0.8;  // s
+};
+
+struct SimConfig {
+  // [model]
+  double g = 9.81;
+  double l = 0.26;
+  // [horizon]
+  int N = 100;
+  double T_c = 1.0;
+  int n = 1;
+  TailMode tail = TailMode::Hold;
+  double w_prev = 0.0;
+  // [gait]
+  GaitParams<double> gait{};
+  // [x], [y]
+  AxisBoundsConfig x{std::nullopt, std::nullopt, -1.0, 1.0};
+  AxisBoundsConfig y{std::nullopt, std::nullopt, -2.0, 2.0};
+  // [scenario]
+  ScenarioConfig scenario{};
+  // [controller], [solver]
+  ControllerChoice controller = ControllerChoice::Both;
+  double rho_scale = 1e6;
+  int max_iterations = 200;
+  double feasibility_tol = 1e-11;
+  // [run]
+  double duration = 0.0;  // s; 0: T_init + steps (T_ss + T_ds)
+  int substeps = 10;      // RK4 sub-steps per tick (contract: 10)
+  // [margins], [map], [report]
+  MarginsConfig margins{};
+  MapConfig map{};
+  ReportConfig report{};
+
+  double dt() const { return T_c / N; }
+  double run_duration() const;  // duration, or the gait's walk duration
+  const AxisBoundsConfig& bounds(Axis a) const { return a == Axis::X ? x : y; }
+};
+
+// Loads `file` (empty: the built-in defaults, which are the paper's) and applies `sets`
+// ("section.key=value"; the value is read as a TOML value, or as a string when it does not parse
+// as one). Throws ConfigError.
+SimConfig load_config(const std::string& file, const std::vector<std::string>& sets);
+
+// The effective configuration as TOML text, every key, so that a run can be reproduced from it.
+// a_min/a_max appear only when they were given.
+std::string to_toml(const SimConfig& c);
+
+// The list of accepted keys with their types, for --help-config.
+std::string describe_keys();
+
+}  // namespace cmpc::sim

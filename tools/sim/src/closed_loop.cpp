@@ -1,0 +1,37 @@
+#include "cmpc_sim/closed_loop.hpp"
+
+#include <stdexcept>
+
+namespace cmpc::sim {
+
+AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const SurfaceMotion& motion) {
+  AxisControllerParams<double> p;
+  p.model.g = c.g;
+  p.model.l = c.l;
+  p.horizon_time = c.T_c;
+  p.tail = c.tail;
+  p.w_prev = c.w_prev;
+  p.rho_scale = c.rho_scale;
+  const AxisBoundsConfig& b = c.bounds(axis);
+  p.bounds.a_min = b.a_min ? *b.a_min : motion.default_a_min();
+  p.bounds.a_max = b.a_max ? *b.a_max : motion.default_a_max();
+  p.bounds.j_min = b.j_min;
+  p.bounds.j_max = b.j_max;
+  return p;
+}
+
+AxisRunResult run_axis(const SimConfig& c, ControllerId controller, Axis axis, const AxisRunOptions& opt) {
+  // Random knots beyond the run's end are never read by the plant; the controller sees a_k only.
+  const SurfaceMotion motion(c.scenario, axis, c.run_duration() + c.T_c);
+  switch (c.N) {
+    case 20: return detail::run_axis_fixed<20>(c, controller, axis, motion, opt);
+    case 50: return detail::run_axis_fixed<50>(c, controller, axis, motion, opt);
+    case 100: return detail::run_axis_fixed<100>(c, controller, axis, motion, opt);
+    case 200: return detail::run_axis_fixed<200>(c, controller, axis, motion, opt);
+    default: break;
+  }
+  throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N) + "; supported: " +
+                           supported_horizons_text());
+}
+
+}  // namespace cmpc::sim

@@ -1,0 +1,173 @@
+// The closed loop for a compile-time horizon N. Included by closed_loop_n<N>.cpp only.
+#pragma once
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "cmpc_sim/closed_loop.hpp"
+#include "cmpc_sim/lip_plant.hpp"
+
+namespace cmpc::sim::detail {
+
+// `solver` holds the solve of `qp` (null: no reference point is attached).
+template <int N>
+void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis axis, ControllerId id,
+             const AxisTickOutput<double>& out, const DualActiveSetSolver<double, N>* solver, const QpSink& sink) {
+  const bool fallback = out.fallback;
+  QpRecord r;
+  r.k = k;
+  r.t_k = static_cast<double>(k) * dt;
+  r.axis = axis;
+  r.controller = id;
+  r.fallback = fallback;
+  r.kind = qp.kind;
+  r.horizon = qp.horizon;
+  r.coupled = qp.coupled;
+  r.diff_weight = qp.diff_weight;
+  r.h0 = qp.h0;
+  r.q0 = qp.q0;
+  r.A.assign(qp.A.data(), qp.A.data() + qp.horizon);
+  r.lb.assign(qp.lb.data(), qp.lb.data() + qp.horizon);
+  r.ub.assign(qp.ub.data(), qp.ub.data() + qp.horizon);
+  r.rhs[0] = qp.rhs[0];
+  r.rhs[1] = qp.rhs[1];
+  r.soft = qp.soft;
+  r.rho = qp.rho;
+  if (solver && out.solve.status == SolveStatus::Optimal) {
+    PrimalDual<double, N> pd;
+    solver->primal_dual(pd);
+    const int vars = qp.num_variables();
+    r.x.assign(pd.z.data(), pd.z.data() + vars);
+    if (qp.soft)
+      for (int j = 0; j < qp.branches(); ++j) r.x.push_back(pd.slack[j]);
+    r.objective = out.solve.objective;
+  }
+  sink(r);
+}
+
+template <typename Controller, int N>
+AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const SurfaceMotion& motion,
+                       const AxisRunOptions& opt) {
+  // Heap: the controller holds its solver's whole workspace, too large for a thread's stack at N = 200.
+  auto ctrl = std::make_unique<Controller>();
+  const AxisControllerParams<double> params = axis_params(c, axis, motion);
+  SolverSettings<double> settings;
+  settings.max_iterations = c.max_iterations;
+  settings.feasibility_tol = c.feasibility_tol;
+  const Status s = ctrl->configure(params, c.gait, axis, settings);
+  if (s != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(s));
+
+  AxisRunResult res;
+  res.controller = id;
+  res.axis = axis;
+  res.bounds = params.bounds;
+  const double dt = c.dt();
+  const double omega = ctrl->formulation().omega();
+  const auto ticks = static_cast<std::int64_t>(std::llround(c.run_duration() / dt));
+  if (opt.record_ticks) res.ticks.reserve(static_cast<std::size_t>(ticks));
+  std::vector<std::int64_t> plan_ticks;
+  for (double t : opt.plan_at) plan_ticks.push_back(static_cast<std::int64_t>(std::llround(t / dt)));
+
+  PlantState x;  // COM at rest at the origin of S (contract section 5)
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    AxisMeasurement<double> m;
+    m.com = x.com;
+    m.com_vel = x.com_vel;
+    m.surface_acc = motion.acceleration(t);
+    AxisTickOutput<double> out;
+    const auto start = std::chrono::steady_clock::now();
+    const Status ts = ctrl->tick(k, m, out);
+    const auto stop = std::chrono::steady_clock::now();
+    if (ts != Status::Ok) throw std::runtime_error(std::string("controller tick failed: ") + to_string(ts));
+
+    const bool closed_form = out.terms.feasibility.feasible;
+    const bool hard_optimal = out.feasible;
+    if (closed_form != hard_optimal) ++res.solver_disagreements;
+    if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
+    if (out.fallback) ++res.fallback_ticks;
+    const bool failing = !out.feasible || out.fallback;
+    if (failing && !res.failed) {
+      res.failed = true;
+      res.fail_tick = k;
+      res.fail_time = t;
+    }
+    if (opt.qp_sink) {
+      if (out.fallback) {
+        // The hard QP the fallback replaced: the same problem without slacks, no reference point.
+        CondensedQp<double, N> hard = ctrl->last_qp();
+        hard.soft = false;
+        hard.rho = 0.0;
+        AxisTickOutput<double> infeasible = out;
+        infeasible.fallback = false;
+        infeasible.solve.status = SolveStatus::Infeasible;
+        copy_qp<N>(hard, k, dt, axis, id, infeasible, nullptr, opt.qp_sink);
+      }
+      copy_qp<N>(ctrl->last_qp(), k, dt, axis, id, out, &ctrl->solver(), opt.qp_sink);
+    }
+    if (opt.record_ticks) {
+      TickRecord r;
+      r.t = t;
+      r.zmp = out.zmp;
+      r.com = m.com;
+      r.com_vel = m.com_vel;
+      r.dcm = out.terms.dcm;
+      r.surface_acc = m.surface_acc;
+      r.feasible = out.feasible;
+      r.fallback = out.fallback;
+      r.closed_form_feasible = closed_form;
+      r.status = out.solve.status;
+      r.iterations = out.solve.iterations;
+      r.solve_us = opt.timing ? std::chrono::duration<double, std::micro>(stop - start).count() : 0.0;
+      r.feasibility_margin = out.terms.feasibility.margin;
+      r.b_u = out.terms.b[0];
+      r.b_l = out.terms.b[1];
+      r.region_lo = ctrl->last_qp().lb(0);
+      r.region_hi = ctrl->last_qp().ub(0);
+      r.kkt = out.solve.kkt.max();
+      r.bound_violation = out.terms.bound_violation;
+      res.ticks.push_back(r);
+    }
+    for (std::int64_t pk : plan_ticks) {
+      if (pk != k || out.solve.status != SolveStatus::Optimal) continue;
+      PlanSnapshot p;
+      p.k = k;
+      p.t_k = t;
+      p.feasible = out.feasible;
+      const auto& qp = ctrl->last_qp();
+      const int branches = qp.branches();
+      for (int i = 0; i < N; ++i) {
+        p.upper.push_back(ctrl->solver().plan(0, i));
+        if (branches == 2) p.lower.push_back(ctrl->solver().plan(1, i));
+        p.region_lo.push_back(qp.lb(i));
+        p.region_hi.push_back(qp.ub(i));
+      }
+      res.plans.push_back(std::move(p));
+    }
+    res.ticks_run = k + 1;
+    if (failing && opt.stop_at_failure) break;
+    x = integrate_tick(x, out.zmp, t, dt, c.substeps, omega, motion);
+  }
+  return res;
+}
+
+template <int N>
+AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis axis, const SurfaceMotion& motion,
+                             const AxisRunOptions& opt) {
+  if (controller == ControllerId::C2) return run_with<RegularAxisController<double, N>, N>(c, controller, axis, motion, opt);
+  switch (c.n) {
+    case 1: return run_with<ContingencyAxisController<double, N, 1>, N>(c, controller, axis, motion, opt);
+    case 2: return run_with<ContingencyAxisController<double, N, 2>, N>(c, controller, axis, motion, opt);
+    case 3: return run_with<ContingencyAxisController<double, N, 3>, N>(c, controller, axis, motion, opt);
+    default: break;
+  }
+  throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n) + " (supported: 1, 2, 3)");
+}
+
+}  // namespace cmpc::sim::detail
+
+#define CMPC_SIM_INSTANTIATE_HORIZON(N)                                                                  \
+  template cmpc::sim::AxisRunResult cmpc::sim::detail::run_axis_fixed<N>(                                \
+      const cmpc::sim::SimConfig&, cmpc::sim::ControllerId, cmpc::Axis, const cmpc::sim::SurfaceMotion&, \
+      const cmpc::sim::AxisRunOptions&);

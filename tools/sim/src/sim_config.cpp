@@ -1,0 +1,400 @@
+#include "cmpc_sim/sim_config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace cmpc::sim {
+
+std::string supported_horizons_text() {
+  std::string s;
+  for (int N : kSupportedHorizons) {
+    if (!s.empty()) s += ", ";
+    s += std::to_string(N);
+  }
+  return s;
+}
+
+double SimConfig::run_duration() const {
+  if (duration > 0.0) return duration;
+  return gait.T_init + gait.steps * (gait.T_ss + gait.T_ds);
+}
+
+namespace {
+
+// Shortest text that reads back as the same double.
+std::string format_double(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  return s;
+}
+
+std::string describe_node(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string: return "string \"" + std::string(*node.value<std::string_view>()) + "\"";
+    case toml::node_type::integer: return "integer " + std::to_string(*node.value<std::int64_t>());
+    case toml::node_type::floating_point: return "float " + format_double(*node.value<double>());
+    case toml::node_type::boolean: return *node.value<bool>() ? "boolean true" : "boolean false";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    default: return "a date/time";
+  }
+}
+
+// Checks return an empty string when the value is acceptable, else what is wrong with it.
+using DoubleCheck = std::string (*)(double);
+using IntCheck = std::string (*)(std::int64_t);
+
+std::string positive(double v) { return v > 0.0 ? "" : "must be > 0"; }
+std::string non_negative(double v) { return v >= 0.0 ? "" : "must be >= 0"; }
+std::string negative(double v) { return v < 0.0 ? "" : "must be < 0"; }
+std::string any_value(double) { return ""; }
+std::string at_least_one(std::int64_t v) { return v >= 1 ? "" : "must be >= 1"; }
+std::string non_negative_int(std::int64_t v) { return v >= 0 ? "" : "must be >= 0"; }
+std::string supported_horizon(std::int64_t v) {
+  for (int N : kSupportedHorizons)
+    if (v == N) return "";
+  return "unsupported horizon; this build supports N in {" + supported_horizons_text() +
+         "} (template instantiations, see tools/sim/README.md)";
+}
+std::string supported_coupling(std::int64_t v) {
+  return v >= 1 && v <= kMaxCoupled ? "" : "unsupported contingency length; n must be 1, 2 or 3";
+}
+std::string worker_count(std::int64_t v) { return v >= 1 && v <= 64 ? "" : "must be in 1..64"; }
+std::string substep_count(std::int64_t v) { return v >= 1 && v <= 10000 ? "" : "must be in 1..10000"; }
+
+struct Field {
+  std::string type_name;  // for messages and --help-config
+  std::function<void(SimConfig&, const toml::node&, const std::string& key)> apply;
+};
+
+[[noreturn]] void wrong_type(const std::string& key, const std::string& expected, const toml::node& n) {
+  throw ConfigError(key, "expected " + expected + ", got " + describe_node(n));
+}
+
+double read_double(const std::string& key, const toml::node& n, DoubleCheck check) {
+  double v = 0.0;
+  if (auto f = n.value_exact<double>()) {
+    v = *f;
+  } else if (auto i = n.value_exact<std::int64_t>()) {
+    v = static_cast<double>(*i);
+  } else {
+    wrong_type(key, "a number", n);
+  }
+  if (!std::isfinite(v)) throw ConfigError(key, "must be finite, got " + format_double(v));
+  const std::string problem = check(v);
+  if (!problem.empty()) throw ConfigError(key, problem + ", got " + format_double(v));
+  return v;
+}
+
+std::int64_t read_int(const std::string& key, const toml::node& n, IntCheck check) {
+  const auto i = n.value_exact<std::int64_t>();
+  if (!i) wrong_type(key, "an integer", n);
+  const std::string problem = check(*i);
+  if (!problem.empty()) throw ConfigError(key, problem + ", got " + std::to_string(*i));
+  return *i;
+}
+
+template <typename E>
+E read_enum(const std::string& key, const toml::node& n, const std::vector<std::pair<std::string, E>>& names) {
+  const auto s = n.value_exact<std::string>();
+  std::string allowed;
+  for (const auto& [name, value] : names) allowed += (allowed.empty() ? "" : ", ") + name;
+  if (!s) wrong_type(key, "a string (one of " + allowed + ")", n);
+  for (const auto& [name, value] : names)
+    if (*s == name) return value;
+  throw ConfigError(key, "unknown value \"" + *s + "\"; expected one of " + allowed);
+}
+
+using DoubleRef = double& (*)(SimConfig&);
+using IntRef = int& (*)(SimConfig&);
+using OptionalRef = std::optional<double>& (*)(SimConfig&);
+
+Field double_field(DoubleRef ref, DoubleCheck check = any_value) {
+  return {"float", [ref, check](SimConfig& c, const toml::node& n, const std::string& key) {
+            ref(c) = read_double(key, n, check);
+          }};
+}
+Field optional_double_field(OptionalRef ref) {
+  return {"float", [ref](SimConfig& c, const toml::node& n, const std::string& key) {
+            ref(c) = read_double(key, n, any_value);
+          }};
+}
+Field int_field(IntRef ref, IntCheck check) {
+  return {"integer", [ref, check](SimConfig& c, const toml::node& n, const std::string& key) {
+            ref(c) = static_cast<int>(read_int(key, n, check));
+          }};
+}
+template <typename E>
+Field enum_field(E& (*ref)(SimConfig&), std::vector<std::pair<std::string, E>> names) {
+  std::string allowed;
+  for (const auto& p : names) allowed += (allowed.empty() ? "" : "|") + p.first;
+  return {"string " + allowed, [ref, names](SimConfig& c, const toml::node& n, const std::string& key) {
+            ref(c) = read_enum(key, n, names);
+          }};
+}
+
+const std::vector<std::pair<std::string, Axis>> kAxisNames = {{"x", Axis::X}, {"y", Axis::Y}};
+
+// Every accepted key, in the order of --help-config (and of to_toml()).
+const std::vector<std::pair<std::string, Field>>& fields() {
+  static const std::vector<std::pair<std::string, Field>> table = {
+      {"model.g", double_field([](SimConfig& c) -> double& { return c.g; }, positive)},
+      {"model.l", double_field([](SimConfig& c) -> double& { return c.l; }, positive)},
+      {"horizon.N", int_field([](SimConfig& c) -> int& { return c.N; }, supported_horizon)},
+      {"horizon.T_c", double_field([](SimConfig& c) -> double& { return c.T_c; }, positive)},
+      {"horizon.n", int_field([](SimConfig& c) -> int& { return c.n; }, supported_coupling)},
+      {"horizon.tail", enum_field<TailMode>([](SimConfig& c) -> TailMode& { return c.tail; },
+                                            {{"hold", TailMode::Hold}, {"truncated", TailMode::Truncated}})},
+      {"horizon.w_prev", double_field([](SimConfig& c) -> double& { return c.w_prev; }, non_negative)},
+      {"gait.s_x", double_field([](SimConfig& c) -> double& { return c.gait.s_x; })},
+      {"gait.s_y", double_field([](SimConfig& c) -> double& { return c.gait.s_y; }, non_negative)},
+      {"gait.d_x", double_field([](SimConfig& c) -> double& { return c.gait.d_x; }, positive)},
+      {"gait.d_y", double_field([](SimConfig& c) -> double& { return c.gait.d_y; }, positive)},
+      {"gait.steps", int_field([](SimConfig& c) -> int& { return c.gait.steps; }, at_least_one)},
+      {"gait.T_ss", double_field([](SimConfig& c) -> double& { return c.gait.T_ss; }, positive)},
+      {"gait.T_ds", double_field([](SimConfig& c) -> double& { return c.gait.T_ds; }, non_negative)},
+      {"gait.T_init", double_field([](SimConfig& c) -> double& { return c.gait.T_init; }, non_negative)},
+      {"gait.init_region",
+       enum_field<InitRegion>([](SimConfig& c) -> InitRegion& { return c.gait.init_region; },
+                              {{"hull", InitRegion::Hull}, {"moving", InitRegion::Moving}})},
+      {"gait.plan_end", enum_field<PlanEnd>([](SimConfig& c) -> PlanEnd& { return c.gait.plan_end; },
+                                            {{"continue", PlanEnd::Continue}, {"stop", PlanEnd::Stop}})},
+      {"gait.first", enum_field<Foot>([](SimConfig& c) -> Foot& { return c.gait.first; },
+                                      {{"right", Foot::Right}, {"left", Foot::Left}})},
+      {"x.a_min", optional_double_field([](SimConfig& c) -> std::optional<double>& { return c.x.a_min; })},
+      {"x.a_max", optional_double_field([](SimConfig& c) -> std::optional<double>& { return c.x.a_max; })},
+      {"x.j_min", double_field([](SimConfig& c) -> double& { return c.x.j_min; }, negative)},
+      {"x.j_max", double_field([](SimConfig& c) -> double& { return c.x.j_max; }, positive)},
+      {"y.a_min", optional_double_field([](SimConfig& c) -> std::optional<double>& { return c.y.a_min; })},
+      {"y.a_max", optional_double_field([](SimConfig& c) -> std::optional<double>& { return c.y.a_max; })},
+      {"y.j_min", double_field([](SimConfig& c) -> double& { return c.y.j_min; }, negative)},
+      {"y.j_max", double_field([](SimConfig& c) -> double& { return c.y.j_max; }, positive)},
+      {"scenario.kind",
+       enum_field<ScenarioKind>([](SimConfig& c) -> ScenarioKind& { return c.scenario.kind; },
+                                {{"sine", ScenarioKind::Sine}, {"random", ScenarioKind::Random},
+                                 {"margin", ScenarioKind::Margin}, {"none", ScenarioKind::None}})},
+      {"scenario.seed",
+       {"integer", [](SimConfig& c, const toml::node& n, const std::string& key) {
+          c.scenario.random.seed = static_cast<std::uint64_t>(read_int(key, n, non_negative_int));
+        }}},
+      {"scenario.knot_dt", double_field([](SimConfig& c) -> double& { return c.scenario.random.knot_dt; }, positive)},
+      {"scenario.random_start", double_field([](SimConfig& c) -> double& { return c.scenario.random.start; }, non_negative)},
+      {"scenario.random_x_bound", double_field([](SimConfig& c) -> double& { return c.scenario.random.x_bound; }, non_negative)},
+      {"scenario.random_y_bound", double_field([](SimConfig& c) -> double& { return c.scenario.random.y_bound; }, non_negative)},
+      {"scenario.sine_start", double_field([](SimConfig& c) -> double& { return c.scenario.sine.start; }, non_negative)},
+      {"scenario.sine_x_amp", double_field([](SimConfig& c) -> double& { return c.scenario.sine.x_amp; }, non_negative)},
+      {"scenario.sine_x_omega", double_field([](SimConfig& c) -> double& { return c.scenario.sine.x_omega; })},
+      {"scenario.sine_y_amp", double_field([](SimConfig& c) -> double& { return c.scenario.sine.y_amp; }, non_negative)},
+      {"scenario.sine_y_omega", double_field([](SimConfig& c) -> double& { return c.scenario.sine.y_omega; })},
+      {"scenario.axis", enum_field<Axis>([](SimConfig& c) -> Axis& { return c.scenario.margin.axis; }, kAxisNames)},
+      {"scenario.A", double_field([](SimConfig& c) -> double& { return c.scenario.margin.A; }, non_negative)},
+      {"scenario.f", double_field([](SimConfig& c) -> double& { return c.scenario.margin.f; }, non_negative)},
+      {"controller.kind",
+       enum_field<ControllerChoice>([](SimConfig& c) -> ControllerChoice& { return c.controller; },
+                                    {{"c1", ControllerChoice::C1}, {"c2", ControllerChoice::C2},
+                                     {"both", ControllerChoice::Both}})},
+      {"controller.rho_scale", double_field([](SimConfig& c) -> double& { return c.rho_scale; }, positive)},
+      {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, at_least_one)},
+      {"solver.feasibility_tol", double_field([](SimConfig& c) -> double& { return c.feasibility_tol; }, positive)},
+      {"run.duration", double_field([](SimConfig& c) -> double& { return c.duration; }, non_negative)},
+      {"run.substeps", int_field([](SimConfig& c) -> int& { return c.substeps; }, substep_count)},
+      {"margins.amplitude_f", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_f; }, positive)},
+      {"margins.amplitude_start", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_start; }, non_negative)},
+      {"margins.amplitude_step", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_step; }, positive)},
+      {"margins.amplitude_max", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_max; }, positive)},
+      {"margins.frequency_A", double_field([](SimConfig& c) -> double& { return c.margins.frequency_A; }, positive)},
+      {"margins.frequency_start", double_field([](SimConfig& c) -> double& { return c.margins.frequency_start; }, non_negative)},
+      {"margins.frequency_step", double_field([](SimConfig& c) -> double& { return c.margins.frequency_step; }, positive)},
+      {"margins.frequency_max", double_field([](SimConfig& c) -> double& { return c.margins.frequency_max; }, positive)},
+      {"margins.paper_steps", int_field([](SimConfig& c) -> int& { return c.margins.paper_steps; }, at_least_one)},
+      {"margins.sustained_steps", int_field([](SimConfig& c) -> int& { return c.margins.sustained_steps; }, at_least_one)},
+      {"margins.workers", int_field([](SimConfig& c) -> int& { return c.margins.workers; }, worker_count)},
+      {"map.f_min", double_field([](SimConfig& c) -> double& { return c.map.f_min; }, positive)},
+      {"map.f_max", double_field([](SimConfig& c) -> double& { return c.map.f_max; }, positive)},
+      {"map.f_count", int_field([](SimConfig& c) -> int& { return c.map.f_count; }, at_least_one)},
+      {"map.acc_min", double_field([](SimConfig& c) -> double& { return c.map.acc_min; }, non_negative)},
+      {"map.acc_max", double_field([](SimConfig& c) -> double& { return c.map.acc_max; }, non_negative)},
+      {"map.acc_count", int_field([](SimConfig& c) -> int& { return c.map.acc_count; }, at_least_one)},
+      {"map.steps", int_field([](SimConfig& c) -> int& { return c.map.steps; }, at_least_one)},
+      {"report.plan_at_sine", double_field([](SimConfig& c) -> double& { return c.report.plan_at_sine; }, non_negative)},
+      {"report.plan_at_random", double_field([](SimConfig& c) -> double& { return c.report.plan_at_random; }, non_negative)},
+  };
+  return table;
+}
+
+const Field* find_field(const std::string& key) {
+  for (const auto& [name, field] : fields())
+    if (name == key) return &field;
+  return nullptr;
+}
+
+bool is_section(const std::string& name) {
+  const std::string prefix = name + ".";
+  for (const auto& [key, field] : fields())
+    if (key.compare(0, prefix.size(), prefix) == 0) return true;
+  return false;
+}
+
+std::string where(const toml::node& n, const std::string& origin) {
+  const auto& src = n.source();
+  if (origin.empty() || !src.begin) return "";
+  return " (" + origin + ":" + std::to_string(src.begin.line) + ")";
+}
+
+// Cross-field rules, after every key is in. Each names the key it blames.
+void validate_whole(const SimConfig& c) {
+  if (c.n > c.N) throw ConfigError("horizon.n", "must be <= horizon.N");
+  const double dt = c.T_c / c.N;
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw ConfigError("horizon.T_c", "gives no usable dt = T_c / N");
+  for (const Axis a : {Axis::X, Axis::Y}) {
+    const AxisBoundsConfig& b = c.bounds(a);
+    const std::string s = a == Axis::X ? "x" : "y";
+    if (b.a_min && b.a_max && *b.a_min > *b.a_max)
+      throw ConfigError(s + ".a_min", "must be <= " + s + ".a_max");
+  }
+  if (c.map.f_min > c.map.f_max) throw ConfigError("map.f_min", "must be <= map.f_max");
+  if (c.map.acc_min > c.map.acc_max) throw ConfigError("map.acc_min", "must be <= map.acc_max");
+  if (c.margins.amplitude_start > c.margins.amplitude_max)
+    throw ConfigError("margins.amplitude_start", "must be <= margins.amplitude_max");
+  if (c.margins.frequency_start > c.margins.frequency_max)
+    throw ConfigError("margins.frequency_start", "must be <= margins.frequency_max");
+  if (c.scenario.kind == ScenarioKind::Margin && !(c.scenario.margin.f > 0.0))
+    throw ConfigError("scenario.f", "must be > 0 for the margin scenario");
+}
+
+void apply_table(SimConfig& c, const toml::table& root, const std::string& origin) {
+  for (const auto& [section_key, section_node] : root) {
+    const std::string section(section_key.str());
+    const toml::table* section_table = section_node.as_table();
+    if (!section_table) {
+      if (is_section(section))
+        throw ConfigError(section, "expected a table [" + section + "], got " + describe_node(section_node) +
+                                       where(section_node, origin));
+      throw ConfigError(section, "unknown key" + where(section_node, origin));
+    }
+    if (!is_section(section)) throw ConfigError(section, "unknown section" + where(section_node, origin));
+    for (const auto& [key_node, value] : *section_table) {
+      const std::string key = section + "." + std::string(key_node.str());
+      const Field* field = find_field(key);
+      if (!field) throw ConfigError(key, "unknown key" + where(value, origin));
+      try {
+        field->apply(c, value, key);
+      } catch (const ConfigError& e) {
+        throw ConfigError(e.key(), std::string(e.what()).substr(e.key().size() + 2) + where(value, origin));
+      }
+    }
+  }
+}
+
+// A --set value: a TOML value if it parses as one, else a bare string.
+toml::table parse_set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(assignment, "--set needs section.key=value");
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  const auto dot = key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == key.size() || key.find('.', dot + 1) != std::string::npos)
+    throw ConfigError(key, "--set keys are section.key (e.g. horizon.N=50)");
+  const std::string section = key.substr(0, dot), name = key.substr(dot + 1);
+  toml::table out;
+  toml::table inner;
+  try {
+    toml::table parsed = toml::parse("v = " + value);
+    inner.insert(name, *parsed.get("v"));
+  } catch (const toml::parse_error&) {
+    inner.insert(name, value);
+  }
+  out.insert(section, std::move(inner));
+  return out;
+}
+
+}  // namespace
+
+SimConfig load_config(const std::string& file, const std::vector<std::string>& sets) {
+  SimConfig c;
+  if (!file.empty()) {
+    toml::table root;
+    try {
+      root = toml::parse_file(file);
+    } catch (const toml::parse_error& e) {
+      const auto& src = e.source();
+      throw ConfigError(file, "TOML syntax error at line " + std::to_string(src.begin.line) + ": " +
+                                  std::string(e.description()));
+    }
+    apply_table(c, root, file);
+  }
+  for (const std::string& s : sets) apply_table(c, parse_set(s), "");
+  validate_whole(c);
+  return c;
+}
+
+std::string to_toml(const SimConfig& c) {
+  // Same sections and keys, in the same order, as the registry above (the round-trip test checks it).
+  std::ostringstream out;
+  auto d = [](double v) { return format_double(v); };
+  auto tail = c.tail == TailMode::Hold ? "hold" : "truncated";
+  auto axis_name = [](Axis a) { return a == Axis::X ? "x" : "y"; };
+  const char* controller = c.controller == ControllerChoice::C1 ? "c1" : c.controller == ControllerChoice::C2 ? "c2" : "both";
+  out << "[model]\ng = " << d(c.g) << "\nl = " << d(c.l) << "\n\n";
+  out << "[horizon]\nN = " << c.N << "\nT_c = " << d(c.T_c) << "\nn = " << c.n << "\ntail = \"" << tail
+      << "\"\nw_prev = " << d(c.w_prev) << "\n\n";
+  const auto& g = c.gait;
+  out << "[gait]\ns_x = " << d(g.s_x) << "\ns_y = " << d(g.s_y) << "\nd_x = " << d(g.d_x) << "\nd_y = " << d(g.d_y)
+      << "\nsteps = " << g.steps << "\nT_ss = " << d(g.T_ss) << "\nT_ds = " << d(g.T_ds) << "\nT_init = " << d(g.T_init)
+      << "\ninit_region = \"" << (g.init_region == InitRegion::Hull ? "hull" : "moving") << "\"\nplan_end = \""
+      << (g.plan_end == PlanEnd::Continue ? "continue" : "stop") << "\"\nfirst = \""
+      << (g.first == Foot::Right ? "right" : "left") << "\"\n\n";
+  for (const Axis a : {Axis::X, Axis::Y}) {
+    const AxisBoundsConfig& b = c.bounds(a);
+    out << "[" << axis_name(a) << "]\n";
+    if (b.a_min) out << "a_min = " << d(*b.a_min) << "\n";
+    else out << "# a_min: from the scenario\n";
+    if (b.a_max) out << "a_max = " << d(*b.a_max) << "\n";
+    else out << "# a_max: from the scenario\n";
+    out << "j_min = " << d(b.j_min) << "\nj_max = " << d(b.j_max) << "\n\n";
+  }
+  const auto& s = c.scenario;
+  out << "[scenario]\nkind = \"" << to_string(s.kind) << "\"\nseed = " << s.random.seed
+      << "\nknot_dt = " << d(s.random.knot_dt) << "\nrandom_start = " << d(s.random.start)
+      << "\nrandom_x_bound = " << d(s.random.x_bound) << "\nrandom_y_bound = " << d(s.random.y_bound)
+      << "\nsine_start = " << d(s.sine.start) << "\nsine_x_amp = " << d(s.sine.x_amp)
+      << "\nsine_x_omega = " << d(s.sine.x_omega) << "\nsine_y_amp = " << d(s.sine.y_amp)
+      << "\nsine_y_omega = " << d(s.sine.y_omega) << "\naxis = \"" << axis_name(s.margin.axis)
+      << "\"\nA = " << d(s.margin.A) << "\nf = " << d(s.margin.f) << "\n\n";
+  out << "[controller]\nkind = \"" << controller << "\"\nrho_scale = " << d(c.rho_scale) << "\n\n";
+  out << "[solver]\nmax_iterations = " << c.max_iterations << "\nfeasibility_tol = " << d(c.feasibility_tol)
+      << "\n\n";
+  out << "[run]\nduration = " << d(c.duration) << "\nsubsteps = " << c.substeps << "\n\n";
+  const auto& m = c.margins;
+  out << "[margins]\namplitude_f = " << d(m.amplitude_f) << "\namplitude_start = " << d(m.amplitude_start)
+      << "\namplitude_step = " << d(m.amplitude_step) << "\namplitude_max = " << d(m.amplitude_max)
+      << "\nfrequency_A = " << d(m.frequency_A) << "\nfrequency_start = " << d(m.frequency_start)
+      << "\nfrequency_step = " << d(m.frequency_step) << "\nfrequency_max = " << d(m.frequency_max)
+      << "\npaper_steps = " << m.paper_steps << "\nsustained_steps = " << m.sustained_steps
+      << "\nworkers = " << m.workers << "\n\n";
+  const auto& p = c.map;
+  out << "[map]\nf_min = " << d(p.f_min) << "\nf_max = " << d(p.f_max) << "\nf_count = " << p.f_count
+      << "\nacc_min = " << d(p.acc_min) << "\nacc_max = " << d(p.acc_max) << "\nacc_count = " << p.acc_count
+      << "\nsteps = " << p.steps << "\n\n";
+  out << "[report]\nplan_at_sine = " << d(c.report.plan_at_sine) << "\nplan_at_random = " << d(c.report.plan_at_random)
+      << "\n";
+  return out.str();
+}
+
+std::string describe_keys() {
+  std::string s;
+  for (const auto& [key, field] : fields()) s += "  " + key + " (" + field.type_name + ")\n";
+  return s;
+}
+
+}  // namespace cmpc::sim
