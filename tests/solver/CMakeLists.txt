@@ -39,3 +39,15 @@ if(TARGET cmpc_qp_io)
   target_link_options(solver_solve_never_allocates PRIVATE
     -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
 endif()
+
+if(TARGET cmpc_qp_io)
+  cmpc_add_solver_suite(solver_qp_text_format test_qp_text_format.cpp)
+endif()
+
+if(TARGET cmpc-qp)
+  add_test(NAME solver_cmpc_qp_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmpc_qp_cli_test.sh $<TARGET_FILE:cmpc-qp>)
+endif()
+
+if(TARGET cmpc_qp_io)
+  cmpc_add_solver_suite(solver_dense_reference_is_right test_dense_reference_is_right.cpp)
+endif()

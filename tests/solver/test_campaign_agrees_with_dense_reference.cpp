@@ -3,7 +3,8 @@
 // tools/qp's generator (footstep-plan and random boxes, C1 with n = 1..3 and C2, both tails,
 // w_prev = 0 and > 0, feasible, infeasible away from the boundary, soft).
 //
-// Tolerances (double): solution inf-norm 1e-8 m; objective 1e-10 relative to max(|f_ref|, 1e-6)
+// Tolerances (double): solution inf-norm 1e-8 m (soft QPs: 1e-8 * max(1, rho / 4e6), their
+// conditioning grows with rho); objective 1e-10 relative to max(|f_ref|, 1e-6)
 // (the floor: costs are squared ZMP differences, and a plan can cost ~0) plus the first-order effect
 // |grad f|_1 * dist of the solutions' difference (soft QPs: rho s^2 has a large gradient, and two
 // points 1e-15 apart differ by 1e-10 relative in objective); independent KKT residuals
@@ -66,9 +67,8 @@ TEST(SolverCampaign, RandomInstancesAgreeWithDenseReferenceAndClosedForm) {
   const Bucket buckets[] = {{6500, 3, 20}, {2500, 21, 50}, {1000, 51, 100}};
   auto qp = std::make_unique<CondensedQp<double, kCap>>();
   auto solver = std::make_unique<cmpc::DualActiveSetSolver<double, kCap>>();
-  // The default cap (200) is below the 2N - n adds a cold solve needs when almost every bound of a
-  // C1 instance at N = 100 ends active (narrow random boxes); the campaign checks answers, so it
-  // lifts the cap. The iteration count is reported.
+  // The campaign checks answers, so its main solver has a cap no instance reaches; a second one with
+  // the default cap (4 x capacity) must give the same answer on every instance.
   solver->settings().max_iterations = 5000;
   auto default_solver = std::make_unique<cmpc::DualActiveSetSolver<double, kCap>>();
   Stats st;
@@ -104,7 +104,10 @@ TEST(SolverCampaign, RandomInstancesAgreeWithDenseReferenceAndClosedForm) {
       // The default settings must give the same answer, or hit their iteration cap (counted).
       const SolveResult<double> d = default_solver->solve(*qp, WarmStart::Cold);
       if (d.status == SolveStatus::IterationLimit) {
+        // The default cap (4 x the variables) must suffice: a capped tick is one the firmware loses.
         ++st.default_cap_hits;
+        if (why.empty())
+          why = "default iteration cap reached, " + std::to_string(v.result.iterations) + " needed";
       } else if (why.empty() && d.status != v.result.status) {
         why = std::string("default settings give ") + cmpc::to_string(d.status);
       } else if (why.empty() && d.status == SolveStatus::Optimal &&
@@ -126,7 +129,7 @@ TEST(SolverCampaign, RandomInstancesAgreeWithDenseReferenceAndClosedForm) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("\nsolver campaign: seed %llu instances %d (C1 %d, soft %d, footstep boxes %d) optimal %d "
               "infeasible %d failures %d\n  max dist %.3g, max objective rel %.3g, max KKT/tolerance %.3g, "
-              "max |own KKT - independent| %.3g; max iterations %d; default cap (200) reached on %d; %.1f s\n",
+              "max |own KKT - independent| %.3g; max iterations %d; default cap reached on %d; %.1f s\n",
               static_cast<unsigned long long>(seed), st.instances, st.c1, st.soft, st.footstep, st.optimal,
               st.infeasible, st.failures, st.max_dist, st.max_obj_rel, st.max_kkt_ratio, st.max_kkt_diff, st.max_iterations,
               st.default_cap_hits, seconds);

@@ -43,7 +43,7 @@ TEST(IterationLimit, CapGivesIterationLimitWithAFinitePoint) {
     const SolveResult<double> full = solver->solve(*qp, WarmStart::Cold);
     LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(full.status));
     CHECK_TRUE(full.iterations >= 3);  // the cap below really cuts the solve short
-    for (int cap : {0, 1, full.iterations - 1}) {
+    for (int cap : {1, 2, full.iterations - 1}) {  // (0 selects the default cap)
       solver->settings().max_iterations = cap;
       const SolveResult<double> r = solver->solve(*qp, WarmStart::Cold);
       LONGS_EQUAL(static_cast<int>(SolveStatus::IterationLimit), static_cast<int>(r.status));

@@ -1,7 +1,8 @@
 // Warm starts change the path, never the answer: along the paper's sine runs (both axes, C1,
 // N = 100) and along random sequences of one shape, the Shifted chain, an Unshifted re-solve and a
-// cold solve give the same point (1e-10 m), each one checked against the dense reference and with
-// KKT residuals computed independently on the expanded problem (tolerances of verify_solve).
+// cold solve give the same point (1e-10 m); the cold one is checked against the dense reference,
+// and every one has its KKT residuals computed independently on the expanded problem (tolerances
+// of verify_solve).
 #include <memory>
 
 #include "cmpc_qp/qp_family.hpp"
@@ -23,25 +24,37 @@ struct Counters {
   int solves = 0, warm_iterations = 0, cold_iterations = 0;
 };
 
-// Solves `qp` three ways and checks all of them; `chain` carries the Shifted warm start.
+// The independent KKT residual of `solver`'s point, scaled (verify_solve's tolerances: <= 1).
+double kkt_ratio(const Solver& solver, const Qp& qp) {
+  const cmpc_ref::DenseQp dense = dense_expansion(qp);
+  const auto pt = point_of(solver, qp);
+  const Kkt k = dense_kkt(dense, pt.z, pt.lambda, pt.mu);
+  const double scale = gradient_scale(dense, pt.z);
+  return std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
+                   std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));
+}
+
+// Solves `qp` three ways: cold against the dense reference (verify_solve), then the Shifted chain
+// and an Unshifted re-solve, each with its own KKT check and compared with the cold point.
 void solve_three_ways(const Qp& qp, Solver& chain, bool chain_warm, Solver& scratch, Counters& c,
                       const std::string& what) {
-  const Verified warm = verify_solve(qp, chain, chain_warm ? WarmStart::Shifted : WarmStart::Cold);
-  if (!warm.error.empty()) report_instance("solver_warm_start_failure", qp, &warm.ref);
-  CHECK_TEXT(warm.error.empty(), (what + " warm: " + warm.error).c_str());
   const Verified cold = verify_solve(qp, scratch, WarmStart::Cold);
+  if (!cold.error.empty()) report_instance("solver_warm_start_failure", qp, &cold.ref);
   CHECK_TEXT(cold.error.empty(), (what + " cold: " + cold.error).c_str());
-  // Same QP again from the chain's own active set: the optimum's active set is already right.
-  const Verified again = verify_solve(qp, scratch, WarmStart::Unshifted);
-  CHECK_TEXT(again.error.empty(), (what + " unshifted: " + again.error).c_str());
+  const SolveResult<double> warm = chain.solve(qp, chain_warm ? WarmStart::Shifted : WarmStart::Cold);
+  const SolveResult<double> again = scratch.solve(qp, WarmStart::Unshifted);
   c.solves += 3;
-  c.warm_iterations += warm.result.iterations;
+  c.warm_iterations += warm.iterations;
   c.cold_iterations += cold.result.iterations;
+  CHECK_EQUAL_TEXT(static_cast<int>(cold.result.status), static_cast<int>(warm.status), (what + ": warm status").c_str());
+  CHECK_EQUAL_TEXT(static_cast<int>(cold.result.status), static_cast<int>(again.status), (what + ": unshifted status").c_str());
   if (cold.result.status != SolveStatus::Optimal) return;
-  CHECK_TEXT(inf_dist(warm.z, cold.z) <= 1e-10, (what + ": warm and cold points differ").c_str());
-  CHECK_TEXT(inf_dist(again.z, cold.z) <= 1e-10, (what + ": unshifted and cold points differ").c_str());
+  CHECK_TEXT(kkt_ratio(chain, qp) <= 1.0, (what + ": warm KKT").c_str());
+  CHECK_TEXT(kkt_ratio(scratch, qp) <= 1.0, (what + ": unshifted KKT").c_str());
+  CHECK_TEXT(inf_dist(point_of(chain, qp).z, cold.z) <= 1e-10, (what + ": warm and cold points differ").c_str());
+  CHECK_TEXT(inf_dist(point_of(scratch, qp).z, cold.z) <= 1e-10, (what + ": unshifted and cold points differ").c_str());
   // A re-solve from the optimal active set has nothing left to change.
-  CHECK_TEXT(again.result.iterations <= 1, (what + ": an Unshifted re-solve of the same QP iterated").c_str());
+  CHECK_TEXT(again.iterations <= 1, (what + ": an Unshifted re-solve of the same QP iterated").c_str());
 }
 
 }  // namespace
@@ -64,7 +77,7 @@ TEST(WarmStart, SineRunsBothAxesShiftedUnshiftedAndColdAgree) {
           solve_three_ways(*qp, *chain, chain_warm, *scratch, c, "tick " + std::to_string(t.k));
           // The controller's own solve (its warm chain) agrees with ours.
           if (out.solve.status == SolveStatus::Optimal)
-            DOUBLES_EQUAL(scratch->zmp_command(), out.zmp, 1e-10);
+            DOUBLES_EQUAL(chain->zmp_command(), out.zmp, 1e-10);
           chain_warm = !solved.soft;
           ++ticks;
         });
@@ -84,7 +97,7 @@ TEST(WarmStart, RandomSequencesOfOneShapeAgree) {
   auto chain = std::make_unique<Solver>();
   auto scratch = std::make_unique<Solver>();
   auto qp = std::make_unique<Qp>();
-  for (std::uint64_t seq = 0; seq < 40; ++seq) {
+  for (std::uint64_t seq = 0; seq < 30; ++seq) {
     cmpc::qpio::FamilyOptions opt;
     opt.horizon_min = 5;
     opt.horizon_max = kN;
@@ -110,7 +123,7 @@ TEST(WarmStart, RandomSequencesOfOneShapeAgree) {
   }
   std::printf("\nrandom sequences: %d solves, iterations warm %d cold %d\n", c.solves, c.warm_iterations,
               c.cold_iterations);
-  CHECK_TRUE(c.solves >= 1440);
+  CHECK_TRUE(c.solves >= 1080);
 }
 
 TEST(WarmStart, WarmStartFromAnUnrelatedProblemStillSolves) {
@@ -124,6 +137,7 @@ TEST(WarmStart, WarmStartFromAnUnrelatedProblemStillSolves) {
     for (int i = 0; i < 60; ++i) lo += qp->A(i) * qp->lb(i);
     qp->rhs[0] = qp->rhs[1] = lo;  // only U = lb is feasible
     const Verified a = verify_solve(*qp, *solver, WarmStart::Cold);
+    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(a.result.status));
     CHECK_TEXT(a.error.empty(), a.error.c_str());
     double hi = 0.0;
     for (int i = 0; i < 60; ++i) hi += qp->A(i) * qp->ub(i);

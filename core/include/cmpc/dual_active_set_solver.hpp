@@ -92,6 +92,7 @@ class DualActiveSetSolver {
     if (!reuse)
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
     count_free();
+    max_iterations_ = settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultIterationCap;
 
     int iterations = 0;
     SolveStatus st = start_dual_feasible(iterations);
@@ -142,6 +143,7 @@ class DualActiveSetSolver {
   using Index16 = std::int16_t;
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
+  static constexpr int kDefaultIterationCap = 4 * kMaxVars;  // fixed per build: a known worst case
 
   static constexpr T default_tolerance() { return sizeof(T) >= 8 ? T(1e-11) : T(5e-6); }
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
@@ -344,7 +346,7 @@ class DualActiveSetSolver {
         }
       }
       if (!changed) return SolveStatus::Optimal;  // primal and dual feasible: GI confirms at once
-      if (++iterations > settings_.max_iterations) return SolveStatus::IterationLimit;
+      if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
     }
     for (;;) {
       if (!repair_rank() || !solve_working_set(true)) return SolveStatus::NumericalFailure;
@@ -356,7 +358,7 @@ class DualActiveSetSolver {
           dropped = true;
         }
       if (!dropped) return SolveStatus::Optimal;
-      if (++iterations > settings_.max_iterations) return SolveStatus::IterationLimit;
+      if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
     }
   }
 
@@ -383,7 +385,7 @@ class DualActiveSetSolver {
       const T sign = side == kLower ? T(1) : T(-1);
       T mu_p = T(0);  // multiplier of the bound being added; grows with every step
       for (;;) {
-        if (iterations >= settings_.max_iterations) return SolveStatus::IterationLimit;
+        if (iterations >= max_iterations_) return SolveStatus::IterationLimit;
         int c[3] = {free_[0], free_[1], free_[2]};
         --c[block(p)];
         const bool dependent = !rows_independent(c);
@@ -795,6 +797,7 @@ class DualActiveSetSolver {
 
   int nv_ = 0, nsh_ = 0, ntail_ = 0, sh0_ = 0, rows_ = 1, branches_ = 1, root_ = 0;
   int free_[3] = {0, 0, 0};  // free variables per block
+  int max_iterations_ = 0;
   bool soft_ = false, collapsed_ = false, semidefinite_ = false, grounded_ = false;
   T half_inv_rho_ = T(0), g0_ = T(0);
   T rhs_[2] = {T(0), T(0)};

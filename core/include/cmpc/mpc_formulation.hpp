@@ -82,6 +82,13 @@ class MpcAxisBase {
   // z_prev at tick 0: the region centre at t = 0.
   T initial_zmp() const { return plan_.region(T(0), axis_).centre(); }
 
+  // Turns an assembled QP into the always-feasible fallback of contract section 8: a slack on each
+  // stability row, weighted by rho = rho_scale * max diag(P); boxes stay hard.
+  void make_fallback(CondensedQp<T, N>& qp) const {
+    qp.soft = true;
+    qp.rho = fallback_rho(qp);
+  }
+
  protected:
   [[nodiscard]] Status check_inputs(const AxisMeasurement<T>& m, T z_prev) const {
     if (!configured_) return Status::NotConfigured;
@@ -106,8 +113,7 @@ class MpcAxisBase {
     qp.rho = T(0);
   }
 
-  // The fallback of contract section 8: rho = rho_scale * max diag(P). Interior diagonal of
-  // diff_weight * C'C is 2 diff_weight; h0 adds at index 0.
+  // Interior diagonal of diff_weight * C'C is 2 diff_weight; h0 adds at index 0.
   T fallback_rho(const CondensedQp<T, N>& qp) const {
     T max_diag = N >= 3 ? T(2) * qp.diff_weight : (N == 2 ? qp.diff_weight : T(0));
     const T d0 = (N >= 2 ? qp.diff_weight : T(0)) + qp.h0;
@@ -159,11 +165,6 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
     return Status::Ok;
   }
 
-  // Turns an assembled QP into the always-feasible fallback (slack on the stability rows).
-  void make_fallback(CondensedQp<T, N>& qp) const {
-    qp.soft = true;
-    qp.rho = this->fallback_rho(qp);
-  }
 };
 
 // C2: the paper's modified intrinsically stable MPC: the surface acceleration is assumed to stay at
@@ -197,11 +198,6 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
     qp.rhs[1] = qp.rhs[0];
     terms.feasibility = check_feasibility(qp);
     return Status::Ok;
-  }
-
-  void make_fallback(CondensedQp<T, N>& qp) const {
-    qp.soft = true;
-    qp.rho = this->fallback_rho(qp);
   }
 };
 

@@ -54,7 +54,9 @@ struct SolveResult {
 
 template <typename T>
 struct SolverSettings {
-  int max_iterations = 200;
+  // Cap on active-set changes; 0 means the solver's default, 4 x its variable capacity (800 for
+  // NMax = 100). Campaigns of random narrow-box QPs at N = 100 needed up to 300.
+  int max_iterations = 0;
   // A bound counts as violated above this (absolute, metres). Defaults suit double; float needs ~1e-6.
   T feasibility_tol = T(1e-11);
 };

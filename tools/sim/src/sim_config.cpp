@@ -58,6 +58,7 @@ std::string non_negative(double v) { return v >= 0.0 ? "" : "must be >= 0"; }
 std::string negative(double v) { return v < 0.0 ? "" : "must be < 0"; }
 std::string any_value(double) { return ""; }
 std::string at_least_one(std::int64_t v) { return v >= 1 ? "" : "must be >= 1"; }
+std::string at_least_zero(std::int64_t v) { return v >= 0 ? "" : "must be >= 0"; }
 std::string non_negative_int(std::int64_t v) { return v >= 0 ? "" : "must be >= 0"; }
 std::string supported_horizon(std::int64_t v) {
   for (int N : kSupportedHorizons)
@@ -203,7 +204,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
                                     {{"c1", ControllerChoice::C1}, {"c2", ControllerChoice::C2},
                                      {"both", ControllerChoice::Both}})},
       {"controller.rho_scale", double_field([](SimConfig& c) -> double& { return c.rho_scale; }, positive)},
-      {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, at_least_one)},
+      {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, at_least_zero)},
       {"solver.feasibility_tol", double_field([](SimConfig& c) -> double& { return c.feasibility_tol; }, positive)},
       {"run.duration", double_field([](SimConfig& c) -> double& { return c.duration; }, non_negative)},
       {"run.substeps", int_field([](SimConfig& c) -> int& { return c.substeps; }, substep_count)},

@@ -26,7 +26,9 @@
 //
 // Recognition accepts exactly the instances whose re-expansion reproduces the file bit for bit (any
 // order of triplets, explicit zeros ignored), which makes write -> read -> recognise -> write exact.
-// One exception: for N = 1 the difference weight does not appear in P and is set to 2 (the core's).
+// What comes back is the file's problem: h0 appears only in P(0,0) = diff_weight + h0, so it is
+// recovered as a value whose sum reproduces P(0,0) exactly (not always h0's own bits), and for N = 1
+// the difference weight does not appear at all and is set to 2 (the core's).
 #pragma once
 #include <cstdint>
 #include <iosfwd>

@@ -52,11 +52,18 @@ struct SineTick {
   double z_prev = 0.0;
 };
 
+struct NoHook {
+  void operator()(std::int64_t) const {}
+};
+
 // Runs C1 (horizon N, n = 1, double) for the paper's 7 steps (1.3 s). For every tick calls
-// on_tick(const SineTick&, const CondensedQp<double, N>& solved_qp, const AxisTickOutput<double>&).
-// The controller is heap-held by the caller's choice: pass one in. False if a tick fails to run.
-template <int N, typename OnTick>
-bool run_sine(const SineAxis& s, ContingencyAxisController<double, N>& ctrl, OnTick&& on_tick) {
+// before_tick(k) right before the controller's tick and, right after it,
+// on_tick(const SineTick&, const CondensedQp<double, N>& solved_qp, const AxisTickOutput<double>&)
+// (so the pair can bracket exactly one tick, e.g. for instruction counts). The controller is passed
+// in so the caller decides where it lives. False if a tick fails to run.
+template <int N, typename OnTick, typename BeforeTick = NoHook>
+bool run_sine(const SineAxis& s, ContingencyAxisController<double, N>& ctrl, OnTick&& on_tick,
+              BeforeTick&& before_tick = NoHook{}) {
   const GaitParams<double> gait{};
   if (ctrl.configure(sine_params<double>(s), gait, s.axis) != Status::Ok) return false;
   const double dt = ctrl.formulation().dt();
@@ -73,8 +80,10 @@ bool run_sine(const SineAxis& s, ContingencyAxisController<double, N>& ctrl, OnT
     tick.m.surface_acc = s.acc(tick.t);
     tick.z_prev = ctrl.previous_zmp();
     AxisTickOutput<double> out;
-    if (ctrl.tick(k, tick.m, out) != Status::Ok) return false;
+    before_tick(k);
+    const Status st = ctrl.tick(k, tick.m, out);
     on_tick(tick, ctrl.last_qp(), out);
+    if (st != Status::Ok) return false;
     // Plant: xdd = omega^2 (x - z) - a(t), ZMP held, RK4 with 10 sub-steps.
     const double w2 = omega * omega, h = dt / 10.0, z = out.zmp;
     auto acc = [&](double t, double px) { return w2 * (px - z) - s.acc(t); };

@@ -91,7 +91,7 @@ struct SimConfig {
   // [controller], [solver]
   ControllerChoice controller = ControllerChoice::Both;
   double rho_scale = 1e6;
-  int max_iterations = 200;
+  int max_iterations = 0;  // 0: the solver's default cap (4 x its variable capacity)
   double feasibility_tol = 1e-11;
   // [run]
   double duration = 0.0;  // s; 0: T_init + steps (T_ss + T_ds)
