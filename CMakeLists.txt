@@ -26,6 +26,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Layers: core -> Eigen only; hal -> nothing of core; firmware/tools -> hal + core.
 add_subdirectory(core)
+add_subdirectory(tools/common)
 
 if(CMPC_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -9,7 +9,7 @@ target_link_libraries(cmpc_test_main PUBLIC PkgConfig::CPPUTEST)
 # cmpc_add_suite(<name> <sources>...): a CppUTest executable registered with CTest.
 function(cmpc_add_suite name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE cmpc_test_main cmpc::core)
+  target_link_libraries(${name} PRIVATE cmpc_test_main cmpc::core cmpc::tools_common)
   add_test(NAME ${name} COMMAND ${name} -c)
 endfunction()
 

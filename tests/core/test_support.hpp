@@ -4,33 +4,12 @@
 #include <cstdint>
 
 #include "cmpc/mpc_formulation.hpp"
+#include "cmpc_tools/splitmix64.hpp"
 
 namespace cmpc_test {
 
-// splitmix64: the same stream on every platform, unlike std:: distributions, so a failing
-// instance can be reproduced from its seed and index alone.
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, 1).
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * unit(); }
-  // Log-uniform in [lo, hi], lo > 0: spreads samples over orders of magnitude.
-  double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
-  int integer(int lo, int hi) {  // inclusive
-    return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1));
-  }
-  bool chance(double p) { return unit() < p; }
-
- private:
-  std::uint64_t state_;
-};
+// A reproducible random source: a failing instance is reproduced from its seed and index alone.
+using Random = cmpc::tools::SplitMix64;
 
 // The paper's x-axis controller parameters (contract sections 1-4): NAO, T_c = 1 s, j = +-1 m/s^3,
 // the sine scenario's bounds.

@@ -5,7 +5,7 @@ add_library(cmpc_qp_io STATIC
   src/general_kkt.cpp)
 add_library(cmpc::qp_io ALIAS cmpc_qp_io)
 target_include_directories(cmpc_qp_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpc_qp_io PUBLIC cmpc::core)
+target_link_libraries(cmpc_qp_io PUBLIC cmpc::core cmpc::tools_common)
 
 find_package(CLI11 CONFIG QUIET)
 if(CLI11_FOUND)

@@ -18,15 +18,11 @@ add_library(cmpc_sim_lib STATIC
   src/surface_motion.cpp
 )
 target_include_directories(cmpc_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpc_sim_lib PUBLIC cmpc::core Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(cmpc_sim_lib PUBLIC cmpc::core cmpc::tools_common Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
 # Where `cmpc-sim report` finds the plotting scripts unless --plots-dir says otherwise.
 target_compile_definitions(cmpc_sim_lib PRIVATE CMPC_SIM_DEFAULT_PLOTS_DIR="${PROJECT_SOURCE_DIR}/scripts/plots")
-if(TARGET cmpc_qp_io)
-  target_link_libraries(cmpc_sim_lib PRIVATE cmpc_qp_io)
-  target_compile_definitions(cmpc_sim_lib PRIVATE CMPC_SIM_HAVE_QP_IO)
-else()
-  message(STATUS "cmpc-sim: tools/qp's cmpc_qp_io not found, --dump-qp is disabled")
-endif()
+# --dump-qp writes through tools/qp's text format (tools/CMakeLists.txt adds qp before sim).
+target_link_libraries(cmpc_sim_lib PUBLIC cmpc_qp_io)
 
 add_executable(cmpc-sim src/main.cpp)
 target_link_libraries(cmpc-sim PRIVATE cmpc_sim_lib CLI11::CLI11)

@@ -116,10 +116,6 @@ double data_scale(const CondensedDescription& d) {
 
 }  // namespace
 
-double SplitMix::log_uniform(double lo, double hi) {
-  return std::exp(uniform(std::log(lo), std::log(hi)));
-}
-
 std::uint64_t instance_seed(std::uint64_t campaign_seed, std::uint64_t index) {
   SplitMix m(campaign_seed ^ (0xD1B54A32D192ED03ull * (index + 1)));
   return m.next();

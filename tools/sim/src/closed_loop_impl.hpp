@@ -21,19 +21,7 @@ void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis a
   r.axis = axis;
   r.controller = id;
   r.fallback = fallback;
-  r.kind = qp.kind;
-  r.horizon = qp.horizon;
-  r.coupled = qp.coupled;
-  r.diff_weight = qp.diff_weight;
-  r.h0 = qp.h0;
-  r.q0 = qp.q0;
-  r.A.assign(qp.A.data(), qp.A.data() + qp.horizon);
-  r.lb.assign(qp.lb.data(), qp.lb.data() + qp.horizon);
-  r.ub.assign(qp.ub.data(), qp.ub.data() + qp.horizon);
-  r.rhs[0] = qp.rhs[0];
-  r.rhs[1] = qp.rhs[1];
-  r.soft = qp.soft;
-  r.rho = qp.rho;
+  r.qp = qpio::describe(qp);
   if (solver && out.solve.status == SolveStatus::Optimal) {
     PrimalDual<double, N> pd;
     solver->primal_dual(pd);

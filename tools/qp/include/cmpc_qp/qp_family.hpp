@@ -6,30 +6,11 @@
 #include <string>
 
 #include "cmpc_qp/qp_text_format.hpp"
+#include "cmpc_tools/splitmix64.hpp"
 
 namespace cmpc::qpio {
 
-// splitmix64: the same stream on every platform (std:: distributions are not specified bit for bit).
-class SplitMix {
- public:
-  explicit SplitMix(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double lo, double hi) { return lo + (hi - lo) * unit(); }
-  double log_uniform(double lo, double hi);
-  int integer(int lo, int hi) {  // inclusive
-    return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1));
-  }
-  bool chance(double p) { return unit() < p; }
-
- private:
-  std::uint64_t state_;
-};
+using SplitMix = cmpc::tools::SplitMix64;
 
 // Seed of instance `index` of a campaign: decorrelated from its neighbours.
 std::uint64_t instance_seed(std::uint64_t campaign_seed, std::uint64_t index);

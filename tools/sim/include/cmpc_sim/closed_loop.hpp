@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_qp/qp_text_format.hpp"
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_sim/sim_config.hpp"
 #include "cmpc_sim/surface_motion.hpp"
@@ -52,14 +53,7 @@ struct QpRecord {
   Axis axis = Axis::X;
   ControllerId controller = ControllerId::C1;
   bool fallback = false;
-  ControllerKind kind = ControllerKind::Contingency;
-  int horizon = 0;
-  int coupled = 0;
-  double diff_weight = 0.0, h0 = 0.0, q0 = 0.0;
-  std::vector<double> A, lb, ub;
-  double rhs[2] = {0.0, 0.0};
-  bool soft = false;
-  double rho = 0.0;
+  qpio::CondensedDescription qp;
   // The solver's optimum in the expanded layout (z, then the slacks when soft), empty when the
   // solve did not end Optimal; objective of it.
   std::vector<double> x;

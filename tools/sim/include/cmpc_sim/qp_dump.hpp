@@ -10,7 +10,7 @@ namespace cmpc::sim {
 
 class QpDumpWriter {
  public:
-  // Throws std::runtime_error when the file cannot be opened or the build has no tools/qp.
+  // Throws std::runtime_error when the file cannot be opened.
   explicit QpDumpWriter(const std::string& path);
   ~QpDumpWriter();
   void write(const QpRecord& qp);  // throws on a write error

@@ -1,28 +1,7 @@
-// splitmix64 (Steele, Lea, Flood 2014), the generator of the `random` scenario (contract section 9).
-// Its outputs are part of the scenario's definition, so it is written out here rather than taken
-// from <random>, whose distributions are not specified bit for bit.
+// The `random` scenario's generator (contract section 9): splitmix64, shared with the test campaigns.
 #pragma once
-#include <cstdint>
+#include "cmpc_tools/splitmix64.hpp"
 
 namespace cmpc::sim {
-
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-
-  std::uint64_t next() {
-    state_ += 0x9e3779b97f4a7c15ULL;
-    std::uint64_t z = state_;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-
-  // u = (next() >> 11) * 2^-53: the top 53 bits as a double in [0, 1), exactly.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
- private:
-  std::uint64_t state_;
-};
-
+using SplitMix64 = cmpc::tools::SplitMix64;
 }  // namespace cmpc::sim
