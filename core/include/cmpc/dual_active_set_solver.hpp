@@ -92,6 +92,7 @@ class DualActiveSetSolver {
     if (!reuse)
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
     count_free();
+    changes_ = 0;
     max_iterations_ = settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultIterationCap;
 
     int iterations = 0;
@@ -143,6 +144,7 @@ class DualActiveSetSolver {
   using Index16 = std::int16_t;
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
+  static constexpr int kChangeLog = 16;
   static constexpr int kDefaultIterationCap = 4 * kMaxVars;  // fixed per build: a known worst case
 
   static constexpr T default_tolerance() { return sizeof(T) >= 8 ? T(1e-11) : T(5e-6); }
@@ -315,8 +317,31 @@ class DualActiveSetSolver {
       int i = end - 1;
       while (i >= begin && status_[i] == kFree) --i;
       if (i < begin) return false;
-      set_status(i, kFree);
+      log_status(i, kFree);
     }
+    return true;
+  }
+
+  // Status changes between two solves of the start phase: a few are cheaper to fold into the
+  // factor one path at a time (refresh) than to refactor; many are not.
+  void log_status(int i, std::int8_t st) {
+    set_status(i, st);
+    if (changes_ < kChangeLog) changed_[changes_] = static_cast<Index16>(i);
+    ++changes_;
+  }
+  bool sync_factor(bool full) {
+    const int count = changes_;
+    changes_ = 0;
+    if (full || count > kChangeLog) return full_factor();
+    // Descendants before ancestors (smaller index first), so every path sees final values below.
+    for (int a = 1; a < count; ++a)
+      for (int b = a; b > 0 && changed_[b - 1] > changed_[b]; --b) {
+        const Index16 t = changed_[b];
+        changed_[b] = changed_[b - 1];
+        changed_[b - 1] = t;
+      }
+    for (int c = 0; c < count; ++c)
+      if (!refresh(changed_[c])) return false;
     return true;
   }
 
@@ -328,20 +353,23 @@ class DualActiveSetSolver {
   // left, which is the dual-feasible point the loop needs.
   SolveStatus start_dual_feasible(int& iterations) {
     const T tol = settings_.feasibility_tol;
+    bool first = true;  // the statuses came from outside: refactor in full once
     for (int round = 0; round < kActiveSetRounds; ++round) {
-      if (!repair_rank() || !solve_working_set(true)) return SolveStatus::NumericalFailure;
+      if (!repair_rank() || !sync_factor(first) || !solve_working_set(false))
+        return SolveStatus::NumericalFailure;
+      first = false;
       bool changed = false;
       for (int i = 0; i < nv_; ++i) {
         if (status_[i] != kFree) {
           if (mu_[i] < T(0)) {
-            set_status(i, kFree);
+            log_status(i, kFree);
             changed = true;
           }
         } else if (z_[i] < lb(i) - tol) {
-          set_status(i, kLower);
+          log_status(i, kLower);
           changed = true;
         } else if (z_[i] > ub(i) + tol) {
-          set_status(i, kUpper);
+          log_status(i, kUpper);
           changed = true;
         }
       }
@@ -349,11 +377,13 @@ class DualActiveSetSolver {
       if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
     }
     for (;;) {
-      if (!repair_rank() || !solve_working_set(true)) return SolveStatus::NumericalFailure;
+      if (!repair_rank() || !sync_factor(first) || !solve_working_set(false))
+        return SolveStatus::NumericalFailure;
+      first = false;
       bool dropped = false;
       for (int i = 0; i < nv_; ++i)
         if (status_[i] != kFree && mu_[i] < T(0)) {
-          set_status(i, kFree);
+          log_status(i, kFree);
           mu_[i] = T(0);
           dropped = true;
         }
@@ -798,6 +828,8 @@ class DualActiveSetSolver {
   int nv_ = 0, nsh_ = 0, ntail_ = 0, sh0_ = 0, rows_ = 1, branches_ = 1, root_ = 0;
   int free_[3] = {0, 0, 0};  // free variables per block
   int max_iterations_ = 0;
+  int changes_ = 0;                // status changes since the factor was last brought up to date
+  Index16 changed_[kChangeLog] = {};
   bool soft_ = false, collapsed_ = false, semidefinite_ = false, grounded_ = false;
   T half_inv_rho_ = T(0), g0_ = T(0);
   T rhs_[2] = {T(0), T(0)};
