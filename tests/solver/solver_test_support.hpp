@@ -3,6 +3,7 @@
 // QP text format so that any failing instance can be replayed with `cmpc-qp solve FILE`.
 #pragma once
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -110,6 +111,16 @@ inline double gradient_scale(const cmpc_ref::DenseQp& d, const std::vector<doubl
     double g = 0.0;
     for (int j = 0; j < d.n; ++j) g += std::fabs(d.P[sz(i * d.n + j)] * z[sz(j)]);
     s = std::fmax(s, std::fmax(g, std::fabs(d.q[sz(i)])));
+  }
+  return s;
+}
+
+// sum |P_ij x_i x_j| + |q_i x_i|: what evaluating the objective at x rounds against.
+inline double quadratic_terms(const cmpc_ref::DenseQp& d, const std::vector<double>& x) {
+  double s = 0.0;
+  for (int i = 0; i < d.n; ++i) {
+    for (int j = 0; j < d.n; ++j) s += 0.5 * std::fabs(d.P[sz(i * d.n + j)] * x[sz(i)] * x[sz(j)]);
+    s += std::fabs(d.q[sz(i)] * x[sz(i)]);
   }
   return s;
 }
@@ -222,7 +233,11 @@ Verified verify_solve(const CondensedQp<double, NMax>& qp, cmpc::DualActiveSetSo
   const double f = dense.objective(pt.z);
   // Two points `dist` apart have objectives up to |grad f|_1 dist apart (the gradient does not
   // vanish at a constrained optimum): allowed on top of the relative tolerance.
-  const double obj_scale = std::fmax(std::fabs(v.ref.objective), 1e-6) + 1e10 * gradient_l1(dense, v.ref.x) * v.dist;
+  // And evaluating 0.5 x'Px + q'x itself rounds: its terms |P_ij x_i x_j| are much larger than the
+  // objective when the plan sits far from the origin (positions ~0.1 m, differences ~1e-4 m), so a
+  // few ulps of their sum are allowed too.
+  const double obj_scale = std::fmax(std::fabs(v.ref.objective), 1e-6) + 1e10 * gradient_l1(dense, v.ref.x) * v.dist +
+                           1e10 * 64 * std::numeric_limits<double>::epsilon() * quadratic_terms(dense, v.ref.x);
   v.obj_rel = std::fmax(std::fabs(f - v.ref.objective), std::fabs(r.objective - v.ref.objective)) / obj_scale;
   v.kkt_ratio = std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
                           std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));

@@ -332,7 +332,13 @@ class DualActiveSetSolver {
   bool sync_factor(bool full) {
     const int count = changes_;
     changes_ = 0;
-    if (full || count > kChangeLog) return full_factor();
+    // Path by path, each node is recomputed from children that are either updated or not yet. Below
+    // the root every node has its parent's edge on its diagonal, so any such mix keeps its pivot
+    // positive; the root alone can meet a mix of subtrees that all show "nothing fixed" (singular)
+    // half way, so it is recomputed once more at the end, when all its subtrees are final.
+    const bool grounding_changes =
+        (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
+    if (full || count > kChangeLog || grounding_changes) return full_factor();
     // Descendants before ancestors (smaller index first), so every path sees final values below.
     for (int a = 1; a < count; ++a)
       for (int b = a; b > 0 && changed_[b - 1] > changed_[b]; --b) {
@@ -340,9 +346,11 @@ class DualActiveSetSolver {
         changed_[b] = changed_[b - 1];
         changed_[b - 1] = t;
       }
-    for (int c = 0; c < count; ++c)
-      if (!refresh(changed_[c])) return false;
-    return true;
+    lenient_root_ = true;
+    bool ok = true;
+    for (int c = 0; c < count && ok; ++c) ok = refresh(changed_[c]);
+    lenient_root_ = false;
+    return ok && recompute_node(root_);
   }
 
   // From the (possibly warm) working set to a dual-feasible start for the Goldfarb–Idnani loop.
@@ -514,7 +522,10 @@ class DualActiveSetSolver {
       u0 += ratio_[c] * fy0_[c];
       u1 += ratio_[c] * fy1_[c];
     });
-    if (!(d > T(0))) return false;
+    if (!(d > T(0))) {
+      if (!(lenient_root_ && j == root_)) return false;
+      d = T(1);  // placeholder until sync_factor recomputes the root
+    }
     inv_piv_[j] = T(1) / d;
     ratio_[j] = par >= 0 && act_[par] ? edge_w_[j] * inv_piv_[j] : T(0);
     fy0_[j] = u0;
@@ -781,7 +792,7 @@ class DualActiveSetSolver {
       const T d = z_[par] - z_[i];
       obj += T(0.5) * edge_w_[i] * d * d;
     }
-    obj += T(0.5) * (hd_[sh0_] - sum_edges_at_first_shared()) * z_[sh0_] * z_[sh0_] + g0_ * z_[sh0_];
+    obj += T(0.5) * T(branches_) * qp_->h0 * z_[sh0_] * z_[sh0_] + g0_ * z_[sh0_];
     T row[2] = {T(0), T(0)};
     for (int i = 0; i < nv_; ++i) {
       const T zi = z_[i], lo = lb(i), hi = ub(i);
@@ -807,12 +818,6 @@ class DualActiveSetSolver {
     res.kkt = k;
     res.objective = obj;
   }
-  // Sum of the weights of the edges at the first shared value (its diagonal without h0).
-  T sum_edges_at_first_shared() const {
-    T sum = T(0);
-    for_each_neighbour(sh0_, [&](int, T w) { sum += w; });
-    return sum;
-  }
   static T max_abs(T m, T v) { return std::fabs(v) > m ? std::fabs(v) : m; }
 
   SolverSettings<T> settings_{};
@@ -829,6 +834,7 @@ class DualActiveSetSolver {
   int free_[3] = {0, 0, 0};  // free variables per block
   int max_iterations_ = 0;
   int changes_ = 0;                // status changes since the factor was last brought up to date
+  bool lenient_root_ = false;       // sync_factor in progress: the root is recomputed at its end
   Index16 changed_[kChangeLog] = {};
   bool soft_ = false, collapsed_ = false, semidefinite_ = false, grounded_ = false;
   T half_inv_rho_ = T(0), g0_ = T(0);
