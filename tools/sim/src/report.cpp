@@ -193,7 +193,8 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
       }
   md << "\nSolver vs closed-form feasibility (contract section 8): " << disagreements
      << " ticks where they disagree. " << unsolved
-     << " ticks where not even the fallback QP ended Optimal (solver.max_iterations = " << c.max_iterations
+     << " ticks where not even the fallback QP ended Optimal (solver.max_iterations = "
+     << (c.max_iterations > 0 ? std::to_string(c.max_iterations) : std::string("0, the solver's default cap"))
      << "); on those the controller holds the centre of the current box (core's axis_controller.hpp), which "
         "affects only the trajectory after a failure.\n\n";
 
