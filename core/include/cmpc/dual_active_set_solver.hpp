@@ -15,12 +15,13 @@
 //
 // Complexity: a status change refactors only the changed variable's path to its first fixed
 // ancestor (the divisions, which form a serial chain); each iteration then does one backward
-// sweep for the two rows and the new direction plus a few elementwise passes: O(V) time per
+// sweep for the two rows and the step direction plus a few elementwise passes: O(V) time per
 // iteration, O(V) memory (fourteen vectors of 2 NMax; workspace_bytes()), no dense matrix anywhere.
 // Iterations are bounded by settings().max_iterations. The start (cold or warm from the previous
 // active set, shifted one slice) goes through at most kActiveSetRounds primal-dual active-set rounds
-// (full refactor each), which usually land on the optimum, then is made dual feasible for the
-// Goldfarb–Idnani loop, which carries the guarantee.
+// (a full refactor first, path updates after when few statuses change), which usually land on the
+// optimum; their result is then made dual feasible for the Goldfarb–Idnani loop, which carries the
+// guarantee.
 //
 // Linear independence of the working set (hard rows) is decided combinatorially: every A_i > 0, so
 // the rows restricted to the free set have full rank iff each row has a free variable and, for C1,
@@ -251,19 +252,6 @@ class DualActiveSetSolver {
     return b * ntail_ + (qp_->horizon - 1 - s);
   }
 
-  // Calls f(neighbour, edge weight) for every tree neighbour of i.
-  template <typename F>
-  void for_each_neighbour(int i, F&& f) const {
-    const int p = parent_[i];
-    if (p >= 0) f(p, edge_w_[i]);
-    if (i > 0 && parent_[i - 1] == i) f(i - 1, edge_w_[i - 1]);
-    if (i == root_ && ntail_ > 0)
-      for (int b = 0; b < rows_; ++b) {
-        const int end = b * ntail_ + ntail_ - 1;
-        if (end != i - 1) f(end, edge_w_[end]);
-      }
-  }
-
   // ---- working set bookkeeping ----------------------------------------------------------------
   // Slice s takes the status slice s + 1 had; the last slice of every branch becomes free.
   void shift_active_set() {
@@ -454,7 +442,7 @@ class DualActiveSetSolver {
             q_block = q;
           }
         }
-        // Primal step: the new bound becomes active.
+        // Primal step: the added bound becomes active.
         T t1 = std::numeric_limits<T>::infinity();
         if (!dependent) {
           const T dzp = dz_[p];
