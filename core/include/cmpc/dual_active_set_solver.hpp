@@ -105,8 +105,11 @@ class DualActiveSetSolver {
       solved_ = true;
       compute_kkt(res);
       // The steps accumulate rounding; when the residuals show it, re-solve the final working set
-      // exactly (the factor is current) and measure again.
-      if (res.kkt.max() > polish_threshold() && solve_working_set(false)) compute_kkt(res);
+      // exactly and measure again. (A start phase cut short by the cap may leave status changes the
+      // factor has not seen yet.)
+      if (res.kkt.max() > polish_threshold() && (changes_ == 0 || sync_factor(false)) &&
+          solve_working_set(false))
+        compute_kkt(res);
       if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * polish_threshold()))
         res.status = SolveStatus::NumericalFailure;  // never call optimal what KKT does not back
       has_active_set_ = res.status == SolveStatus::Optimal;
