@@ -22,11 +22,21 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endif()
 endif()
 
+# ccache, when present, makes rebuilds of the template-heavy tests cheap; it never changes output.
+find_program(CMPC_CCACHE ccache)
+if(CMPC_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMPC_CCACHE})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Layers: core -> Eigen only; hal -> nothing of core; firmware/tools -> hal + core.
 add_subdirectory(core)
+add_subdirectory(hal)
 add_subdirectory(tools/common)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
+  add_subdirectory(firmware)
+endif()
 
 if(CMPC_BUILD_TOOLS)
   add_subdirectory(tools)
