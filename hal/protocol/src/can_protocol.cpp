@@ -1,0 +1,261 @@
+// The table-driven codec and receiver of can_protocol.hpp. No heap, no exceptions, no <cmath>.
+#include "cmpc_hal/can_protocol.hpp"
+
+namespace cmpc::proto {
+namespace {
+
+constexpr bool finite(double v) { return v == v && v - v == 0.0; }
+
+constexpr std::uint64_t width_mask(std::uint8_t width) {
+  return width >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << width) - 1u;
+}
+
+// Bits of the frame that message m uses: CRC, counter and its signals.
+constexpr std::uint64_t used_bits(Message m) {
+  std::uint64_t used = 0xFFFu;  // CRC and counter
+  for (std::size_t i = 0; i < spec(m).signal_count; ++i) {
+    const SignalSpec& s = signal(m, i);
+    used |= width_mask(s.width) << s.start_bit;
+  }
+  return used;
+}
+
+// The table's own consistency, checked at compile time: signals fit the frame and their raw range
+// fits their width, no two overlap, every message has at most kMaxSignalsPerMessage signals, the
+// messages are listed in enum order and their offsets distinct.
+constexpr bool table_is_consistent() {
+  for (std::size_t k = 0; k < kMessageCount; ++k) {
+    const MessageSpec& m = kMessages[k];
+    if (index(m.message) != k || m.signal_count > kMaxSignalsPerMessage || m.id_offset > kMaxIdOffset) return false;
+    if (m.first_signal + m.signal_count > kSignalCount) return false;
+    if (m.timeout_ns < 0 || m.period_ns < 0 || (m.period_ns > 0 && m.timeout_ns < m.period_ns)) return false;
+    std::uint64_t used = 0xFFFu;
+    for (std::size_t i = 0; i < m.signal_count; ++i) {
+      const SignalSpec& s = kSignals[m.first_signal + i];
+      if (s.width == 0 || s.width > 52 || s.start_bit < kFirstSignalBit || s.start_bit + s.width > 64) return false;
+      const std::uint64_t bits = width_mask(s.width) << s.start_bit;
+      if ((used & bits) != 0) return false;
+      used |= bits;
+      const std::int64_t lo = s.is_signed ? -(std::int64_t{1} << (s.width - 1)) : 0;
+      const std::int64_t hi = s.is_signed ? (std::int64_t{1} << (s.width - 1)) - 1 : (std::int64_t{1} << s.width) - 1;
+      if (s.raw_min < lo || s.raw_max > hi || s.raw_min > s.raw_max || !(s.scale > 0.0)) return false;
+    }
+    for (std::size_t j = 0; j < k; ++j) {
+      if (kMessages[j].id_offset == m.id_offset) return false;
+    }
+  }
+  return true;
+}
+static_assert(table_is_consistent(), "the protocol table is inconsistent (overlap, width, range or order)");
+
+std::uint64_t load_le(const std::uint8_t (&data)[8]) {
+  std::uint64_t word = 0;
+  for (int i = 7; i >= 0; --i) word = (word << 8) | data[i];
+  return word;
+}
+
+void store_le(std::uint64_t word, std::uint8_t (&data)[8]) {
+  for (std::uint8_t& byte : data) {
+    byte = static_cast<std::uint8_t>(word & 0xFFu);
+    word >>= 8;
+  }
+}
+
+// Physical value to raw counts, rounding half away from zero; false when out of range or not finite.
+EncodeStatus to_raw(const SignalSpec& s, double value, std::int64_t& raw) {
+  if (!finite(value)) return EncodeStatus::NotFinite;
+  const double q = (value - s.offset) / s.scale;
+  if (!finite(q)) return EncodeStatus::NotFinite;
+  // Compare in double before converting: a huge q must not reach the integer conversion.
+  if (q < static_cast<double>(s.raw_min) - 0.5 || q > static_cast<double>(s.raw_max) + 0.5) {
+    if (!s.saturates) return EncodeStatus::OutOfRange;
+    raw = q < 0.0 ? s.raw_min : s.raw_max;
+    return EncodeStatus::Ok;
+  }
+  const std::int64_t r = q >= 0.0 ? static_cast<std::int64_t>(q + 0.5) : -static_cast<std::int64_t>(-q + 0.5);
+  if (r < s.raw_min || r > s.raw_max) {
+    if (!s.saturates) return EncodeStatus::OutOfRange;
+    raw = r < s.raw_min ? s.raw_min : s.raw_max;
+    return EncodeStatus::Ok;
+  }
+  raw = r;
+  return EncodeStatus::Ok;
+}
+
+std::int64_t extract(const SignalSpec& s, std::uint64_t word) {
+  const std::uint64_t bits = (word >> s.start_bit) & width_mask(s.width);
+  if (s.is_signed && (bits >> (s.width - 1)) != 0) {
+    return static_cast<std::int64_t>(bits) - (std::int64_t{1} << s.width);
+  }
+  return static_cast<std::int64_t>(bits);
+}
+
+// The checks that need no CRC: what kind of frame, which message, DLC.
+DecodeStatus classify_frame(const ProtocolConfig& config, const hal::CanFrame& frame, Message& m) {
+  if (!valid(config)) return DecodeStatus::BadConfig;
+  if (frame.extended() || frame.remote() || frame.error()) return DecodeStatus::NotData;
+  if (!message_for_id(config, frame.id, m)) return DecodeStatus::UnknownId;
+  if (frame.dlc != kFrameDlc) return DecodeStatus::WrongDlc;
+  return DecodeStatus::Ok;
+}
+
+// The checks after a good CRC: reserved bits, then every value.
+DecodeStatus decode_values(Message m, const hal::CanFrame& frame, DecodedFrame& out) {
+  const std::uint64_t word = load_le(frame.data);
+  if ((word & ~used_bits(m)) != 0) return DecodeStatus::ReservedBits;
+  DecodedFrame result;
+  result.message = m;
+  result.counter = static_cast<std::uint8_t>(frame.data[1] & 0x0Fu);
+  for (std::size_t i = 0; i < spec(m).signal_count; ++i) {
+    const SignalSpec& s = signal(m, i);
+    const std::int64_t raw = extract(s, word);
+    if (raw < s.raw_min || raw > s.raw_max) return DecodeStatus::OutOfRange;
+    const double value = static_cast<double>(raw) * s.scale + s.offset;
+    if (!finite(value)) return DecodeStatus::NotFinite;
+    result.raw[i] = raw;
+    result.value[i] = value;
+  }
+  out = result;
+  return DecodeStatus::Ok;
+}
+
+}  // namespace
+
+EncodeStatus encode(const ProtocolConfig& config, Message m, const double* values, std::uint8_t counter,
+                    hal::CanFrame& out) {
+  if (!valid(config)) return EncodeStatus::BadConfig;
+  if (index(m) >= kMessageCount || values == nullptr) return EncodeStatus::BadMessage;
+  std::uint64_t word = static_cast<std::uint64_t>(counter % kCounterModulo) << kCounterStartBit;
+  for (std::size_t i = 0; i < spec(m).signal_count; ++i) {
+    const SignalSpec& s = signal(m, i);
+    std::int64_t raw = 0;
+    const EncodeStatus st = to_raw(s, values[i], raw);
+    if (st != EncodeStatus::Ok) return st;
+    word |= (static_cast<std::uint64_t>(raw) & width_mask(s.width)) << s.start_bit;
+  }
+  hal::CanFrame frame;
+  frame.id = can_id(config, m);
+  frame.dlc = kFrameDlc;
+  frame.flags = 0;
+  store_le(word, frame.data);
+  frame.data[0] = e2e_crc(frame.id, frame.data);
+  out = frame;
+  return EncodeStatus::Ok;
+}
+
+DecodeStatus decode(const ProtocolConfig& config, const hal::CanFrame& frame, DecodedFrame& out) {
+  Message m{};
+  const DecodeStatus st = classify_frame(config, frame, m);
+  if (st != DecodeStatus::Ok) return st;
+  if (frame.data[0] != e2e_crc(frame.id, frame.data)) return DecodeStatus::CrcMismatch;
+  return decode_values(m, frame, out);
+}
+
+EncodeStatus encode(const ProtocolConfig& c, const SupervisorCommandMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.command)};
+  return encode(c, Message::SupervisorCommand, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const RobotStateMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  if (m.axis != Axis::X && m.axis != Axis::Y) return EncodeStatus::BadMessage;
+  const double v[] = {m.com_position_m, m.com_velocity_mps};
+  return encode(c, message_of(m.axis), v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const SurfaceAccelMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  if (m.sensor >= kAccelerometerCount) return EncodeStatus::BadMessage;
+  const double v[] = {m.accel_x_mps2, m.accel_y_mps2};
+  return encode(c, accel_message(m.sensor), v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const ZmpSetpointMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {m.x_m, m.y_m};
+  return encode(c, Message::ZmpSetpoint, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const ControllerStatusMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.mode), static_cast<double>(m.fault_flags),
+                      static_cast<double>(m.iterations), static_cast<double>(m.solve_time_us)};
+  return encode(c, Message::ControllerStatus, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const ControllerCountersMsg& m, std::uint8_t counter,
+                    hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.deadline_overruns), static_cast<double>(m.bound_violations)};
+  return encode(c, Message::ControllerCounters, v, counter, out);
+}
+
+bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out) {
+  if (f.message != Message::SupervisorCommand) return false;
+  out.command = static_cast<SupervisorCommand>(f.raw[0]);
+  return true;
+}
+bool unpack(const DecodedFrame& f, RobotStateMsg& out) {
+  if (f.message != Message::RobotStateX && f.message != Message::RobotStateY) return false;
+  out.axis = f.message == Message::RobotStateX ? Axis::X : Axis::Y;
+  out.com_position_m = f.value[0];
+  out.com_velocity_mps = f.value[1];
+  return true;
+}
+bool unpack(const DecodedFrame& f, SurfaceAccelMsg& out) {
+  if (index(f.message) < index(Message::SurfaceAccel0) || index(f.message) > index(Message::SurfaceAccel3)) return false;
+  out.sensor = static_cast<std::uint8_t>(index(f.message) - index(Message::SurfaceAccel0));
+  out.accel_x_mps2 = f.value[0];
+  out.accel_y_mps2 = f.value[1];
+  return true;
+}
+bool unpack(const DecodedFrame& f, ZmpSetpointMsg& out) {
+  if (f.message != Message::ZmpSetpoint) return false;
+  out.x_m = f.value[0];
+  out.y_m = f.value[1];
+  return true;
+}
+bool unpack(const DecodedFrame& f, ControllerStatusMsg& out) {
+  if (f.message != Message::ControllerStatus) return false;
+  out.mode = static_cast<ControllerMode>(f.raw[0]);
+  out.fault_flags = static_cast<std::uint16_t>(f.raw[1]);
+  out.iterations = static_cast<std::uint32_t>(f.raw[2]);
+  out.solve_time_us = static_cast<std::uint32_t>(f.raw[3]);
+  return true;
+}
+bool unpack(const DecodedFrame& f, ControllerCountersMsg& out) {
+  if (f.message != Message::ControllerCounters) return false;
+  out.deadline_overruns = static_cast<std::uint32_t>(f.raw[0]);
+  out.bound_violations = static_cast<std::uint32_t>(f.raw[1]);
+  return true;
+}
+
+ProtocolReceiver::ProtocolReceiver(const ProtocolConfig& config) : config_(config) {
+  for (std::size_t k = 0; k < kMessageCount; ++k) monitors_[k] = E2eMonitor(kMessages[k].timeout_ns);
+}
+
+void ProtocolReceiver::reset(std::int64_t now_ns) {
+  for (E2eMonitor& m : monitors_) m.reset(now_ns);
+}
+
+RxVerdict ProtocolReceiver::receive(const hal::TimestampedFrame& in, DecodedFrame& out) {
+  RxVerdict verdict;
+  Message m{};
+  verdict.status = classify_frame(config_, in.frame, m);
+  switch (verdict.status) {
+    case DecodeStatus::Ok: break;
+    case DecodeStatus::NotData: ++counters_.not_data; return verdict;
+    case DecodeStatus::WrongDlc: ++counters_.wrong_dlc; return verdict;
+    default: ++counters_.unknown_id; return verdict;
+  }
+  E2eMonitor& monitor = monitors_[index(m)];
+  const bool crc_ok = in.frame.data[0] == e2e_crc(in.frame.id, in.frame.data);
+  verdict.e2e = monitor.on_frame(crc_ok, static_cast<std::uint8_t>(in.frame.data[1] & 0x0Fu), in.rx_time_ns,
+                                 verdict.lost);
+  if (!crc_ok) {
+    verdict.status = DecodeStatus::CrcMismatch;
+    return verdict;
+  }
+  if (verdict.e2e == RxClass::Repeated) return verdict;  // old data: values not even looked at
+  verdict.status = decode_values(m, in.frame, out);
+  if (verdict.status != DecodeStatus::Ok) monitor.note_rejected();
+  return verdict;
+}
+
+std::size_t ProtocolReceiver::poll(std::int64_t now_ns) {
+  std::size_t stale = 0;
+  for (E2eMonitor& m : monitors_) stale += m.poll(now_ns) ? 1u : 0u;
+  return stale;
+}
+
+}  // namespace cmpc::proto
