@@ -6,3 +6,8 @@ cmpc_add_suite(hal_memory_bus_faults_detected test_memory_bus_faults_detected.cp
 foreach(suite hal_crc8_check_values hal_e2e_counter_wraparound hal_codec_limits hal_memory_bus_faults_detected)
   target_link_libraries(${suite} PRIVATE cmpc::can_protocol cmpc::hal_memory)
 endforeach()
+cmpc_add_suite(hal_baremetal_backend test_baremetal_backend.cpp)
+target_link_libraries(hal_baremetal_backend PRIVATE cmpc::hal_baremetal)
+# Counts every malloc of its process: one executable of its own.
+cmpc_add_suite(hal_allocates_nothing test_hal_allocates_nothing.cpp ../core/allocation_counter.cpp)
+target_link_libraries(hal_allocates_nothing PRIVATE cmpc::can_protocol cmpc::hal_memory)
