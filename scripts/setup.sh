@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib
+  can-utils python3-can python3-canmatrix clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -11,3 +11,26 @@ target_link_libraries(hal_baremetal_backend PRIVATE cmpc::hal_baremetal)
 # Counts every malloc of its process: one executable of its own.
 cmpc_add_suite(hal_allocates_nothing test_hal_allocates_nothing.cpp ../core/allocation_counter.cpp)
 target_link_libraries(hal_allocates_nothing PRIVATE cmpc::can_protocol cmpc::hal_memory)
+
+# candump logs (tools/can): round trip, a hand-written log, the atomic writer.
+if(TARGET cmpc_candump)
+  cmpc_add_suite(can_candump_logs test_candump_logs.cpp)
+  target_link_libraries(can_candump_logs PRIVATE cmpc::candump)
+  target_compile_definitions(can_candump_logs PRIVATE CMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  set_tests_properties(can_candump_logs PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()
+
+# The DBC: the committed file is the table's (regenerate: cmpc-can dbc -o hal/protocol/cmpc.dbc),
+# and software this project did not write (Debian's python3-canmatrix, python3-can) reads it and
+# the project's logs with the same values as the project's decoder.
+if(TARGET cmpc-can)
+  add_test(NAME can_dbc_matches_table
+           COMMAND cmpc-can dbc --check ${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc)
+  add_test(NAME can_dbc_decodes_with_canmatrix
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc_with_canmatrix.py
+                   $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc ${CMAKE_CURRENT_BINARY_DIR}/canmatrix)
+  # A mismatch must fail: a DBC with one changed scale is refused.
+  add_test(NAME can_dbc_check_detects_a_change
+           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cmpc-can> -DDBC=${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/dbc_changed.dbc -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_dbc_mismatch.cmake)
+endif()

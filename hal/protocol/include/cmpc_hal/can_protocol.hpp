@@ -58,6 +58,7 @@ struct SignalSpec {
   const char* unit;
   bool saturates;          // a counter: the encoder holds values beyond the range at the limit
   const char* comment;
+  const char* value_names;  // DBC value table ("1 \"enable\" 2 ..."), nullptr when not enumerated
 
   constexpr double min() const { return static_cast<double>(raw_min) * scale + offset; }
   constexpr double max() const { return static_cast<double>(raw_max) * scale + offset; }
@@ -92,32 +93,32 @@ enum class ControllerMode : std::uint8_t { Disabled = 0, Enabled = 1, Degraded =
 
 inline constexpr SignalSpec kSignals[] = {
     // SupervisorCommand
-    {"Command", 16, 8, false, 1.0, 0.0, 1, 3, "", false, "1 enable, 2 disable, 3 reset faults"},
+    {"Command", 16, 8, false, 1.0, 0.0, 1, 3, "", false, "1 enable, 2 disable, 3 reset faults", "1 \"enable\" 2 \"disable\" 3 \"reset_faults\""},
     // RobotStateX, RobotStateY: COM in the surface frame, from the state estimator
-    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame"},
-    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame"},
-    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame"},
-    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame"},
+    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame", nullptr},
+    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame", nullptr},
+    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame", nullptr},
+    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame", nullptr},
     // SurfaceAccel0..3
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"},
+    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
+    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
+    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
+    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
+    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
+    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
+    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
+    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
     // ZmpSetpoint
-    {"ZmpX", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint x, surface frame"},
-    {"ZmpY", 38, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint y, surface frame"},
+    {"ZmpX", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint x, surface frame", nullptr},
+    {"ZmpY", 38, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint y, surface frame", nullptr},
     // ControllerStatus: the last tick
-    {"Mode", 12, 4, false, 1.0, 0.0, 0, 3, "", false, "0 disabled, 1 enabled, 2 degraded, 3 faulted"},
-    {"FaultFlags", 16, 16, false, 1.0, 0.0, 0, 0xFFFF, "", false, "fault bit field, see firmware"},
-    {"Iterations", 32, 12, false, 1.0, 0.0, 0, 4095, "", true, "QP iterations of the last solve, saturating"},
-    {"SolveTime", 44, 20, false, 1.0, 0.0, 0, 1000000, "us", true, "last solve time, saturating at 1 s"},
+    {"Mode", 12, 4, false, 1.0, 0.0, 0, 3, "", false, "0 disabled, 1 enabled, 2 degraded, 3 faulted", "0 \"disabled\" 1 \"enabled\" 2 \"degraded\" 3 \"faulted\""},
+    {"FaultFlags", 16, 16, false, 1.0, 0.0, 0, 0xFFFF, "", false, "fault bit field, see firmware", nullptr},
+    {"Iterations", 32, 12, false, 1.0, 0.0, 0, 4095, "", true, "QP iterations of the last solve, saturating", nullptr},
+    {"SolveTime", 44, 20, false, 1.0, 0.0, 0, 1000000, "us", true, "last solve time, saturating at 1 s", nullptr},
     // ControllerCounters: monotonic since start, saturating
-    {"DeadlineOverruns", 12, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks that missed their deadline"},
-    {"BoundViolations", 38, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks whose ZMP left its bounds"},
+    {"DeadlineOverruns", 12, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks that missed their deadline", nullptr},
+    {"BoundViolations", 38, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks whose ZMP left its bounds", nullptr},
 };
 constexpr std::size_t kSignalCount = sizeof(kSignals) / sizeof(kSignals[0]);
 

@@ -1,0 +1,12 @@
+# cmpc-can dbc --check must exit 1 on a DBC that differs from the table in one number.
+file(READ ${DBC} text)
+string(REPLACE "(0.000001,0) [-32|32]" "(0.00001,0) [-32|32]" changed "${text}")
+if(changed STREQUAL text)
+  message(FATAL_ERROR "expect_dbc_mismatch: the pattern to change is not in ${DBC}")
+endif()
+file(WRITE ${WORK} "${changed}")
+execute_process(COMMAND ${TOOL} dbc --check ${WORK} RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 1)
+  message(FATAL_ERROR "expect_dbc_mismatch: cmpc-can dbc --check exited ${rc} on a changed DBC (want 1)")
+endif()
+message(STATUS "changed DBC refused: ${err}")

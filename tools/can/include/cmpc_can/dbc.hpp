@@ -1,0 +1,14 @@
+// The DBC text of the protocol, generated from the one table (cmpc_hal/can_protocol.hpp): every
+// message with its E2E fields (Crc, AliveCounter) and signals, units, ranges, comments, cycle
+// times, timeouts and the value tables of the enumerations. hal/protocol/cmpc.dbc is this
+// function's output for the default base identifier; a test keeps the two equal.
+#pragma once
+#include <string>
+
+#include "cmpc_hal/can_protocol.hpp"
+
+namespace cmpc::can {
+
+std::string generate_dbc(const proto::ProtocolConfig& config = {});
+
+}  // namespace cmpc::can
