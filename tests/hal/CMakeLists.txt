@@ -34,3 +34,16 @@ if(TARGET cmpc-can)
            COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cmpc-can> -DDBC=${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/dbc_changed.dbc -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_dbc_mismatch.cmake)
 endif()
+
+# libFuzzer harnesses, built by clang in a script (the main build is g++), run for a bounded time
+# on their committed seed corpora; a crash, or clang/libFuzzer missing, fails the test.
+set(CMPC_FUZZ_SECONDS 15 CACHE STRING "run time of each libFuzzer test, seconds")
+add_test(NAME hal_fuzz_frame_decoder
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_frame_decoder.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_decoder ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMPC_FUZZ_SECONDS}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/hal/protocol/src/can_protocol.cpp)
+add_test(NAME can_fuzz_candump_reader
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_candump_reader.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_candump ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMPC_FUZZ_SECONDS}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/can/src/candump.cpp)
+set_tests_properties(hal_fuzz_frame_decoder can_fuzz_candump_reader PROPERTIES TIMEOUT 300)

@@ -132,7 +132,7 @@ TEST(CandumpLogs, ParserRejectsWithoutWritingTheRecord) {
   const char* bad[] = {
       "(1.5 can0 123#00", "(.5) can0 123#00", "(1.) can0 123#00", "(1.0)can0 123#00", "(1.0) can0",
       "(1.0) can0 123", "(1.0) can0 #00", "(1.0) can0 12G#00", "(1.0) can0 123#0G", "(1.0) can0 123#R9",
-      "(1.0) can0 123#00 X", "(1.0) can0 123#00 T T", "(1234567890123.0) can0 123#00", "(1.0123456789) can0 123#00",
+      "(1.0) can0 123#00 X", "(1.0) can0 123#00 T T", "(12345678901.0) can0 123#00", "(9000000001.0) can0 123#00", "(1.0123456789) can0 123#00",
       "(1.0) averyveryverylongifname 123#00", "(1.0) can0 5FFFFFFF#00",
   };
   for (const char* line : bad) {

@@ -144,7 +144,8 @@ TEST(CodecLimits, FramesThatAreNotOursAreRejected) {
   f = good;
   f.id = kConfig.base_id + 0x30;
   CHECK(decode(kConfig, f, d) == DecodeStatus::UnknownId);
-  for (std::uint8_t flag : {CanFrame::kExtended, CanFrame::kRemote, CanFrame::kError}) {
+  for (std::uint8_t flag : {std::uint8_t{CanFrame::kExtended}, std::uint8_t{CanFrame::kRemote},
+                            std::uint8_t{CanFrame::kError}, std::uint8_t{0x10}, std::uint8_t{0x80}}) {
     f = good;
     f.flags = flag;
     CHECK(decode(kConfig, f, d) == DecodeStatus::NotData);

@@ -93,7 +93,8 @@ std::int64_t extract(const SignalSpec& s, std::uint64_t word) {
 // The checks that need no CRC: what kind of frame, which message, DLC.
 DecodeStatus classify_frame(const ProtocolConfig& config, const hal::CanFrame& frame, Message& m) {
   if (!valid(config)) return DecodeStatus::BadConfig;
-  if (frame.extended() || frame.remote() || frame.error()) return DecodeStatus::NotData;
+  // Any flag (extended, remote, error or one this code does not know) makes it not ours.
+  if (frame.flags != 0) return DecodeStatus::NotData;
   if (!message_for_id(config, frame.id, m)) return DecodeStatus::UnknownId;
   if (frame.dlc != kFrameDlc) return DecodeStatus::WrongDlc;
   return DecodeStatus::Ok;

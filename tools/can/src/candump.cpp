@@ -25,18 +25,20 @@ struct Cursor {
   }
 };
 
-// (SECONDS.FRACTION): up to 12 digits of seconds, 1..9 digits of fraction.
+// (SECONDS.FRACTION): up to 10 digits of seconds (candump writes %010lu), 1..9 of fraction, and a
+// time that fits int64 nanoseconds.
+constexpr std::int64_t kMaxSeconds = 9000000000;
 bool parse_time(Cursor& c, std::int64_t& time_ns) {
   if (c.done() || *c.p != '(') return false;
   ++c.p;
   std::int64_t seconds = 0;
   int digits = 0;
   while (!c.done() && *c.p >= '0' && *c.p <= '9') {
-    if (++digits > 12) return false;
+    if (++digits > 10) return false;
     seconds = seconds * 10 + (*c.p - '0');
     ++c.p;
   }
-  if (digits == 0 || c.done() || *c.p != '.') return false;
+  if (digits == 0 || seconds > kMaxSeconds || c.done() || *c.p != '.') return false;
   ++c.p;
   std::int64_t frac = 0;
   int frac_digits = 0;

@@ -180,7 +180,7 @@ enum class EncodeStatus : std::uint8_t {
 
 enum class DecodeStatus : std::uint8_t {
   Ok = 0,
-  NotData = 1,       // extended, remote or error frame: never ours
+  NotData = 1,       // extended, remote, error frame or any other flag set: never ours
   UnknownId = 2,     // standard identifier not in the table
   WrongDlc = 3,      // DLC other than 8
   CrcMismatch = 4,   // E2E CRC wrong: the frame is corrupted

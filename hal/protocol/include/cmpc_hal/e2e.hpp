@@ -130,7 +130,10 @@ class E2eMonitor {
 
   // Updates staleness at `now_ns`; true while stale. Counts each transition into stale once.
   constexpr bool poll(std::int64_t now_ns) {
-    if (timeout_ns_ > 0 && !stale_ && now_ns - last_good_ns_ > timeout_ns_) {
+    // Unsigned difference: no overflow whatever times a backend reports.
+    if (timeout_ns_ > 0 && !stale_ && now_ns > last_good_ns_ &&
+        static_cast<std::uint64_t>(now_ns) - static_cast<std::uint64_t>(last_good_ns_) >
+            static_cast<std::uint64_t>(timeout_ns_)) {
       stale_ = true;
       ++counters_.stale_events;
     }
