@@ -6,7 +6,13 @@ add_library(cmpc_hal_baremetal STATIC src/baremetal_can.cpp src/null_port.cpp)
 add_library(cmpc::hal_baremetal ALIAS cmpc_hal_baremetal)
 target_include_directories(cmpc_hal_baremetal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cmpc_hal_baremetal PUBLIC cmpc::hal)
-target_compile_options(cmpc_hal_baremetal PRIVATE ${CMPC_FREESTANDING_FLAGS})
+# UBSan's vptr check needs the classes' typeinfo, so a sanitized host build keeps RTTI here; the
+# check target below always builds without it.
+if(CMPC_SANITIZE)
+  target_compile_options(cmpc_hal_baremetal PRIVATE -ffreestanding -fno-exceptions)
+else()
+  target_compile_options(cmpc_hal_baremetal PRIVATE ${CMPC_FREESTANDING_FLAGS})
+endif()
 
 # The protocol compiled freestanding too (the bare-metal image links it), like core's
 # cmpc_core_freestanding_check.
