@@ -26,6 +26,8 @@ endif()
 if(TARGET cmpc-can)
   add_test(NAME can_dbc_matches_table
            COMMAND cmpc-can dbc --check ${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc)
+  add_test(NAME can_message_doc_matches_table
+           COMMAND cmpc-can table --check ${PROJECT_SOURCE_DIR}/hal/protocol/messages.md)
   add_test(NAME can_dbc_decodes_with_canmatrix
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc_with_canmatrix.py
                    $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/hal/protocol/cmpc.dbc ${CMAKE_CURRENT_BINARY_DIR}/canmatrix)

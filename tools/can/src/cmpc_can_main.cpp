@@ -5,6 +5,7 @@
 //                                            a candump log of protocol frames: every signal at its
 //                                            limits, then random values (for tests and tools)
 //   cmpc-can decode LOG [--base-id N]        decode a candump log, one line per frame
+//   cmpc-can table [-o FILE | --check FILE]  the message table as Markdown (hal/protocol/messages.md)
 // Exit codes: 0 done, 1 --check mismatch, 2 bad usage or input, 3 output not written.
 // Errors are one line on stderr naming the file or option.
 #include <cstdint>
@@ -47,8 +48,7 @@ bool write_file_atomically(const std::string& path, const std::string& text) {
   return true;
 }
 
-int run_dbc(const proto::ProtocolConfig& config, const std::string& out, const std::string& check) {
-  const std::string text = can::generate_dbc(config);
+int emit_or_check(const std::string& text, const std::string& what, const std::string& out, const std::string& check) {
   if (!check.empty()) {
     std::ifstream in(check, std::ios::binary);
     if (!in) {
@@ -58,8 +58,8 @@ int run_dbc(const proto::ProtocolConfig& config, const std::string& out, const s
     std::ostringstream committed;
     committed << in.rdbuf();
     if (committed.str() != text) {
-      std::cerr << "cmpc-can: " << check << " differs from the DBC generated from the table; regenerate with "
-                << "`cmpc-can dbc -o " << check << "`\n";
+      std::cerr << "cmpc-can: " << check << " differs from the " << what << " generated from the table; regenerate with "
+                << "`cmpc-can " << what << " -o " << check << "`\n";
       return 1;
     }
     std::cout << "cmpc-can: " << check << " matches the table\n";
@@ -164,6 +164,7 @@ int run_decode(const proto::ProtocolConfig& config, const std::string& path) {
       ++rejected;
     }
     std::printf("\n");
+    std::fflush(stdout);  // live use: `candump -L vcan0 | cmpc-can decode /dev/stdin`
   }
   const can::CandumpCounts& c = reader.counts();
   std::printf("summary: lines %llu frames %llu decoded %llu rejected %llu error_frames %llu fd_frames %llu "
@@ -201,6 +202,11 @@ int main(int argc, char** argv) {
   sample->add_option("--count", count, "random frames after the limit frames")->check(CLI::Range(0, 10000000));
   sample->add_option("--iface", iface, "interface name written in the log");
 
+  auto* table = app.add_subcommand("table", "write the message table as Markdown, or --check a file");
+  table->add_option("-o,--output", out, "output file (default: stdout)");
+  table->add_option("--check", check, "compare FILE with the generated table; exit 1 when they differ");
+  table->add_option("--base-id", base_id, "base identifier (11-bit)");
+
   auto* decode = app.add_subcommand("decode", "decode a candump -l log with the protocol's decoder");
   decode->add_option("LOG", log, "candump -l log")->required();
   decode->add_option("--base-id", base_id, "base identifier (11-bit)");
@@ -219,12 +225,13 @@ int main(int argc, char** argv) {
               << (0x7FF - proto::kMaxIdOffset) << ")\n";
     return 2;
   }
-  if (*dbc) {
+  if (*dbc || *table) {
     if (!out.empty() && !check.empty()) {
-      std::cerr << "cmpc-can: dbc takes -o or --check, not both\n";
+      std::cerr << "cmpc-can: " << (*dbc ? "dbc" : "table") << " takes -o or --check, not both\n";
       return 2;
     }
-    return run_dbc(config, out, check);
+    return *dbc ? emit_or_check(can::generate_dbc(config), "dbc", out, check)
+                : emit_or_check(can::generate_message_table(config), "table", out, check);
   }
   if (*sample) return run_sample(log, seed, count, iface);
   return run_decode(config, log);

@@ -114,8 +114,8 @@ inline constexpr SignalSpec kSignals[] = {
     // ControllerStatus: the last tick
     {"Mode", 12, 4, false, 1.0, 0.0, 0, 3, "", false, "0 disabled, 1 enabled, 2 degraded, 3 faulted", "0 \"disabled\" 1 \"enabled\" 2 \"degraded\" 3 \"faulted\""},
     {"FaultFlags", 16, 16, false, 1.0, 0.0, 0, 0xFFFF, "", false, "fault bit field, see firmware", nullptr},
-    {"Iterations", 32, 12, false, 1.0, 0.0, 0, 4095, "", true, "QP iterations of the last solve, saturating", nullptr},
-    {"SolveTime", 44, 20, false, 1.0, 0.0, 0, 1000000, "us", true, "last solve time, saturating at 1 s", nullptr},
+    {"Iterations", 32, 12, false, 1.0, 0.0, 0, 4095, "", true, "QP iterations of the last solve", nullptr},
+    {"SolveTime", 44, 20, false, 1.0, 0.0, 0, 1000000, "us", true, "last solve time", nullptr},
     // ControllerCounters: monotonic since start, saturating
     {"DeadlineOverruns", 12, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks that missed their deadline", nullptr},
     {"BoundViolations", 38, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks whose ZMP left its bounds", nullptr},

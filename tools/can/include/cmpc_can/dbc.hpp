@@ -11,4 +11,8 @@ namespace cmpc::can {
 
 std::string generate_dbc(const proto::ProtocolConfig& config = {});
 
+// The same table as Markdown (hal/protocol/messages.md): messages, identifiers, periods,
+// timeouts, and every signal's bits, scale, unit and range.
+std::string generate_message_table(const proto::ProtocolConfig& config = {});
+
 }  // namespace cmpc::can
