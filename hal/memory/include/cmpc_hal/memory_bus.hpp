@@ -6,8 +6,10 @@
 // so a test can check that every one was detected):
 //   Drop       the frame never reaches the other nodes
 //   Delay      the sender's transmission stalls for `param` ns; its later frames queue behind it
+//              (a stall shorter than a message's timeout is within spec: receivers cannot see it)
 //   Corrupt    one data byte is xored with a non-zero mask (param = byte | mask << 8)
 //   Reorder    the frame is held until the sender's next frame with the same identifier has gone
+//              (or flush(true))
 //   Duplicate  the frame is delivered twice
 //   SenderStopped  the node's frames are silently swallowed for `param` ns (send still says Sent)
 //   BusOff     the node goes bus-off for at least `param` ns: send() fails until recover() succeeds
