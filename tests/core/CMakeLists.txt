@@ -24,3 +24,4 @@ set_tests_properties(core_contingency_length_is_checked_at_compile_time PROPERTI
 # Suites that run the QP solver (core/include/cmpc/dual_active_set_solver.hpp).
 cmpc_add_suite(core_translation_solution test_translation_solution.cpp)
 cmpc_add_suite(core_controller_tick_allocates_nothing test_controller_tick_allocates_nothing.cpp allocation_counter.cpp)
+cmpc_add_suite(core_tick_outcome_and_counters test_tick_outcome_and_counters.cpp)

@@ -33,9 +33,9 @@ void check_ticks_allocate_nothing() {
     allocations = guard.stop();
   }
   for (cmpc::Status s : status) CHECK(s == cmpc::Status::Ok);
-  CHECK(out[0].feasible);
-  CHECK(out[1].feasible);
-  CHECK(out[2].fallback);
+  CHECK(out[0].feasible());
+  CHECK(out[1].feasible());
+  CHECK(out[2].fallback());
   CHECK(cmpc_test::allocation_counter_installed());
   LONGS_EQUAL(0, allocations);
   LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());

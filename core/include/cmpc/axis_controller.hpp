@@ -9,13 +9,52 @@
 
 namespace cmpc {
 
+// What one tick did. The numeric values are fixed: they travel in telemetry (status frames, CSVs).
+enum class TickOutcome : std::uint8_t {
+  HardSolved = 0,            // closed form feasible, hard QP solved Optimal: a nominal tick
+  InfeasibleFallback = 1,    // closed form infeasible (contract section 8): soft fallback applied
+  SolverFailedFallback = 2,  // closed form feasible but the hard solve did not end Optimal
+                             // (hard_status says why): soft fallback applied
+  CentreHeld = 3,            // the fallback did not end Optimal either: box centre of slice 0 held
+};
+
+constexpr const char* to_string(TickOutcome o) {
+  switch (o) {
+    case TickOutcome::HardSolved: return "hard_solved";
+    case TickOutcome::InfeasibleFallback: return "infeasible_fallback";
+    case TickOutcome::SolverFailedFallback: return "solver_failed_fallback";
+    case TickOutcome::CentreHeld: return "centre_held";
+  }
+  return "unknown";
+}
+
 template <typename T>
 struct AxisTickOutput {
-  T zmp = T(0);              // ZMP command to hold over [t_k, t_k + dt), frame S, m
-  bool feasible = false;     // the hard QP was feasible (closed form) and solved optimally
-  bool fallback = false;     // the soft fallback produced `zmp` (this tick counts as a failure)
-  SolveResult<T> solve{};    // of the QP whose solution is applied
+  T zmp = T(0);  // ZMP command to hold over [t_k, t_k + dt), frame S, m
+  TickOutcome outcome = TickOutcome::CentreHeld;
+  // The hard QP's solve status: its own solve's, or Infeasible when the closed form ruled it out
+  // (then no solve ran). Never overwritten by the fallback's.
+  SolveStatus hard_status = SolveStatus::Infeasible;
+  SolveResult<T> solve{};  // of the QP whose solution is applied (the fallback's when one ran)
   TickTerms<T> terms{};
+
+  // The hard QP was feasible and solved optimally (the old `feasible` flag).
+  bool feasible() const { return outcome == TickOutcome::HardSolved; }
+  // The soft fallback ran (this tick counts as a failure of the controller, contract section 8).
+  bool fallback() const { return outcome != TickOutcome::HardSolved; }
+};
+
+// Monotonic counters of one axis controller: never decremented (not even by reset() or
+// configure()), readable at any time. Invariant: ticks == hard-solved ticks + closed_form_infeasible
+// + hard solves that failed; centre_holds <= ticks.
+struct AxisCounters {
+  std::uint64_t ticks = 0;                   // tick() calls that returned Ok
+  std::uint64_t bound_violations = 0;        // ticks with a_k outside [a_min, a_max] (not clamped)
+  std::uint64_t non_finite_rejected = 0;     // tick() calls refused with Status::NonFiniteInput
+  std::uint64_t closed_form_infeasible = 0;  // ticks the closed form ruled infeasible
+  std::uint64_t solver_failures = 0;         // solves (hard or fallback) not ending Optimal
+  std::uint64_t iteration_cap_hits = 0;      // solves ending SolveStatus::IterationLimit
+  std::uint64_t centre_holds = 0;            // ticks with TickOutcome::CentreHeld
 };
 
 // Formulation is ContingencyMpc<T, N, n> or RegularMpc<T, N>.
@@ -39,37 +78,59 @@ class AxisControllerT {
     have_previous_ = false;
   }
 
-  // Tick k at t_k = k dt. On a Status other than Ok, `out` is untouched and z_prev is unchanged.
+  // Tick k at t_k = k dt.
+  // Contract: no allocation, no exception, bounded time. Worst case: one assembly (O(N) box and
+  // weight fill plus the closed-form feasibility, O(N)) and at most two solves (the hard QP, then
+  // the soft fallback), each at most settings().max_iterations active-set changes of O(N) work.
+  // On Ok, `out` says what was commanded (see TickOutcome); command out.zmp in every outcome.
+  // On a Status other than Ok (NotConfigured, NonFiniteInput) `out`, z_prev and the warm start are
+  // untouched: the caller has no new command and should hold its previous setpoint, or the
+  // current region's centre (formulation().region_centre) if it has none it trusts.
   [[nodiscard]] Status tick(std::int64_t k, const AxisMeasurement<T>& m, AxisTickOutput<T>& out) {
     if (!configured_) return Status::NotConfigured;
     TickTerms<T> terms;
     const Status s = formulation_.assemble(k, m, z_prev_, qp_, terms);
-    if (s != Status::Ok) return s;
+    if (s != Status::Ok) {
+      if (s == Status::NonFiniteInput) ++counters_.non_finite_rejected;
+      return s;
+    }
     AxisTickOutput<T> o;
     o.terms = terms;
     const WarmStart warm = have_previous_ ? WarmStart::Shifted : WarmStart::Cold;
     if (terms.feasibility.feasible) {
       o.solve = solver_.solve(qp_, warm);
-      o.feasible = o.solve.status == SolveStatus::Optimal;
+      o.hard_status = o.solve.status;
+      o.outcome = o.solve.status == SolveStatus::Optimal ? TickOutcome::HardSolved
+                                                         : TickOutcome::SolverFailedFallback;
+      count_solve(o.solve.status);
+    } else {
+      o.hard_status = SolveStatus::Infeasible;
+      o.outcome = TickOutcome::InfeasibleFallback;
+      ++counters_.closed_form_infeasible;
     }
-    if (!o.feasible) {
+    if (o.outcome != TickOutcome::HardSolved) {
       formulation_.make_fallback(qp_);
       o.solve = solver_.solve(qp_, WarmStart::Cold);
-      o.fallback = true;
+      count_solve(o.solve.status);
+      if (o.solve.status != SolveStatus::Optimal) o.outcome = TickOutcome::CentreHeld;
     }
     if (o.solve.status == SolveStatus::Optimal) {
       o.zmp = solver_.zmp_command();
     } else {
       // Not even the fallback solved: hold the region's centre, the only command known safe for
-      // the boxes. Reported through solve.status.
+      // the boxes.
       o.zmp = (qp_.lb(0) + qp_.ub(0)) / T(2);
+      ++counters_.centre_holds;
     }
+    ++counters_.ticks;
+    if (terms.bound_violation) ++counters_.bound_violations;
     z_prev_ = o.zmp;
-    have_previous_ = o.solve.status == SolveStatus::Optimal && !o.fallback;
+    have_previous_ = o.outcome == TickOutcome::HardSolved;
     out = o;
     return Status::Ok;
   }
 
+  const AxisCounters& counters() const { return counters_; }
   const Formulation& formulation() const { return formulation_; }
   const DualActiveSetSolver<T, N>& solver() const { return solver_; }
   const CondensedQp<T, N>& last_qp() const { return qp_; }
@@ -82,6 +143,15 @@ class AxisControllerT {
   T z_prev_ = T(0);
   bool have_previous_ = false;
   bool configured_ = false;
+  AxisCounters counters_{};
+
+  // A hard solve ending Infeasible after the closed form said feasible (a tolerance edge) counts:
+  // the solver did not deliver what the closed form promised.
+  void count_solve(SolveStatus st) {
+    if (st == SolveStatus::Optimal) return;
+    ++counters_.solver_failures;
+    if (st == SolveStatus::IterationLimit) ++counters_.iteration_cap_hits;
+  }
 };
 
 template <typename T, int N, int n = 1>

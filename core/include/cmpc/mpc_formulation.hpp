@@ -82,6 +82,9 @@ class MpcAxisBase {
   // z_prev at tick 0: the region centre at t = 0.
   T initial_zmp() const { return plan_.region(T(0), axis_).centre(); }
 
+  // Centre of the support region at t_k = k dt: the command a safe mode holds.
+  T region_centre(std::int64_t k) const { return plan_.region(T(k) * dt_, axis_).centre(); }
+
   // Turns an assembled QP into the always-feasible fallback of contract section 8: a slack on each
   // stability row, weighted by rho = rho_scale * max diag(P); boxes stay hard.
   void make_fallback(CondensedQp<T, N>& qp) const {

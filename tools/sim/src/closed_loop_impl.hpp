@@ -13,8 +13,8 @@ namespace cmpc::sim::detail {
 // `solver` holds the solve of `qp` (null: no reference point is attached).
 template <int N>
 void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis axis, ControllerId id,
-             const AxisTickOutput<double>& out, const DualActiveSetSolver<double, N>* solver, const QpSink& sink) {
-  const bool fallback = out.fallback;
+             bool fallback, const SolveResult<double>& solve, const DualActiveSetSolver<double, N>* solver,
+             const QpSink& sink) {
   QpRecord r;
   r.k = k;
   r.t_k = static_cast<double>(k) * dt;
@@ -22,14 +22,14 @@ void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis a
   r.controller = id;
   r.fallback = fallback;
   r.qp = qpio::describe(qp);
-  if (solver && out.solve.status == SolveStatus::Optimal) {
+  if (solver && solve.status == SolveStatus::Optimal) {
     PrimalDual<double, N> pd;
     solver->primal_dual(pd);
     const int vars = qp.num_variables();
     r.x.assign(pd.z.data(), pd.z.data() + vars);
     if (qp.soft)
       for (int j = 0; j < qp.branches(); ++j) r.x.push_back(pd.slack[j]);
-    r.objective = out.solve.objective;
+    r.objective = solve.objective;
   }
   sink(r);
 }
@@ -71,28 +71,28 @@ AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const Sur
     if (ts != Status::Ok) throw std::runtime_error(std::string("controller tick failed: ") + to_string(ts));
 
     const bool closed_form = out.terms.feasibility.feasible;
-    const bool hard_optimal = out.feasible;
+    const bool hard_optimal = out.feasible();
     if (closed_form != hard_optimal) ++res.solver_disagreements;
     if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
-    if (out.fallback) ++res.fallback_ticks;
-    const bool failing = !out.feasible || out.fallback;
+    if (out.fallback()) ++res.fallback_ticks;
+    ++res.outcome_ticks[static_cast<int>(out.outcome)];
+    const bool failing = out.fallback();
     if (failing && !res.failed) {
       res.failed = true;
       res.fail_tick = k;
       res.fail_time = t;
     }
     if (opt.qp_sink) {
-      if (out.fallback) {
+      if (out.fallback()) {
         // The hard QP the fallback replaced: the same problem without slacks, no reference point.
         CondensedQp<double, N> hard = ctrl->last_qp();
         hard.soft = false;
         hard.rho = 0.0;
-        AxisTickOutput<double> infeasible = out;
-        infeasible.fallback = false;
-        infeasible.solve.status = SolveStatus::Infeasible;
-        copy_qp<N>(hard, k, dt, axis, id, infeasible, nullptr, opt.qp_sink);
+        SolveResult<double> hard_solve = out.solve;
+        hard_solve.status = out.hard_status;
+        copy_qp<N>(hard, k, dt, axis, id, false, hard_solve, nullptr, opt.qp_sink);
       }
-      copy_qp<N>(ctrl->last_qp(), k, dt, axis, id, out, &ctrl->solver(), opt.qp_sink);
+      copy_qp<N>(ctrl->last_qp(), k, dt, axis, id, out.fallback(), out.solve, &ctrl->solver(), opt.qp_sink);
     }
     if (opt.record_ticks) {
       TickRecord r;
@@ -102,8 +102,9 @@ AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const Sur
       r.com_vel = m.com_vel;
       r.dcm = out.terms.dcm;
       r.surface_acc = m.surface_acc;
-      r.feasible = out.feasible;
-      r.fallback = out.fallback;
+      r.feasible = out.feasible();
+      r.fallback = out.fallback();
+      r.outcome = out.outcome;
       r.closed_form_feasible = closed_form;
       r.status = out.solve.status;
       r.iterations = out.solve.iterations;
@@ -122,7 +123,7 @@ AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const Sur
       PlanSnapshot p;
       p.k = k;
       p.t_k = t;
-      p.feasible = out.feasible;
+      p.feasible = out.feasible();
       const auto& qp = ctrl->last_qp();
       const int branches = qp.branches();
       for (int i = 0; i < N; ++i) {

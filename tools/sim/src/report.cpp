@@ -77,7 +77,10 @@ std::string axis_detail(const AxisRunResult& a, long ticks_total) {
   if (a.fail_tick >= 0 && static_cast<std::size_t>(a.fail_tick) < a.ticks.size())
     s += ", closed-form margin " + f2(a.ticks[static_cast<std::size_t>(a.fail_tick)].feasibility_margin * 1000.0, "%.3f") +
          " mm";
-  return s + "), " + std::to_string(a.fallback_ticks) + " fallback ticks of " + std::to_string(ticks_total);
+  return s + "), " + std::to_string(a.fallback_ticks) + " fallback ticks of " + std::to_string(ticks_total) +
+         " (outcomes: " + std::to_string(a.outcome_ticks[1]) + " infeasible_fallback, " +
+         std::to_string(a.outcome_ticks[2]) + " solver_failed_fallback, " + std::to_string(a.outcome_ticks[3]) +
+         " centre_held)";
 }
 
 }  // namespace

@@ -58,15 +58,15 @@ void write_trace_csv(const std::string& path, const AxisRunResult& r) {
   File f(path);
   std::fputs("t,axis,controller,zmp,com,com_vel,dcm,surface_acc,feasible,iterations,solve_us,"
              "fallback,closed_form_feasible,status,feasibility_margin,b_u,b_l,region_lo,region_hi,kkt,"
-             "bound_violation\n",
+             "bound_violation,outcome\n",
              f.f);
   const char* axis = axis_name(r.axis);
   const char* ctrl = to_string(r.controller);
   for (const TickRecord& t : r.ticks) {
-    std::fprintf(f.f, "%.17g,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
+    std::fprintf(f.f, "%.17g,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%s\n",
                  t.t, axis, ctrl, t.zmp, t.com, t.com_vel, t.dcm, t.surface_acc, t.feasible ? 1 : 0, t.iterations,
                  t.solve_us, t.fallback ? 1 : 0, t.closed_form_feasible ? 1 : 0, to_string(t.status),
-                 t.feasibility_margin, t.b_u, t.b_l, t.region_lo, t.region_hi, t.kkt, t.bound_violation ? 1 : 0);
+                 t.feasibility_margin, t.b_u, t.b_l, t.region_lo, t.region_hi, t.kkt, t.bound_violation ? 1 : 0, to_string(t.outcome));
   }
   f.close();
 }

@@ -27,6 +27,7 @@ struct TickRecord {
   double surface_acc = 0.0;  // a_k
   bool feasible = false;     // hard QP feasible and solved optimally
   bool fallback = false;
+  TickOutcome outcome = TickOutcome::CentreHeld;  // core's outcome (feasible/fallback derive from it)
   bool closed_form_feasible = false;  // contract section 8's closed form, before any solve
   SolveStatus status = SolveStatus::InvalidProblem;
   int iterations = 0;
@@ -82,6 +83,7 @@ struct AxisRunResult {
   // reverse: either one means the solver and contract section 8 disagree.
   int solver_disagreements = 0;
   int unsolved_ticks = 0;  // not even the fallback returned Optimal
+  int outcome_ticks[4] = {0, 0, 0, 0};  // ticks per TickOutcome, indexed by its numeric value
   std::vector<TickRecord> ticks;
   std::vector<PlanSnapshot> plans;
 };

@@ -40,7 +40,8 @@ ScenarioRunResult run_scenario(const SimConfig& c, const ScenarioRunOptions& opt
 std::string summary_line(const ScenarioRunResult& r, const ControllerOutcome& o);
 
 // Per-tick CSV: t,axis,controller,zmp,com,com_vel,dcm,surface_acc,feasible,iterations,solve_us, then
-// fallback,closed_form_feasible,status,feasibility_margin,b_u,b_l,region_lo,region_hi,kkt,bound_violation.
+// fallback,closed_form_feasible,status,feasibility_margin,b_u,b_l,region_lo,region_hi,kkt,bound_violation,outcome
+// (outcome: core's TickOutcome name, hard_solved / infeasible_fallback / solver_failed_fallback / centre_held).
 void write_trace_csv(const std::string& path, const AxisRunResult& r);
 // Plan CSV: k,t_k,i,t,feasible,U_u,U_l,region_lo,region_hi (C1) or k,t_k,i,t,feasible,U,region_lo,region_hi (C2).
 void write_plan_csv(const std::string& path, const AxisRunResult& r, const PlanSnapshot& p, double dt);
