@@ -61,6 +61,9 @@ struct AxisCounters {
 template <typename Formulation, typename T, int N>
 class AxisControllerT {
  public:
+  static constexpr int kHorizon = N;
+  using Scalar = T;
+
   [[nodiscard]] Status configure(const AxisControllerParams<T>& p, const GaitParams<T>& gait,
                                  Axis axis, const SolverSettings<T>& settings = SolverSettings<T>{}) {
     configured_ = false;

@@ -30,6 +30,10 @@ struct AxisMeasurement {
   T com = T(0);          // m
   T com_vel = T(0);      // m/s
   T surface_acc = T(0);  // m/s^2
+  // No fresh measurement of a_k (sensors stale or excluded): C1's envelope starts at the full
+  // bounds (upper branch at a_max, lower at a_min) so the contingency covers the unknown value;
+  // surface_acc then carries the last good value, which C2 (no envelope) and telemetry use.
+  bool surface_acc_unknown = false;
 };
 
 // Per-tick telemetry of the assembly.
@@ -156,7 +160,13 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
     qp.kind = ControllerKind::Contingency;
     qp.coupled = n;
     this->fill_common(k, z_prev, qp);
-    const EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
+    EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
+    if (m.surface_acc_unknown) {
+      env.upper = make_envelope(this->params_.bounds, this->params_.bounds.a_max).upper;
+      env.lower = make_envelope(this->params_.bounds, this->params_.bounds.a_min).lower;
+      env.above_bound = false;
+      env.below_bound = false;
+    }
     const T omega = this->omega();
     terms.dcm = this->model_.dcm(m.com, m.com_vel);
     terms.b[0] = envelope_integral(env.upper, omega, this->params_.horizon_time, this->params_.tail);

@@ -1,0 +1,475 @@
+// The fixed-rate control loop: what runs on the robot. Each tick at t_k = start + k dt it drains
+// the bus, checks (E2E) and decodes every frame, fuses the accelerometers, runs core's controller
+// on both axes and sends the ZMP setpoint and the status frame, and records its compute time.
+//
+// Portable to bare metal: it sees only hal::CanBus and hal::MonotonicClock, allocates nothing,
+// throws nothing and names no OS. `Controller` is core's AxisControllerT (C1 or C2, any N).
+//
+// Degradations (each flagged in the status frame's FaultFlags):
+//   no fresh surface acceleration on an axis -> C1's envelope starts at [a_min, a_max] (core's
+//     surface_acc_unknown), a_k the last good value; kFaultAccelUnknown
+//   no fresh robot state -> the last setpoint is held; kFaultStateStale; after
+//     safe_after_stale_ns without one -> safe mode
+//   infeasible QP -> the formulation's fallback (core); kFaultFallback / kFaultCentreHeld
+//   deadline overruns -> counted; overrun_limit in a row -> safe mode
+//   bus off / down -> recover() every bus_recovery_every ticks; kFaultBusOff
+//   supervisor Disable -> setpoints stop, status frames go on
+// Safe mode commands the centre of the current support region on both axes and is left only by
+// a supervisor ResetFaults.
+#pragma once
+#include <cstdint>
+
+#include "cmpc/axis_controller.hpp"
+#include "cmpc_fw/compute_stats.hpp"
+#include "cmpc_fw/fusion.hpp"
+#include "cmpc_fw/scheduler.hpp"
+#include "cmpc_hal/can_bus.hpp"
+#include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_hal/clock.hpp"
+
+namespace cmpc::fw {
+
+// Bits of the status frame's FaultFlags (16 bits on the wire).
+enum FaultFlag : std::uint16_t {
+  kFaultAccelUnknown = 1u << 0,     // an axis had no fresh acceleration: full-bounds envelope
+  kFaultAccelExcluded = 1u << 1,    // a source was excluded this tick (stale, E2E, range, band)
+  kFaultStateStale = 1u << 2,       // no fresh robot state on an axis: last setpoint held
+  kFaultSafeMode = 1u << 3,         // safe mode: region centre commanded until ResetFaults
+  kFaultFallback = 1u << 4,         // an axis used the formulation's fallback
+  kFaultCentreHeld = 1u << 5,       // an axis's fallback failed too: box centre held
+  kFaultOverrun = 1u << 6,          // the previous tick overran or periods were missed
+  kFaultBusOff = 1u << 7,           // bus off or down: recovery attempted
+  kFaultSendFailed = 1u << 8,       // a frame could not be sent this tick
+  kFaultRxRejected = 1u << 9,       // frames failed decode / E2E this tick
+  kFaultSafeByState = 1u << 10,     // latched: safe mode entered for a stale state
+  kFaultSafeByOverruns = 1u << 11,  // latched: safe mode entered for overruns
+  kFaultNonFinite = 1u << 12,       // core refused a measurement: last setpoint held
+  kFaultDisabled = 1u << 13,        // supervisor disabled: no setpoints
+};
+
+enum class LoopStatus : std::uint8_t {
+  Ok = 0,
+  ControllerRefused = 1,  // core's configure() failed (controller_status() says why)
+  BadPeriod = 2,          // the axes' dt differ, or dt is not a whole number of ns
+  BadProtocol = 3,        // base identifier too high
+  BadSettings = 4,        // accel_sources not in 1..4, a negative time, a non-finite band
+};
+
+constexpr const char* to_string(LoopStatus s) {
+  switch (s) {
+    case LoopStatus::Ok: return "ok";
+    case LoopStatus::ControllerRefused: return "controller refused its parameters";
+    case LoopStatus::BadPeriod: return "bad period (both axes need the same T_c / N)";
+    case LoopStatus::BadProtocol: return "bad protocol base identifier";
+    case LoopStatus::BadSettings: return "bad loop settings";
+  }
+  return "unknown";
+}
+
+struct LoopSettings {
+  AxisControllerParams<double> axis[2]{};  // x, y
+  GaitParams<double> gait{};
+  SolverSettings<double> solver{};
+  proto::ProtocolConfig protocol{};
+  std::uint8_t accel_sources = 1;       // SurfaceAccel0 .. accel_sources - 1
+  FusionSettings fusion{};
+  std::int64_t accel_max_age_ns = 0;    // older is stale; 0: 1.5 periods
+  std::int64_t safe_after_stale_ns = 50 * 1000 * 1000;  // stale state this long -> safe mode
+  std::uint32_t overrun_limit = 3;      // consecutive overruns -> safe mode (0: never)
+  std::int64_t budget_ns = 0;           // a tick overruns past release + budget; 0: the period
+  std::uint32_t bus_recovery_every = 10;  // ticks between recover() calls while bus-off
+  std::uint32_t counters_every = 10;    // ControllerCounters every this many ticks (100 ms)
+  bool start_enabled = true;            // false: wait for a supervisor Enable
+};
+
+struct LoopCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t frames_usable = 0;
+  std::uint64_t frames_rejected = 0;    // decode or E2E failed (corrupted, repeated, unknown, ...)
+  std::uint64_t receive_errors = 0;
+  std::uint64_t state_stale_ticks = 0;  // axis-ticks with no fresh state (setpoint held)
+  std::uint64_t accel_unknown_ticks = 0;  // axis-ticks with no fresh acceleration
+  std::uint64_t non_finite_ticks = 0;
+  std::uint64_t fallback_ticks = 0;     // axis-ticks with a fallback outcome
+  std::uint64_t centre_hold_ticks = 0;
+  std::uint64_t safe_mode_entries = 0;
+  std::uint64_t safe_mode_ticks = 0;
+  std::uint64_t disabled_ticks = 0;
+  std::uint64_t setpoints_sent = 0;
+  std::uint64_t status_sent = 0;
+  std::uint64_t counters_sent = 0;
+  std::uint64_t send_failures = 0;
+  std::uint64_t encode_failures = 0;
+  std::uint64_t bus_off_ticks = 0;
+  std::uint64_t recovery_attempts = 0;
+  std::uint64_t recoveries = 0;
+  std::uint64_t supervisor_commands = 0;
+  std::uint64_t resets = 0;
+};
+
+// What the last tick did.
+struct TickReport {
+  std::int64_t k = 0;
+  std::int64_t release_ns = 0;
+  std::int64_t compute_ns = 0;  // on the timing clock: drain, decode, fuse, both axes, encode, send
+  double zmp[2] = {0.0, 0.0};   // commanded (sent when setpoint_sent)
+  bool ran[2] = {false, false};  // the controller ticked this axis
+  TickOutcome outcome[2] = {TickOutcome::HardSolved, TickOutcome::HardSolved};
+  AxisMeasurement<double> measurement[2]{};
+  std::uint8_t sources_used[2] = {0, 0};
+  std::uint16_t flags = 0;
+  proto::ControllerMode mode = proto::ControllerMode::Disabled;
+  bool setpoint_sent = false;
+};
+
+template <typename Controller>
+class ControlLoop {
+ public:
+  static constexpr int kHorizon = Controller::kHorizon;
+
+  // `clock` schedules the ticks; `timing` measures compute (the same clock on a board; a real
+  // clock when `clock` is a fake one in lock-step runs). Both must outlive the loop.
+  ControlLoop(hal::CanBus& bus, hal::MonotonicClock& clock, const hal::MonotonicClock& timing)
+      : bus_(bus), clock_(clock), timing_(timing) {}
+
+  [[nodiscard]] LoopStatus configure(const LoopSettings& s) {
+    configured_ = false;
+    if (s.accel_sources < 1 || s.accel_sources > kMaxAccelSources) return LoopStatus::BadSettings;
+    if (s.accel_max_age_ns < 0 || s.safe_after_stale_ns < 0 || s.budget_ns < 0) return LoopStatus::BadSettings;
+    if (!(s.fusion.band >= 0.0) || !(s.fusion.limit > 0.0)) return LoopStatus::BadSettings;
+    if (!proto::valid(s.protocol)) return LoopStatus::BadProtocol;
+    if (!(s.axis[0].horizon_time == s.axis[1].horizon_time)) return LoopStatus::BadPeriod;
+    const double period_s = s.axis[0].horizon_time / kHorizon;
+    const double period_ns = period_s * 1e9;
+    if (!(period_ns >= 1.0) || !(period_ns < 1e12)) return LoopStatus::BadPeriod;
+    const auto rounded = static_cast<std::int64_t>(period_ns + 0.5);
+    const double err = period_ns - static_cast<double>(rounded);
+    if (err > 1e-3 || err < -1e-3) return LoopStatus::BadPeriod;
+    for (int a = 0; a < 2; ++a) {
+      controller_status_ = ctrl_[a].configure(s.axis[a], s.gait, a == 0 ? Axis::X : Axis::Y, s.solver);
+      if (controller_status_ != Status::Ok) return LoopStatus::ControllerRefused;
+    }
+    if (!sched_.configure(rounded, s.budget_ns)) return LoopStatus::BadPeriod;
+    settings_ = s;
+    if (settings_.accel_max_age_ns == 0) settings_.accel_max_age_ns = rounded + rounded / 2;
+    if (settings_.counters_every == 0) settings_.counters_every = 1;
+    rx_ = proto::ProtocolReceiver(s.protocol);
+    configured_ = true;
+    return LoopStatus::Ok;
+  }
+
+  // Tick 0 is released at the clock's now.
+  void start() { start_at(clock_.now_ns()); }
+  void start_at(std::int64_t t0_ns) {
+    rx_.reset(t0_ns);
+    sched_.start(t0_ns);
+    enabled_ = settings_.start_enabled;
+    safe_ = false;
+    latched_ = 0;
+    pending_flags_ = 0;
+    for (int a = 0; a < 2; ++a) {
+      ctrl_[a].reset();
+      last_cmd_[a] = ctrl_[a].previous_zmp();
+      last_acc_[a] = 0.0;
+      state_[a] = StateSlot{};
+      state_[a].rx_ns = t0_ns;
+    }
+    for (AccelSlot& s : accel_) s = AccelSlot{};
+  }
+
+  // Waits for the next release and runs one tick. Returns the tick's report.
+  const TickReport& step() {
+    const std::uint64_t missed_before = sched_.counters().missed_periods;
+    const std::int64_t k = sched_.wait(clock_);
+    if (sched_.counters().missed_periods != missed_before) pending_flags_ |= kFaultOverrun;
+    const std::int64_t t0 = timing_.now_ns();
+    run_tick(k, clock_.now_ns());
+    report_.compute_ns = timing_.now_ns() - t0;
+    compute_.add(report_.compute_ns);
+    prev_compute_ns_ = report_.compute_ns;
+    if (sched_.finish(clock_.now_ns())) {
+      pending_flags_ |= kFaultOverrun;
+      if (settings_.overrun_limit > 0 && sched_.counters().consecutive_overruns >= settings_.overrun_limit)
+        enter_safe(kFaultSafeByOverruns);
+    }
+    return report_;
+  }
+
+  bool configured() const { return configured_; }
+  Status controller_status() const { return controller_status_; }
+  const TickReport& report() const { return report_; }
+  const LoopCounters& counters() const { return counters_; }
+  const FusionCounters& fusion_counters(int axis) const { return fusion_counters_[axis & 1]; }
+  const ScheduleCounters& schedule() const { return sched_.counters(); }
+  const ComputeStats& compute() const { return compute_; }
+  const proto::ProtocolReceiver& receiver() const { return rx_; }
+  const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
+  const AxisTickOutput<double>& output(int axis) const { return out_[axis & 1]; }
+  std::int64_t period_ns() const { return sched_.period_ns(); }
+  bool safe_mode() const { return safe_; }
+  bool enabled() const { return enabled_; }
+  std::uint16_t latched_flags() const { return latched_; }
+
+ private:
+  struct StateSlot {
+    double com = 0.0, com_vel = 0.0;
+    std::int64_t rx_ns = 0;
+    bool fresh = false;  // a usable frame since the previous tick
+  };
+  struct AccelSlot {
+    double value[2] = {0.0, 0.0};
+    std::int64_t rx_ns = 0;
+    bool present = false;
+    bool e2e_failed = false;
+  };
+
+  void enter_safe(std::uint16_t cause) {
+    latched_ |= cause;
+    if (!safe_) ++counters_.safe_mode_entries;
+    safe_ = true;
+  }
+
+  void on_supervisor(proto::SupervisorCommand c, std::int64_t now) {
+    ++counters_.supervisor_commands;
+    switch (c) {
+      case proto::SupervisorCommand::Enable: enabled_ = true; break;
+      case proto::SupervisorCommand::Disable: enabled_ = false; break;
+      case proto::SupervisorCommand::ResetFaults:
+        safe_ = false;
+        latched_ = 0;
+        sched_.clear_consecutive();
+        for (StateSlot& st : state_) st.rx_ns = now;  // the stale timer restarts
+        ++counters_.resets;
+        break;
+    }
+  }
+
+  void drain(std::int64_t now, std::uint16_t& flags) {
+    hal::TimestampedFrame f;
+    // Bounded: a babbling node cannot hold the tick (the backend's queue is finite too).
+    for (int budget = 0; budget < 256; ++budget) {
+      const hal::ReceiveResult r = bus_.receive(f);
+      if (r == hal::ReceiveResult::Empty) break;
+      if (r == hal::ReceiveResult::Error) {
+        ++counters_.receive_errors;
+        break;
+      }
+      ++counters_.frames_received;
+      proto::DecodedFrame d;
+      const proto::RxVerdict v = rx_.receive(f, d);
+      if (!v.usable()) {
+        ++counters_.frames_rejected;
+        flags |= kFaultRxRejected;
+        // A corrupted accelerometer frame taints its source until its next good frame.
+        proto::Message m;
+        if (v.status == proto::DecodeStatus::CrcMismatch && proto::message_for_id(settings_.protocol, f.frame.id, m) &&
+            proto::index(m) >= proto::index(proto::Message::SurfaceAccel0) &&
+            proto::index(m) < proto::index(proto::Message::SurfaceAccel0) + kMaxAccelSources)
+          accel_[proto::index(m) - proto::index(proto::Message::SurfaceAccel0)].e2e_failed = true;
+        continue;
+      }
+      ++counters_.frames_usable;
+      proto::RobotStateMsg st;
+      proto::SurfaceAccelMsg ac;
+      proto::SupervisorCommandMsg sc;
+      if (proto::unpack(d, st)) {
+        StateSlot& s = state_[st.axis == proto::Axis::X ? 0 : 1];
+        s.com = st.com_position_m;
+        s.com_vel = st.com_velocity_mps;
+        s.rx_ns = f.rx_time_ns;
+        s.fresh = true;
+      } else if (proto::unpack(d, ac)) {
+        if (ac.sensor < kMaxAccelSources) {
+          AccelSlot& s = accel_[ac.sensor];
+          s.value[0] = ac.accel_x_mps2;
+          s.value[1] = ac.accel_y_mps2;
+          s.rx_ns = f.rx_time_ns;
+          s.present = true;
+          s.e2e_failed = false;
+        }
+      } else if (proto::unpack(d, sc)) {
+        on_supervisor(sc.command, now);
+      }
+    }
+    rx_.poll(now);
+  }
+
+  bool send(const hal::CanFrame& f, std::uint16_t& flags) {
+    if (bus_.send(f) == hal::SendResult::Sent) return true;
+    ++counters_.send_failures;
+    flags |= kFaultSendFailed;
+    return false;
+  }
+
+  void run_tick(std::int64_t k, std::int64_t now) {
+    ++counters_.ticks;
+    std::uint16_t flags = pending_flags_;
+    pending_flags_ = 0;
+    report_ = TickReport{};
+    report_.k = k;
+    report_.release_ns = sched_.release_ns(k);
+
+    // Bus health first: a bus-off controller gets its recovery attempts whatever else happens.
+    const hal::BusState bs = bus_.state();
+    if (bs == hal::BusState::BusOff || bs == hal::BusState::Down) {
+      flags |= kFaultBusOff;
+      if (bus_off_ticks_++ % settings_.bus_recovery_every == 0) {
+        ++counters_.recovery_attempts;
+        if (bus_.recover()) ++counters_.recoveries;
+      }
+      ++counters_.bus_off_ticks;
+    } else {
+      bus_off_ticks_ = 0;
+    }
+
+    drain(now, flags);
+
+    for (int a = 0; a < 2; ++a) {
+      // Fusion.
+      AccelSample samples[kMaxAccelSources];
+      for (std::size_t i = 0; i < settings_.accel_sources; ++i) {
+        const AccelSlot& s = accel_[i];
+        samples[i].present = true;  // a configured source that never spoke is stale
+        samples[i].value = s.value[a];
+        samples[i].fresh = s.present && now - s.rx_ns <= settings_.accel_max_age_ns;
+        samples[i].e2e_failed = s.e2e_failed;
+      }
+      const FusionResult fr = fuse(samples, settings_.accel_sources, settings_.fusion, fusion_counters_[a]);
+      if (fr.excluded > 0) flags |= kFaultAccelExcluded;
+      report_.sources_used[a] = fr.used;
+      AxisMeasurement<double> m;
+      m.com = state_[a].com;
+      m.com_vel = state_[a].com_vel;
+      if (fr.ok()) {
+        m.surface_acc = fr.value;
+        last_acc_[a] = fr.value;
+      } else {
+        m.surface_acc = last_acc_[a];
+        m.surface_acc_unknown = true;
+        flags |= kFaultAccelUnknown;
+        ++counters_.accel_unknown_ticks;
+      }
+      report_.measurement[a] = m;
+
+      // Robot state and the controller.
+      double cmd = last_cmd_[a];
+      if (!state_[a].fresh) {
+        flags |= kFaultStateStale;
+        ++counters_.state_stale_ticks;
+        if (now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
+      } else if (!safe_) {
+        AxisTickOutput<double> out;
+        const Status st = ctrl_[a].tick(k, m, out);
+        if (st == Status::Ok) {
+          out_[a] = out;
+          report_.ran[a] = true;
+          report_.outcome[a] = out.outcome;
+          cmd = out.zmp;
+          if (out.fallback()) {
+            flags |= kFaultFallback;
+            ++counters_.fallback_ticks;
+          }
+          if (out.outcome == TickOutcome::CentreHeld) {
+            flags |= kFaultCentreHeld;
+            ++counters_.centre_hold_ticks;
+          }
+        } else {
+          flags |= kFaultNonFinite;
+          ++counters_.non_finite_ticks;
+        }
+      }
+      state_[a].fresh = false;
+      if (safe_) cmd = ctrl_[a].formulation().region_centre(k);
+      last_cmd_[a] = cmd;
+      report_.zmp[a] = cmd;
+    }
+    if (safe_) {
+      flags |= kFaultSafeMode;
+      ++counters_.safe_mode_ticks;
+    }
+    if (!enabled_) {
+      flags |= kFaultDisabled;
+      ++counters_.disabled_ticks;
+    }
+    flags |= latched_;
+
+    hal::CanFrame f;
+    if (enabled_) {
+      proto::ZmpSetpointMsg sp;
+      sp.x_m = report_.zmp[0];
+      sp.y_m = report_.zmp[1];
+      if (proto::encode(settings_.protocol, sp, tx_.take(proto::Message::ZmpSetpoint), f) == proto::EncodeStatus::Ok) {
+        report_.setpoint_sent = send(f, flags);
+        if (report_.setpoint_sent) ++counters_.setpoints_sent;
+      } else {
+        ++counters_.encode_failures;
+      }
+    }
+    report_.flags = flags;
+    report_.mode = !enabled_ ? proto::ControllerMode::Disabled
+                   : safe_   ? proto::ControllerMode::Faulted
+                   : (flags & ~(kFaultRxRejected | kFaultAccelExcluded)) != 0 ? proto::ControllerMode::Degraded
+                                                                                : proto::ControllerMode::Enabled;
+    proto::ControllerStatusMsg status;
+    status.mode = report_.mode;
+    status.fault_flags = flags;
+    const int it0 = report_.ran[0] ? out_[0].solve.iterations : 0;
+    const int it1 = report_.ran[1] ? out_[1].solve.iterations : 0;
+    status.iterations = static_cast<std::uint32_t>(it0 > it1 ? it0 : it1);
+    status.solve_time_us = static_cast<std::uint32_t>(last_compute_us());
+    if (proto::encode(settings_.protocol, status, tx_.take(proto::Message::ControllerStatus), f) ==
+        proto::EncodeStatus::Ok) {
+      if (send(f, flags)) ++counters_.status_sent;
+    } else {
+      ++counters_.encode_failures;
+    }
+    if (counters_.ticks % settings_.counters_every == 0) {
+      proto::ControllerCountersMsg cm;
+      cm.deadline_overruns = saturate32(sched_.counters().overruns);
+      cm.bound_violations = saturate32(ctrl_[0].counters().bound_violations + ctrl_[1].counters().bound_violations);
+      if (proto::encode(settings_.protocol, cm, tx_.take(proto::Message::ControllerCounters), f) ==
+          proto::EncodeStatus::Ok) {
+        if (send(f, flags)) ++counters_.counters_sent;
+      } else {
+        ++counters_.encode_failures;
+      }
+    }
+    report_.flags = flags;
+  }
+
+  // The status frame carries the previous tick's compute time (this one's is not over yet).
+  std::int64_t last_compute_us() const {
+    const std::int64_t us = prev_compute_ns_ / 1000;
+    return us < 0 ? 0 : (us > 1000000 ? 1000000 : us);
+  }
+  static std::uint32_t saturate32(std::uint64_t v) { return v > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(v); }
+
+  hal::CanBus& bus_;
+  hal::MonotonicClock& clock_;
+  const hal::MonotonicClock& timing_;
+  LoopSettings settings_{};
+  Controller ctrl_[2]{};
+  AxisTickOutput<double> out_[2]{};
+  proto::ProtocolReceiver rx_{};
+  proto::SenderCounters tx_{};
+  FixedRateScheduler sched_{};
+  StateSlot state_[2]{};
+  AccelSlot accel_[kMaxAccelSources]{};
+  double last_cmd_[2] = {0.0, 0.0};
+  double last_acc_[2] = {0.0, 0.0};
+  FusionCounters fusion_counters_[2]{};
+  LoopCounters counters_{};
+  ComputeStats compute_{};
+  TickReport report_{};
+  std::int64_t prev_compute_ns_ = 0;
+  std::uint64_t bus_off_ticks_ = 0;
+  Status controller_status_ = Status::NotConfigured;
+  std::uint16_t latched_ = 0;
+  std::uint16_t pending_flags_ = 0;
+  bool enabled_ = false;
+  bool safe_ = false;
+  bool configured_ = false;
+};
+
+}  // namespace cmpc::fw

@@ -1,0 +1,64 @@
+// The plant node: the simulator's plant (lip_plant.hpp's RK4) and scenario (surface_motion.hpp) on
+// both axes behind a CAN bus. Each period it publishes the robot state and the accelerometers
+// (several, with noise, bias and dropouts when asked) at t_k, takes the latest ZMP setpoint and
+// integrates over [t_k, t_k + dt) with it held. Used by cmpc-plant (SocketCAN) and cmpc-sil
+// (in-memory bus, lock-step).
+#pragma once
+#include <cstdint>
+
+#include "cmpc_hal/can_bus.hpp"
+#include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_sil/host_config.hpp"
+#include "cmpc_sim/lip_plant.hpp"
+#include "cmpc_sim/surface_motion.hpp"
+#include "cmpc_tools/splitmix64.hpp"
+
+namespace cmpc::sil {
+
+struct PlantCounters {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t send_failures = 0;
+  std::uint64_t encode_failures = 0;
+  std::uint64_t accel_dropouts = 0;
+  std::uint64_t setpoints = 0;      // usable setpoint frames received
+  std::uint64_t rx_rejected = 0;    // frames failing decode or E2E
+  std::uint64_t periods_without_setpoint = 0;
+};
+
+class PlantNode {
+ public:
+  PlantNode(const HostConfig& c, hal::CanBus& bus);
+
+  // Sends RobotStateX, RobotStateY and the accelerometers for tick k (t_k = k dt).
+  void publish(std::int64_t k);
+  // Drains the bus; the latest usable ZmpSetpoint becomes the applied ZMP. True when one came.
+  bool consume(std::int64_t now_ns);
+  // Integrates both axes over [t_k, t_k + dt) with the applied ZMP held.
+  void advance(std::int64_t k);
+
+  const sim::PlantState& state(int axis) const { return x_[axis & 1]; }
+  double surface_acc(int axis, double t) const { return motion_[axis & 1].acceleration(t); }
+  double applied_zmp(int axis) const { return zmp_[axis & 1]; }
+  double dt() const { return dt_; }
+  const PlantCounters& counters() const { return counters_; }
+  // Sends one supervisor command (the plant node doubles as the supervisor in host runs).
+  bool send_supervisor(proto::SupervisorCommand c);
+
+ private:
+  double gaussian();
+
+  hal::CanBus& bus_;
+  proto::ProtocolConfig protocol_;
+  PlantOptions opt_;
+  sim::SurfaceMotion motion_[2];
+  sim::PlantState x_[2];
+  double zmp_[2] = {0.0, 0.0};
+  double dt_ = 0.01, omega_ = 1.0;
+  int substeps_ = 10;
+  tools::SplitMix64 rng_;
+  proto::SenderCounters tx_{};
+  proto::ProtocolReceiver rx_;
+  PlantCounters counters_{};
+};
+
+}  // namespace cmpc::sil

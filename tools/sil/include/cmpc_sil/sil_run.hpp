@@ -1,0 +1,61 @@
+// Software in the loop: the firmware loop (firmware/, unchanged) and the plant node in one
+// process, in lock-step over the in-memory bus with a FakeClock: tick k publishes the plant at
+// t_k, runs one firmware tick, applies the setpoint and integrates to t_{k+1}. No sleeping; the
+// tick compute time is measured on a real clock.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cmpc_fw/control_loop.hpp"
+#include "cmpc_hal/memory_bus.hpp"
+#include "cmpc_sil/host_config.hpp"
+#include "cmpc_sil/plant_node.hpp"
+#include "cmpc_sim/closed_loop.hpp"
+
+namespace cmpc::sil {
+
+// A scripted event at the start of tick k (before the plant publishes).
+struct SilEvent {
+  enum class Kind { StopPlant, BusOff, Supervisor, InjectPlant, StallFirmware };
+  std::int64_t k = 0;
+  Kind kind = Kind::StopPlant;
+  std::int64_t param = 0;  // ns for StopPlant / BusOff / StallFirmware; fault param for InjectPlant
+  proto::SupervisorCommand command = proto::SupervisorCommand::ResetFaults;
+  hal::FaultKind fault = hal::FaultKind::Drop;
+};
+
+struct SilOptions {
+  hal::FaultConfig faults{};      // random faults of the in-memory bus (rates 0: none)
+  std::vector<SilEvent> events;
+  bool timing = true;             // false: solve_us 0 in the CSVs (byte-identical reruns)
+  std::string out_dir;            // empty: nothing written
+  bool keep_reports = true;
+};
+
+struct SilResult {
+  sim::ControllerId controller = sim::ControllerId::C1;
+  std::vector<sim::AxisRunResult> runs;  // x, y
+  std::vector<fw::TickReport> reports;
+  fw::LoopCounters loop{};
+  fw::FusionCounters fusion[2]{};
+  fw::ScheduleCounters schedule{};
+  cmpc::AxisCounters axis_counters[2]{};
+  PlantCounters plant{};
+  hal::MemoryBusStats bus{};
+  hal::CanBusStats fw_bus{}, plant_bus{};
+  std::array<proto::E2eCounters, proto::kMessageCount> fw_e2e{};
+  std::uint64_t faults_logged = 0;
+  std::uint16_t flags_seen = 0;  // OR over every tick
+  std::int64_t ticks = 0;
+  std::int64_t compute_median_ns = 0, compute_p99_ns = 0, compute_max_ns = 0;
+  std::uint64_t iteration_cap_hits = 0;
+  std::vector<std::string> files;
+};
+
+// Runs one controller (C1 or C2) on both axes. Throws std::runtime_error on an unsupported
+// horizon or a configuration the loop refuses.
+SilResult run_sil(const HostConfig& c, sim::ControllerId id, const SilOptions& o);
+
+}  // namespace cmpc::sil

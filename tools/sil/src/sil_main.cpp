@@ -1,0 +1,127 @@
+// cmpc-sil: the firmware loop and the plant node in one process, lock-step over the in-memory bus.
+// Exit codes: 0 done, 1 the run failed (I/O, unsupported horizon), 2 bad option or config.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cmpc_sil/sil_run.hpp"
+#include "cmpc_sim/scenario_runner.hpp"
+
+namespace {
+
+bool parse_fault(const std::string& s, cmpc::hal::FaultConfig& fc) {
+  const std::size_t eq = s.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string kind = s.substr(0, eq), rate = s.substr(eq + 1);
+  char* end = nullptr;
+  const unsigned long ppm = std::strtoul(rate.c_str(), &end, 10);
+  if (rate.empty() || *end != '\0' || ppm > 1000000) return false;
+  for (std::size_t k = 0; k < cmpc::hal::kFaultKindCount; ++k) {
+    const auto fk = static_cast<cmpc::hal::FaultKind>(k);
+    if (kind == cmpc::hal::to_string(fk)) {
+      fc.rate(fk) = static_cast<std::uint32_t>(ppm);
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cmpc-sil: firmware loop + plant node, lock-step over the in-memory CAN bus"};
+  std::string config, out;
+  std::vector<std::string> sets, faults;
+  std::uint64_t seed = 1;
+  bool no_timing = false, help_config = false;
+  app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
+  app.add_option("--set", sets, "section.key=value (also firmware.* and plant.*, see --help-config)");
+  app.add_option("--out", out, "output directory: <scenario>_<controller>_<axis>.csv and bus.log");
+  app.add_option("--fault", faults, "KIND=PPM random fault of the in-memory bus (drop, delay, corrupt, reorder, "
+                                    "duplicate, sender_stopped, bus_off), repeatable");
+  app.add_option("--fault-seed", seed, "seed of the fault stream");
+  app.add_flag("--no-timing", no_timing, "write solve_us as 0");
+  app.add_flag("--help-config", help_config, "list the firmware.* and plant.* keys");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
+    return 2;
+  }
+  if (help_config) {
+    std::cout << cmpc::sil::host_keys_help();
+    return 0;
+  }
+  if (out.empty()) {
+    std::fprintf(stderr, "cmpc-sil: --out DIR is required\n");
+    return 2;
+  }
+  cmpc::sil::SilOptions o;
+  o.faults.seed = seed;
+  o.faults.delay_min_ns = 1000000;
+  o.faults.delay_max_ns = 5000000;
+  o.faults.stop_ns = 30000000;
+  o.faults.bus_off_ns = 20000000;
+  o.faults.min_gap_frames = 20;
+  for (const std::string& f : faults)
+    if (!parse_fault(f, o.faults)) {
+      std::fprintf(stderr, "cmpc-sil: --fault %s: expected KIND=PPM with a known kind and 0 <= PPM <= 1000000\n", f.c_str());
+      return 2;
+    }
+  o.timing = !no_timing;
+  o.out_dir = out;
+  cmpc::sil::HostConfig hc;
+  try {
+    hc = cmpc::sil::load_host_config(config, sets);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
+    return 2;
+  }
+  try {
+    for (cmpc::sim::ControllerId id : cmpc::sim::selected_controllers(hc.sim)) {
+      cmpc::sil::SilOptions oi = o;
+      if (cmpc::sim::selected_controllers(hc.sim).size() > 1) oi.out_dir = out;  // names carry the controller
+      const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, oi);
+      if (cmpc::sim::selected_controllers(hc.sim).size() > 1)
+        std::filesystem::rename(out + "/bus.log", out + "/bus_" + cmpc::sim::to_string(id) + ".log");
+      std::uint64_t injected = 0;
+      for (std::uint64_t n : r.bus.faults) injected += n;
+      std::uint64_t corrupted = 0, repeated = 0, lost = 0, stale = 0;
+      for (const auto& e : r.fw_e2e) {
+        corrupted += e.corrupted;
+        repeated += e.repeated;
+        lost += e.lost;
+        stale += e.stale_events;
+      }
+      std::printf("%s: %lld ticks; tick compute median %.1f us, p99 %.1f us, max %.1f us; iteration-cap hits %llu\n",
+                  cmpc::sim::to_string(id), static_cast<long long>(r.ticks), static_cast<double>(r.compute_median_ns) / 1000.0,
+                  static_cast<double>(r.compute_p99_ns) / 1000.0, static_cast<double>(r.compute_max_ns) / 1000.0,
+                  static_cast<unsigned long long>(r.iteration_cap_hits));
+      std::printf("%s: faults injected %llu (", cmpc::sim::to_string(id), static_cast<unsigned long long>(injected));
+      for (std::size_t k = 0; k < cmpc::hal::kFaultKindCount; ++k)
+        std::printf("%s%s %llu", k ? ", " : "", cmpc::hal::to_string(static_cast<cmpc::hal::FaultKind>(k)),
+                    static_cast<unsigned long long>(r.bus.faults[k]));
+      std::printf("); detected: corrupted %llu, repeated %llu, lost %llu, stale events %llu, stale-state ticks %llu, "
+                  "accel-unknown ticks %llu, bus-off ticks %llu, safe-mode entries %llu\n",
+                  static_cast<unsigned long long>(corrupted), static_cast<unsigned long long>(repeated),
+                  static_cast<unsigned long long>(lost), static_cast<unsigned long long>(stale),
+                  static_cast<unsigned long long>(r.loop.state_stale_ticks),
+                  static_cast<unsigned long long>(r.loop.accel_unknown_ticks),
+                  static_cast<unsigned long long>(r.loop.bus_off_ticks),
+                  static_cast<unsigned long long>(r.loop.safe_mode_entries));
+      for (const auto& a : r.runs)
+        std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis),
+                    a.failed ? ("first infeasible tick " + std::to_string(a.fail_tick)).c_str() : "feasible at every tick");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

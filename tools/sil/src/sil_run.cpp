@@ -1,0 +1,192 @@
+#include "cmpc_sil/sil_run.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "cmpc_hal/fake_clock.hpp"
+#include "cmpc_sil/candump.hpp"
+#include "cmpc_sil/host_clock.hpp"
+#include "cmpc_sim/scenario_runner.hpp"
+
+namespace cmpc::sil {
+
+namespace {
+
+// A FakeClock the test can stall: the next now_ns() after a stall reads later, as if the tick's
+// compute had taken that long.
+class StallableClock final : public hal::MonotonicClock {
+ public:
+  std::int64_t now_ns() const override { return now_ + pending_; }
+  bool sleep_until(std::int64_t deadline_ns) override {
+    now_ += pending_;
+    pending_ = 0;
+    if (deadline_ns > now_) now_ = deadline_ns;
+    return true;
+  }
+  void set(std::int64_t t) {
+    now_ += pending_;
+    pending_ = 0;
+    if (t > now_) now_ = t;
+  }
+  void stall(std::int64_t ns) { pending_ += ns; }
+
+ private:
+  std::int64_t now_ = 0;
+  std::int64_t pending_ = 0;
+};
+
+template <typename Controller>
+SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& o) {
+  StallableClock clock;
+  SteadyClock timing;
+  auto bus = std::make_unique<hal::MemoryBus>(clock, 3, o.faults);
+  hal::MemoryBusNode& fw_node = bus->node(0);
+  hal::MemoryBusNode& plant_node = bus->node(1);
+  hal::MemoryBusNode& logger = bus->node(2);
+  auto loop = std::make_unique<fw::ControlLoop<Controller>>(fw_node, clock, timing);
+  const fw::LoopStatus ls = loop->configure(c.loop);
+  if (ls != fw::LoopStatus::Ok)
+    throw std::runtime_error(std::string("firmware refused the configuration: ") + fw::to_string(ls) +
+                             (ls == fw::LoopStatus::ControllerRefused ? std::string(" (") + to_string(loop->controller_status()) + ")" : ""));
+  PlantNode plant(c, plant_node);
+  loop->start_at(0);
+
+  std::unique_ptr<CandumpWriter> log;
+  if (!o.out_dir.empty()) {
+    std::filesystem::create_directories(o.out_dir);
+    log = std::make_unique<CandumpWriter>(o.out_dir + "/bus.log", "vcan0");
+  }
+  auto drain_logger = [&] {
+    hal::TimestampedFrame f;
+    while (logger.receive(f) == hal::ReceiveResult::Frame)
+      if (log) log->write(f);
+  };
+
+  SilResult res;
+  res.controller = id;
+  const double dt = c.sim.dt();
+  const std::int64_t period = loop->period_ns();
+  const auto ticks = static_cast<std::int64_t>(std::llround(c.sim.run_duration() / dt));
+  for (int a = 0; a < 2; ++a) {
+    sim::AxisRunResult r;
+    r.controller = id;
+    r.axis = a == 0 ? Axis::X : Axis::Y;
+    r.bounds = c.loop.axis[a].bounds;
+    r.ticks.reserve(static_cast<std::size_t>(ticks));
+    res.runs.push_back(std::move(r));
+  }
+  if (o.keep_reports) res.reports.reserve(static_cast<std::size_t>(ticks));
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    clock.set(k * period);
+    for (const SilEvent& e : o.events) {
+      if (e.k != k) continue;
+      switch (e.kind) {
+        case SilEvent::Kind::StopPlant: bus->stop_sender(1, e.param); break;
+        case SilEvent::Kind::BusOff: bus->force_bus_off(0, e.param); break;
+        case SilEvent::Kind::Supervisor: (void)plant.send_supervisor(e.command); break;
+        case SilEvent::Kind::InjectPlant: bus->inject_next(1, e.fault, e.param); break;
+        case SilEvent::Kind::StallFirmware: clock.stall(e.param); break;
+      }
+    }
+    const double t = static_cast<double>(k) * dt;
+    sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
+    plant.publish(k);
+    drain_logger();
+    const fw::TickReport& rep = loop->step();
+    drain_logger();
+    // The plant reads at the end of the period; stalls and delays have played out by then.
+    plant.consume(clock.now_ns());
+    res.flags_seen = static_cast<std::uint16_t>(res.flags_seen | rep.flags);
+    if (o.keep_reports) res.reports.push_back(rep);
+    for (int a = 0; a < 2; ++a) {
+      sim::AxisRunResult& r = res.runs[static_cast<std::size_t>(a)];
+      sim::TickRecord tr;
+      tr.t = t;
+      tr.zmp = plant.applied_zmp(a);
+      tr.com = measured[a].com;
+      tr.com_vel = measured[a].com_vel;
+      tr.surface_acc = plant.surface_acc(a, t);
+      tr.solve_us = o.timing ? static_cast<double>(rep.compute_ns) / 1000.0 : 0.0;
+      if (rep.ran[a]) {
+        const AxisTickOutput<double>& out = loop->output(a);
+        tr.dcm = out.terms.dcm;
+        tr.feasible = out.feasible();
+        tr.fallback = out.fallback();
+        tr.outcome = out.outcome;
+        tr.closed_form_feasible = out.terms.feasibility.feasible;
+        tr.status = out.solve.status;
+        tr.iterations = out.solve.iterations;
+        tr.feasibility_margin = out.terms.feasibility.margin;
+        tr.b_u = out.terms.b[0];
+        tr.b_l = out.terms.b[1];
+        tr.region_lo = loop->controller(a).last_qp().lb(0);
+        tr.region_hi = loop->controller(a).last_qp().ub(0);
+        tr.kkt = out.solve.kkt.max();
+        tr.bound_violation = out.terms.bound_violation;
+        if (out.fallback()) ++r.fallback_ticks;
+        if (out.solve.status != SolveStatus::Optimal) ++r.unsolved_ticks;
+        if (tr.closed_form_feasible != tr.feasible) ++r.solver_disagreements;
+        ++r.outcome_ticks[static_cast<int>(out.outcome)];
+        if (out.fallback() && !r.failed) {
+          r.failed = true;
+          r.fail_tick = k;
+          r.fail_time = t;
+        }
+      }
+      r.ticks.push_back(tr);
+      r.ticks_run = k + 1;
+    }
+    plant.advance(k);
+  }
+  drain_logger();
+  res.ticks = ticks;
+  res.loop = loop->counters();
+  res.fusion[0] = loop->fusion_counters(0);
+  res.fusion[1] = loop->fusion_counters(1);
+  res.schedule = loop->schedule();
+  for (int a = 0; a < 2; ++a) {
+    res.axis_counters[a] = loop->controller(a).counters();
+    res.iteration_cap_hits += res.axis_counters[a].iteration_cap_hits;
+  }
+  res.plant = plant.counters();
+  res.bus = bus->stats();
+  res.fw_bus = fw_node.stats();
+  res.plant_bus = plant_node.stats();
+  for (std::size_t m = 0; m < proto::kMessageCount; ++m)
+    res.fw_e2e[m] = loop->receiver().monitor(static_cast<proto::Message>(m)).counters();
+  res.faults_logged = bus->fault_count();
+  res.compute_median_ns = loop->compute().quantile_ns(0.5);
+  res.compute_p99_ns = loop->compute().quantile_ns(0.99);
+  res.compute_max_ns = loop->compute().max_ns();
+
+  if (!o.out_dir.empty()) {
+    const std::string scen = sim::to_string(c.sim.scenario.kind);
+    for (Axis axis : sim::moving_axes(c.sim)) {
+      const sim::AxisRunResult& r = res.runs[axis == Axis::X ? 0 : 1];
+      const std::string name = scen + "_" + sim::to_string(id) + "_" + sim::axis_name(axis) + ".csv";
+      sim::write_trace_csv(o.out_dir + "/" + name, r);
+      res.files.push_back(name);
+    }
+    log->close();
+    res.files.push_back("bus.log");
+  }
+  return res;
+}
+
+}  // namespace
+
+SilResult run_sil(const HostConfig& c, sim::ControllerId id, const SilOptions& o) {
+  if (c.sim.n != 1 && id == sim::ControllerId::C1)
+    throw std::runtime_error("cmpc-sil runs C1 with n = 1 only (horizon.n = " + std::to_string(c.sim.n) + ")");
+  if (id == sim::ControllerId::C1) {
+    if (c.sim.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, id, o);
+    if (c.sim.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, id, o);
+  } else {
+    if (c.sim.N == 100) return run_with<RegularAxisController<double, 100>>(c, id, o);
+    if (c.sim.N == 20) return run_with<RegularAxisController<double, 20>>(c, id, o);
+  }
+  throw std::runtime_error("cmpc-sil supports horizon.N = 20 or 100 (got " + std::to_string(c.sim.N) + ")");
+}
+
+}  // namespace cmpc::sil
