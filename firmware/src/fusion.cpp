@@ -43,16 +43,14 @@ FusionResult fuse(const AccelSample* samples, std::size_t count, const FusionSet
     }
     ++r.excluded;
   }
-  // Consistency: each candidate against the median of the others. With two sources that
-  // disagree neither can be told right, so both are kept only when they agree.
+  // Consistency: a candidate farther than the band from the candidates' median is an outlier.
+  // A single outlier cannot move the median of three or more far; with two sources that disagree
+  // the median is their mean and neither can be told right, so both are left out.
   double kept[kMaxAccelSources] = {0.0, 0.0, 0.0, 0.0};
   std::size_t m = 0;
+  const double centre = median_of(cand, n);
   for (std::size_t i = 0; i < n; ++i) {
-    double others[kMaxAccelSources] = {0.0, 0.0, 0.0, 0.0};
-    std::size_t k = 0;
-    for (std::size_t j = 0; j < n; ++j)
-      if (j != i) others[k++] = cand[j];
-    if (k == 0 || abs_of(cand[i] - median_of(others, k)) <= s.band) {
+    if (abs_of(cand[i] - centre) <= s.band) {
       kept[m++] = cand[i];
     } else {
       ++c.excluded_band;

@@ -180,14 +180,27 @@ class ControlLoop {
 
   // Waits for the next release and runs one tick. Returns the tick's report.
   const TickReport& step() {
+    wait_release();
+    run_released();
+    return complete();
+  }
+
+  // step() in its three phases, for a port that sleeps or measures differently, and for tests
+  // that make a tick take time on a fake clock between run_released() and complete().
+  std::int64_t wait_release() {
     const std::uint64_t missed_before = sched_.counters().missed_periods;
-    const std::int64_t k = sched_.wait(clock_);
+    released_ = sched_.wait(clock_);
     if (sched_.counters().missed_periods != missed_before) pending_flags_ |= kFaultOverrun;
+    return released_;
+  }
+  void run_released() {
     const std::int64_t t0 = timing_.now_ns();
-    run_tick(k, clock_.now_ns());
+    run_tick(released_, clock_.now_ns());
     report_.compute_ns = timing_.now_ns() - t0;
     compute_.add(report_.compute_ns);
     prev_compute_ns_ = report_.compute_ns;
+  }
+  const TickReport& complete() {
     if (sched_.finish(clock_.now_ns())) {
       pending_flags_ |= kFaultOverrun;
       if (settings_.overrun_limit > 0 && sched_.counters().consecutive_overruns >= settings_.overrun_limit)
@@ -463,6 +476,7 @@ class ControlLoop {
   ComputeStats compute_{};
   TickReport report_{};
   std::int64_t prev_compute_ns_ = 0;
+  std::int64_t released_ = 0;
   std::uint64_t bus_off_ticks_ = 0;
   Status controller_status_ = Status::NotConfigured;
   std::uint16_t latched_ = 0;

@@ -1,7 +1,7 @@
 // Fusion of up to four surface accelerometers, one axis at a time: the median of the sources that
 // are fresh, in range and consistent. A source is excluded (and counted, by reason) when it is
 // stale, its last frame failed the E2E checks, its value is out of range, or it lies farther than
-// `band` from the median of the other candidates. No heap, no OS, O(sources^2).
+// `band` from the median of the candidates. No heap, no OS, O(sources^2).
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -13,37 +13,16 @@ namespace cmpc::sil {
 
 namespace {
 
-// A FakeClock the test can stall: the next now_ns() after a stall reads later, as if the tick's
-// compute had taken that long.
-class StallableClock final : public hal::MonotonicClock {
- public:
-  std::int64_t now_ns() const override { return now_ + pending_; }
-  bool sleep_until(std::int64_t deadline_ns) override {
-    now_ += pending_;
-    pending_ = 0;
-    if (deadline_ns > now_) now_ = deadline_ns;
-    return true;
-  }
-  void set(std::int64_t t) {
-    now_ += pending_;
-    pending_ = 0;
-    if (t > now_) now_ = t;
-  }
-  void stall(std::int64_t ns) { pending_ += ns; }
-
- private:
-  std::int64_t now_ = 0;
-  std::int64_t pending_ = 0;
-};
-
 template <typename Controller>
 SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& o) {
-  StallableClock clock;
-  SteadyClock timing;
+  hal::FakeClock clock(0);
+  SteadyClock steady;
+  const hal::MonotonicClock& timing = o.timing_clock ? *o.timing_clock : steady;
   auto bus = std::make_unique<hal::MemoryBus>(clock, 3, o.faults);
   hal::MemoryBusNode& fw_node = bus->node(0);
   hal::MemoryBusNode& plant_node = bus->node(1);
   hal::MemoryBusNode& logger = bus->node(2);
+  std::int64_t stall_ns = 0;
   auto loop = std::make_unique<fw::ControlLoop<Controller>>(fw_node, clock, timing);
   const fw::LoopStatus ls = loop->configure(c.loop);
   if (ls != fw::LoopStatus::Ok)
@@ -86,14 +65,18 @@ SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& 
         case SilEvent::Kind::BusOff: bus->force_bus_off(0, e.param); break;
         case SilEvent::Kind::Supervisor: (void)plant.send_supervisor(e.command); break;
         case SilEvent::Kind::InjectPlant: bus->inject_next(1, e.fault, e.param); break;
-        case SilEvent::Kind::StallFirmware: clock.stall(e.param); break;
+        case SilEvent::Kind::StallFirmware: stall_ns = e.param; break;
       }
     }
     const double t = static_cast<double>(k) * dt;
     sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
     plant.publish(k);
     drain_logger();
-    const fw::TickReport& rep = loop->step();
+    loop->wait_release();
+    loop->run_released();
+    clock.advance(stall_ns);  // a tick that took this long on the schedule's clock
+    stall_ns = 0;
+    const fw::TickReport& rep = loop->complete();
     drain_logger();
     // The plant reads at the end of the period; stalls and delays have played out by then.
     plant.consume(clock.now_ns());

@@ -21,7 +21,8 @@ struct SilEvent {
   enum class Kind { StopPlant, BusOff, Supervisor, InjectPlant, StallFirmware };
   std::int64_t k = 0;
   Kind kind = Kind::StopPlant;
-  std::int64_t param = 0;  // ns for StopPlant / BusOff / StallFirmware; fault param for InjectPlant
+  std::int64_t param = 0;  // ns for StopPlant / BusOff / StallFirmware (the tick's extra duration);
+                           // fault param for InjectPlant
   proto::SupervisorCommand command = proto::SupervisorCommand::ResetFaults;
   hal::FaultKind fault = hal::FaultKind::Drop;
 };
@@ -32,6 +33,7 @@ struct SilOptions {
   bool timing = true;             // false: solve_us 0 in the CSVs (byte-identical reruns)
   std::string out_dir;            // empty: nothing written
   bool keep_reports = true;
+  const hal::MonotonicClock* timing_clock = nullptr;  // measures tick compute; null: steady_clock
 };
 
 struct SilResult {

@@ -1,0 +1,23 @@
+# Suites of the firmware loop (firmware/) and its host harness (tools/sil): one executable per
+# behaviour. The SIL-based ones need the simulator's library.
+cmpc_add_suite(firmware_scheduler test_scheduler.cpp)
+target_link_libraries(firmware_scheduler PRIVATE cmpc::firmware cmpc_hal_memory)
+cmpc_add_suite(firmware_fusion test_fusion.cpp)
+target_link_libraries(firmware_fusion PRIVATE cmpc::firmware)
+
+if(NOT TARGET cmpc_sil_lib)
+  return()
+endif()
+
+function(cmpc_add_fw_suite name)
+  cmpc_add_suite(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE cmpc_sil_lib)
+  target_compile_definitions(${name} PRIVATE CMPC_PAPER_CONFIG="${PROJECT_SOURCE_DIR}/config/paper.toml")
+endfunction()
+
+cmpc_add_fw_suite(firmware_sil_matches_sim test_sil_matches_sim.cpp)
+cmpc_add_fw_suite(firmware_degradations test_degradations.cpp)
+cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
+# Counts every malloc of its process: one executable of its own, with tests/core's counter.
+cmpc_add_fw_suite(firmware_loop_allocates_nothing test_loop_allocates_nothing.cpp ${PROJECT_SOURCE_DIR}/tests/core/allocation_counter.cpp)
+target_include_directories(firmware_loop_allocates_nothing PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

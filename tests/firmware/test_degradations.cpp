@@ -1,0 +1,267 @@
+// Every degradation of the loop, driven through the in-memory bus's fault injection in a cmpc-sil
+// run: it enters the stated mode, flags it, does not crash, and the counters add up.
+#include <cmath>
+#include <cstdint>
+
+#include "cmpc/disturbance_envelope.hpp"
+#include "fw_test_support.hpp"
+
+#include <CppUTest/TestHarness.h>
+// After TestHarness.h, which it needs.
+#include <CppUTest/MemoryLeakWarningPlugin.h>
+
+using cmpc::sil::SilEvent;
+using cmpc::sim::ControllerId;
+namespace fw = cmpc::fw;
+namespace proto = cmpc::proto;
+namespace hal = cmpc::hal;
+
+namespace {
+
+constexpr std::int64_t kMs = 1000000;
+
+hal::CanFilter only(proto::Message m) {
+  hal::CanFilter f;
+  f.id = proto::can_id(proto::ProtocolConfig{}, m);
+  f.mask = hal::CanFrame::kStandardIdMask;
+  return f;
+}
+
+SilEvent event(std::int64_t k, SilEvent::Kind kind, std::int64_t param = 0) {
+  SilEvent e;
+  e.k = k;
+  e.kind = kind;
+  e.param = param;
+  return e;
+}
+
+SilEvent supervisor(std::int64_t k, proto::SupervisorCommand c) {
+  SilEvent e = event(k, SilEvent::Kind::Supervisor);
+  e.command = c;
+  return e;
+}
+
+}  // namespace
+
+TEST_GROUP(Degradations){
+  // Host code (config loader statics) that CppUTest would report as leaks; LeakSanitizer checks.
+  void setup() override { MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads(); }
+  void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
+};
+
+TEST(Degradations, NoFreshAccelerationUsesTheFullBounds) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.faults.target = only(proto::Message::SurfaceAccel0);
+  o.faults.rate(hal::FaultKind::Drop) = 1000000;  // the only accelerometer never gets through
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  LONGS_EQUAL(static_cast<long>(r.ticks), static_cast<long>(r.bus.faults[0]));
+  CHECK_EQUAL(static_cast<std::uint64_t>(2 * r.ticks), r.loop.accel_unknown_ticks);
+  for (const fw::TickReport& t : r.reports) {
+    CHECK((t.flags & fw::kFaultAccelUnknown) != 0);
+    CHECK(t.measurement[0].surface_acc_unknown);
+    LONGS_EQUAL(0, t.sources_used[0]);
+    CHECK(t.setpoint_sent);
+    CHECK(t.mode == proto::ControllerMode::Degraded);
+  }
+  // C1's stability terms are those of a flat envelope at a_max (upper) and a_min (lower).
+  for (int a = 0; a < 2; ++a) {
+    const cmpc::AxisControllerParams<double>& p = hc.loop.axis[a];
+    const double omega = std::sqrt(p.model.g / p.model.l);
+    const auto up = cmpc::make_envelope(p.bounds, p.bounds.a_max).upper;
+    const auto lo = cmpc::make_envelope(p.bounds, p.bounds.a_min).lower;
+    const double bu = cmpc::envelope_integral(up, omega, p.horizon_time, p.tail);
+    const double bl = cmpc::envelope_integral(lo, omega, p.horizon_time, p.tail);
+    const cmpc::sim::TickRecord& last = r.runs[static_cast<std::size_t>(a)].ticks.back();
+    DOUBLES_EQUAL(bu, last.b_u, 1e-15);
+    DOUBLES_EQUAL(bl, last.b_l, 1e-15);
+  }
+}
+
+TEST(Degradations, CorruptedOrOutlyingAccelerometersAreExcluded) {
+  // Four sensors: sensor 2 is biased by 0.5 m/s^2 (an outlier every tick), sensor 0's frames are
+  // corrupted now and then; the median of the rest is used.
+  cmpc::sil::HostConfig hc = cmpc_fw_test::paper(
+      {"scenario.kind=sine", "firmware.accel_sources=4", "plant.accel_count=4", "plant.bias2=0.5"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.faults.target = only(proto::Message::SurfaceAccel0);
+  o.faults.rate(hal::FaultKind::Corrupt) = 200000;
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const std::uint64_t corrupt = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Corrupt)];
+  CHECK(corrupt > 5);
+  // Every corruption detected by the E2E CRC.
+  CHECK_EQUAL(corrupt, r.fw_e2e[proto::index(proto::Message::SurfaceAccel0)].corrupted);
+  for (int a = 0; a < 2; ++a) {
+    CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks), r.fusion[a].excluded_band);  // sensor 2, every tick
+    CHECK_EQUAL(corrupt, r.fusion[a].excluded_e2e);
+    // used + excluded = 4 sources every tick
+    CHECK_EQUAL(static_cast<std::uint64_t>(4 * r.ticks),
+                r.fusion[a].used + r.fusion[a].excluded_band + r.fusion[a].excluded_e2e + r.fusion[a].excluded_stale +
+                    r.fusion[a].excluded_range);
+  }
+  for (const fw::TickReport& t : r.reports) {
+    CHECK((t.flags & fw::kFaultAccelExcluded) != 0);
+    CHECK(t.sources_used[0] >= 1);
+  }
+  CHECK_EQUAL(0u, r.loop.accel_unknown_ticks);
+}
+
+TEST(Degradations, StaleStateHoldsThenSafeModeUntilReset) {
+  // The plant goes silent for 100 ms at tick 40; the loop holds its last setpoint, enters the
+  // safe mode after 50 ms and stays there after the plant is back, until ResetFaults at tick 90.
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {event(40, SilEvent::Kind::StopPlant, 100 * kMs),
+              supervisor(90, proto::SupervisorCommand::ResetFaults)};
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const auto& rep = r.reports;
+  CHECK_FALSE(rep[39].flags & fw::kFaultStateStale);
+  // Holding: the setpoint of tick 39 while the state is missing, before the safe mode.
+  CHECK(rep[40].flags & fw::kFaultStateStale);
+  DOUBLES_EQUAL(rep[39].zmp[0], rep[40].zmp[0], 0.0);
+  DOUBLES_EQUAL(rep[39].zmp[1], rep[43].zmp[1], 0.0);
+  CHECK_FALSE(rep[43].flags & fw::kFaultSafeMode);
+  std::int64_t entered = -1;
+  for (std::size_t k = 40; k < rep.size(); ++k)
+    if (rep[k].flags & fw::kFaultSafeMode) {
+      entered = static_cast<std::int64_t>(k);
+      break;
+    }
+  // Last state at 39 * 10 ms; stale more than 50 ms at tick 45.
+  LONGS_EQUAL(45, entered);
+  for (std::size_t k = 45; k < 90; ++k) {
+    CHECK(rep[k].mode == proto::ControllerMode::Faulted);
+    CHECK(rep[k].flags & fw::kFaultSafeByState);
+    CHECK_FALSE(rep[k].ran[0]);
+  }
+  CHECK(rep[60].setpoint_sent);
+  CHECK_FALSE(rep[60].flags & fw::kFaultStateStale);  // the plant is back: safe mode is latched
+  CHECK(rep[90].mode != proto::ControllerMode::Faulted);
+  CHECK(rep[91].ran[0]);
+  CHECK_FALSE(rep[91].flags & fw::kFaultSafeMode);
+  CHECK_EQUAL(1u, r.loop.safe_mode_entries);
+  CHECK_EQUAL(1u, r.loop.resets);
+  CHECK_EQUAL(45u, r.loop.safe_mode_ticks);
+  CHECK(r.loop.state_stale_ticks >= 2 * 10);
+}
+
+TEST(Degradations, SafeModeCommandsTheRegionCentre) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {event(20, SilEvent::Kind::StopPlant, 200 * kMs)};
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C2, o);
+  // The centre of the gait's support region at t_k, from core's plan.
+  cmpc::RegularAxisController<double, 100> ref;
+  CHECK(ref.configure(hc.loop.axis[1], hc.loop.gait, cmpc::Axis::Y, hc.loop.solver) == cmpc::Status::Ok);
+  int checked = 0;
+  for (const fw::TickReport& t : r.reports)
+    if (t.flags & fw::kFaultSafeMode) {
+      DOUBLES_EQUAL(ref.formulation().region_centre(t.k), t.zmp[1], 0.0);
+      ++checked;
+    }
+  CHECK(checked > 10);
+}
+
+TEST(Degradations, InfeasibleQpUsesTheFallbackFlagged) {
+  // The paper's random scenario makes C2 infeasible on x at tick 48.
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=random"});
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C2, cmpc_fw_test::quiet());
+  std::uint64_t fallbacks = 0;
+  for (const fw::TickReport& t : r.reports)
+    for (int a = 0; a < 2; ++a)
+      if (t.ran[a] && t.outcome[a] != cmpc::TickOutcome::HardSolved) {
+        ++fallbacks;
+        CHECK(t.flags & fw::kFaultFallback);
+        CHECK(t.mode == proto::ControllerMode::Degraded);
+      }
+  CHECK(fallbacks > 0);
+  CHECK_EQUAL(fallbacks, r.loop.fallback_ticks);
+  CHECK(r.reports[48].outcome[0] == cmpc::TickOutcome::InfeasibleFallback);
+  // Core's counters agree with the loop's: every fallback here is a closed-form infeasible tick.
+  CHECK_EQUAL(fallbacks, r.axis_counters[0].closed_form_infeasible + r.axis_counters[1].closed_form_infeasible);
+  CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks), r.axis_counters[0].ticks);
+}
+
+TEST(Degradations, OverrunsInARowEnterTheSafeMode) {
+  // Ticks 10, 11 and 30, 31, 32 take 12 ms of a 10 ms period (on the schedule's clock). Each starts
+  // late by the previous one's excess, none by a whole period: overruns, no missed periods.
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine", "firmware.overrun_limit=3"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {event(10, SilEvent::Kind::StallFirmware, 12 * kMs), event(11, SilEvent::Kind::StallFirmware, 12 * kMs),
+              event(30, SilEvent::Kind::StallFirmware, 12 * kMs), event(31, SilEvent::Kind::StallFirmware, 12 * kMs),
+              event(32, SilEvent::Kind::StallFirmware, 12 * kMs)};
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  CHECK_EQUAL(5u, r.schedule.overruns);
+  CHECK_EQUAL(0u, r.schedule.missed_periods);
+  CHECK_EQUAL(1u, r.loop.safe_mode_entries);
+  // Two in a row (ticks 10, 11) are not enough; the third of 30..32 is.
+  CHECK_FALSE(r.reports[20].flags & fw::kFaultSafeMode);
+  CHECK(r.reports[11].flags & fw::kFaultOverrun);  // reported on the tick after the late one
+  CHECK(r.reports[33].flags & fw::kFaultSafeMode);
+  CHECK(r.reports[33].flags & fw::kFaultSafeByOverruns);
+  CHECK(r.reports.back().mode == proto::ControllerMode::Faulted);
+}
+
+TEST(Degradations, BusOffIsRecoveredAndFlagged) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {event(20, SilEvent::Kind::BusOff, 35 * kMs)};
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  CHECK(r.loop.bus_off_ticks >= 3);
+  CHECK(r.loop.recovery_attempts >= 1);
+  CHECK_EQUAL(1u, r.loop.recoveries);
+  CHECK(r.loop.send_failures > 0);
+  CHECK_EQUAL(1u, r.fw_bus.bus_off_events);
+  bool flagged = false;
+  for (const fw::TickReport& t : r.reports) flagged = flagged || (t.flags & fw::kFaultBusOff);
+  CHECK(flagged);
+  CHECK(r.reports.back().setpoint_sent);  // back on the bus
+}
+
+TEST(Degradations, DisableStopsSetpointsNotStatus) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {supervisor(10, proto::SupervisorCommand::Disable), supervisor(30, proto::SupervisorCommand::Enable)};
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  for (std::size_t k = 10; k < 30; ++k) {
+    CHECK_FALSE(r.reports[k].setpoint_sent);
+    CHECK(r.reports[k].mode == proto::ControllerMode::Disabled);
+    CHECK(r.reports[k].flags & fw::kFaultDisabled);
+  }
+  CHECK(r.reports[30].setpoint_sent);
+  CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks), r.loop.status_sent);
+  CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks - 20), r.loop.setpoints_sent);
+  CHECK_EQUAL(2u, r.loop.supervisor_commands);
+}
+
+TEST(Degradations, RandomFaultsAreAllAccountedFor) {
+  // Drops, corruptions, duplicates and reorders on every frame, isolated by a gap so each
+  // detection can be attributed: every frame the plant sent reached the firmware or is a fault.
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.faults.seed = 7;
+  o.faults.rate(hal::FaultKind::Drop) = 20000;
+  o.faults.rate(hal::FaultKind::Corrupt) = 20000;
+  o.faults.rate(hal::FaultKind::Duplicate) = 20000;
+  o.faults.min_gap_frames = 10;
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  std::uint64_t plant_drops = 0, plant_dups = 0, plant_corrupt = 0, injected = 0;
+  for (std::uint64_t n : r.bus.faults) injected += n;
+  CHECK(injected > 0);
+  plant_drops = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Drop)];
+  plant_dups = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Duplicate)];
+  plant_corrupt = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Corrupt)];
+  // Frames into the firmware = plant frames - the plant's dropped ones + the plant's duplicates.
+  // Faults on the firmware's own frames show on the plant's side the same way.
+  const std::uint64_t sent = r.plant_bus.frames_out + r.fw_bus.frames_out;
+  const std::uint64_t received = r.fw_bus.frames_in + r.plant_bus.frames_in;
+  CHECK_EQUAL(sent - plant_drops + plant_dups, received);
+  // Detection: every corruption by CRC, every duplicate as a repeat, on either side.
+  std::uint64_t corrupted = 0, repeated = 0;
+  for (const auto& e : r.fw_e2e) {
+    corrupted += e.corrupted;
+    repeated += e.repeated;
+  }
+  const std::uint64_t plant_rejected = r.plant.rx_rejected;
+  CHECK_EQUAL(plant_corrupt + plant_dups, corrupted + repeated + plant_rejected);
+}

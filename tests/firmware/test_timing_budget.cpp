@@ -1,0 +1,65 @@
+// Timing budget: the loop's compute per tick (drain, decode, fuse, both axes, encode, send) over
+// whole sine and random runs, C1 and C2 at the paper's N = 100, stays below 10 % of the period and
+// never hits the solver's iteration cap. Measured on the thread's CPU-time clock, so that a
+// preempted tick on a shared machine does not count time it did not run; sanitizer builds (no
+// NDEBUG) get the whole period as their budget, being 10-30x slower by design.
+#include <time.h>
+
+#include <cstdio>
+#include <string>
+
+#include "fw_test_support.hpp"
+
+#include <CppUTest/TestHarness.h>
+// After TestHarness.h, which it needs.
+#include <CppUTest/MemoryLeakWarningPlugin.h>
+
+namespace {
+
+class ThreadCpuClock final : public cmpc::hal::MonotonicClock {
+ public:
+  std::int64_t now_ns() const override {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+  }
+  bool sleep_until(std::int64_t) override { return true; }
+};
+
+#ifdef NDEBUG
+constexpr double kBudgetFraction = 0.10;
+#else
+constexpr double kBudgetFraction = 1.0;
+#endif
+
+void check_budget(const std::string& scenario, cmpc::sim::ControllerId id) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=" + scenario});
+  ThreadCpuClock cpu;
+  cmpc::sil::SilOptions o;
+  o.timing_clock = &cpu;
+  o.keep_reports = false;
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, o);
+  const double period_ns = hc.sim.dt() * 1e9;
+  std::printf("\n%s %s: %lld ticks, compute median %.1f us, p99 %.1f us, max %.1f us (budget %.0f us), cap hits %llu",
+              scenario.c_str(), cmpc::sim::to_string(id), static_cast<long long>(r.ticks),
+              static_cast<double>(r.compute_median_ns) / 1e3, static_cast<double>(r.compute_p99_ns) / 1e3,
+              static_cast<double>(r.compute_max_ns) / 1e3, kBudgetFraction * period_ns / 1e3,
+              static_cast<unsigned long long>(r.iteration_cap_hits));
+  CHECK(r.ticks > 100);
+  CHECK(r.compute_max_ns > 0);
+  CHECK(static_cast<double>(r.compute_max_ns) < kBudgetFraction * period_ns);
+  CHECK_EQUAL(0u, r.iteration_cap_hits);
+}
+
+}  // namespace
+
+TEST_GROUP(TimingBudget){
+  // Host code (config loader statics) that CppUTest would report as leaks; LeakSanitizer checks.
+  void setup() override { MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads(); }
+  void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
+};
+
+TEST(TimingBudget, SineC1) { check_budget("sine", cmpc::sim::ControllerId::C1); }
+TEST(TimingBudget, SineC2) { check_budget("sine", cmpc::sim::ControllerId::C2); }
+TEST(TimingBudget, RandomC1) { check_budget("random", cmpc::sim::ControllerId::C1); }
+TEST(TimingBudget, RandomC2) { check_budget("random", cmpc::sim::ControllerId::C2); }
