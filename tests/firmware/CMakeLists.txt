@@ -21,3 +21,9 @@ cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
 # Counts every malloc of its process: one executable of its own, with tests/core's counter.
 cmpc_add_fw_suite(firmware_loop_allocates_nothing test_loop_allocates_nothing.cpp ${PROJECT_SOURCE_DIR}/tests/core/allocation_counter.cpp)
 target_include_directories(firmware_loop_allocates_nothing PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+cmpc_add_fw_suite(firmware_replay_reproduces_sil test_replay_reproduces_sil.cpp)
+if(TARGET cmpc-sil AND TARGET cmpc-replay AND TARGET cmpc-sim)
+  add_test(NAME firmware_sil_replay_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sil_replay_cli_test.sh $<TARGET_FILE:cmpc-sil>
+                   $<TARGET_FILE:cmpc-replay> $<TARGET_FILE:cmpc-sim> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+endif()

@@ -1,0 +1,74 @@
+// cmpc-replay LOG --config FILE [--set ...] --out DIR: feeds a candump log through the controller
+// offline and writes the setpoints it would have sent (DIR/setpoints.csv). With the controller's
+// own setpoints in the log it prints the largest difference and fails above --tolerance.
+// Exit codes: 0 reproduced (or nothing to compare), 1 difference above the tolerance or a run
+// error, 2 bad option, config or log.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cmpc_sil/candump.hpp"
+#include "cmpc_sil/replay.hpp"
+#include "cmpc_sim/scenario_runner.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cmpc-replay: a candump log through the firmware controller, offline"};
+  std::string log_path, config, out;
+  std::vector<std::string> sets;
+  double tolerance = 0.0;
+  app.add_option("LOG", log_path, "candump -L log (e.g. cmpc-sil's bus.log)")->required();
+  app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
+  app.add_option("--set", sets, "section.key=value (also firmware.*), repeatable");
+  app.add_option("--out", out, "output directory for setpoints.csv")->required();
+  app.add_option("--tolerance", tolerance, "largest accepted setpoint difference, m (default 0: bit for bit)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
+    return 2;
+  }
+  cmpc::sil::HostConfig hc;
+  std::vector<cmpc::hal::TimestampedFrame> log;
+  try {
+    hc = cmpc::sil::load_host_config(config, sets);
+    log = cmpc::sil::read_candump(log_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
+    return 2;
+  }
+  const auto ids = cmpc::sim::selected_controllers(hc.sim);
+  if (ids.size() != 1) {
+    std::fprintf(stderr, "cmpc-replay: controller.kind: pick one controller (c1 or c2), the log has one\n");
+    return 2;
+  }
+  try {
+    const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log);
+    std::filesystem::create_directories(out);
+    cmpc::sil::write_setpoints_csv(out + "/setpoints.csv", r.replayed);
+    if (r.replayed.empty()) {
+      std::fprintf(stderr, "cmpc-replay: the controller sent no setpoint over the log's %lld ticks\n",
+                   static_cast<long long>(r.ticks));
+      return 1;
+    }
+    if (r.logged.empty()) {
+      std::printf("%zu setpoints replayed over %lld ticks; the log has none of its own to compare\n", r.replayed.size(),
+                  static_cast<long long>(r.ticks));
+      return 0;
+    }
+    std::printf("%zu setpoints replayed, %zu in the log, %zu compared: largest difference %.3g m (tolerance %.3g m)\n",
+                r.replayed.size(), r.logged.size(), r.compared, r.max_difference, tolerance);
+    if (r.logged.size() != r.replayed.size() || r.max_difference > tolerance) {
+      std::fprintf(stderr, "cmpc-replay: setpoints differ from the log's (%zu vs %zu setpoints, largest difference %.3g m)\n",
+                   r.replayed.size(), r.logged.size(), r.max_difference);
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,124 @@
+#include "cmpc_sil/replay.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "cmpc_fw/control_loop.hpp"
+#include "cmpc_hal/fake_clock.hpp"
+
+namespace cmpc::sil {
+
+namespace {
+
+// A CanBus that hands out a recorded log as time passes and keeps what is sent.
+class LogBus final : public hal::CanBus {
+ public:
+  LogBus(const std::vector<hal::TimestampedFrame>& log, const hal::MonotonicClock& clock) : log_(log), clock_(clock) {}
+  hal::SendResult send(const hal::CanFrame& f) override {
+    sent_.push_back(f);
+    ++stats_.frames_out;
+    return hal::SendResult::Sent;
+  }
+  hal::ReceiveResult receive(hal::TimestampedFrame& out) override {
+    if (next_ >= log_.size() || log_[next_].rx_time_ns > clock_.now_ns()) return hal::ReceiveResult::Empty;
+    out = log_[next_++];
+    ++stats_.frames_in;
+    return hal::ReceiveResult::Frame;
+  }
+  bool set_filters(const hal::CanFilter*, std::size_t count) override { return count <= kMaxFilters; }
+  hal::BusState state() const override { return hal::BusState::Active; }
+  bool recover() override { return true; }
+  const hal::CanBusStats& stats() const override { return stats_; }
+  std::vector<hal::CanFrame>& sent() { return sent_; }
+
+ private:
+  const std::vector<hal::TimestampedFrame>& log_;
+  const hal::MonotonicClock& clock_;
+  std::size_t next_ = 0;
+  std::vector<hal::CanFrame> sent_;
+  hal::CanBusStats stats_{};
+};
+
+bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, double& x, double& y) {
+  proto::DecodedFrame d;
+  proto::ZmpSetpointMsg sp;
+  if (proto::decode(pc, f, d) != proto::DecodeStatus::Ok || !proto::unpack(d, sp)) return false;
+  x = sp.x_m;
+  y = sp.y_m;
+  return true;
+}
+
+template <typename Controller>
+ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log) {
+  hal::FakeClock clock(0);
+  LogBus bus(log, clock);
+  auto loop = std::make_unique<fw::ControlLoop<Controller>>(bus, clock, clock);
+  const fw::LoopStatus ls = loop->configure(c.loop);
+  if (ls != fw::LoopStatus::Ok) throw std::runtime_error(std::string("firmware refused the configuration: ") + fw::to_string(ls));
+  const std::int64_t t0 = log.front().rx_time_ns;
+  const std::int64_t period = loop->period_ns();
+  clock.set(t0);
+  loop->start_at(t0);
+  ReplayResult r;
+  const std::int64_t end = log.back().rx_time_ns;
+  for (std::int64_t k = 0; t0 + k * period <= end; ++k) {
+    clock.set(t0 + k * period);
+    bus.sent().clear();
+    const fw::TickReport& rep = loop->step();
+    for (const hal::CanFrame& f : bus.sent()) {
+      ReplaySetpoint s;
+      if (!decode_setpoint(c.loop.protocol, f, s.x, s.y)) continue;
+      s.k = rep.k;
+      s.t = static_cast<double>(rep.release_ns - t0) * 1e-9;
+      s.flags = rep.flags;
+      r.replayed.push_back(s);
+    }
+    ++r.ticks;
+  }
+  for (const hal::TimestampedFrame& f : log) {
+    ReplaySetpoint s;
+    if (!decode_setpoint(c.loop.protocol, f.frame, s.x, s.y)) continue;
+    s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
+    s.k = static_cast<std::int64_t>(std::llround(static_cast<double>(f.rx_time_ns - t0) / static_cast<double>(period)));
+    r.logged.push_back(s);
+  }
+  r.compared = r.logged.size() < r.replayed.size() ? r.logged.size() : r.replayed.size();
+  for (std::size_t i = 0; i < r.compared; ++i) {
+    r.max_difference = std::fmax(r.max_difference, std::fabs(r.logged[i].x - r.replayed[i].x));
+    r.max_difference = std::fmax(r.max_difference, std::fabs(r.logged[i].y - r.replayed[i].y));
+  }
+  return r;
+}
+
+}  // namespace
+
+ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log) {
+  if (log.empty()) throw std::runtime_error("empty log");
+  if (c.sim.n != 1 && id == sim::ControllerId::C1) throw std::runtime_error("replay runs C1 with horizon.n = 1 only");
+  if (id == sim::ControllerId::C1) {
+    if (c.sim.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, log);
+    if (c.sim.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, log);
+  } else {
+    if (c.sim.N == 100) return run_with<RegularAxisController<double, 100>>(c, log);
+    if (c.sim.N == 20) return run_with<RegularAxisController<double, 20>>(c, log);
+  }
+  throw std::runtime_error("replay supports horizon.N = 20 or 100 (got " + std::to_string(c.sim.N) + ")");
+}
+
+void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoint>& s) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + tmp);
+  std::fputs("k,t,zmp_x,zmp_y,fault_flags\n", f);
+  for (const ReplaySetpoint& p : s)
+    std::fprintf(f, "%lld,%.9g,%.17g,%.17g,%u\n", static_cast<long long>(p.k), p.t, p.x, p.y, static_cast<unsigned>(p.flags));
+  const bool bad = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || bad || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("error writing " + path);
+  }
+}
+
+}  // namespace cmpc::sil
