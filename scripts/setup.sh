@@ -9,6 +9,8 @@ packages=(
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib
+  # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
+  qemu-system-x86 busybox-static can-utils cpio xz-utils zstd binutils apt
 )
 
 missing=()

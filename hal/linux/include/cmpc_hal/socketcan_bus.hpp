@@ -1,7 +1,8 @@
 // The CanBus over Linux SocketCAN (CAN_RAW): one socket bound to one interface by name.
 // Non-blocking throughout; kernel receive timestamps (SO_TIMESTAMPNS) converted to
 // CLOCK_MONOTONIC; error frames enabled and folded into counters and the bus state; receive-queue
-// drops from SO_RXQ_OVFL. No exceptions; open() reports failures as a status naming the interface.
+// drops from SO_RXQ_OVFL (the kernel reports them with the next frame it queues, so rx_overflows
+// catches up when traffic resumes). No exceptions; open() reports failures as a status naming the interface.
 #pragma once
 #include <cstddef>
 #include <cstdint>

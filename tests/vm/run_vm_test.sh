@@ -1,0 +1,256 @@
+#!/usr/bin/env bash
+# Runs test binaries on a real Linux CAN stack with a vcan0 interface, and exits 0 only when they
+# all pass. Native when this machine's kernel has CAN and vcan0 exists or can be created (and we may
+# change its flags: root); otherwise in a QEMU VM booting Debian's own kernel with an initramfs of
+# static BusyBox, the CAN modules, candump and the (static) test binaries.
+#
+# Usage: run_vm_test.sh --cache DIR --work DIR [--timeout SECONDS] --test BIN [--test BIN ...]
+#                       [--hook SCRIPT [--hook-file FILE ...]] [--artifacts DIR]
+#   --cache      kernel + modules cache, one subdirectory per resolved kernel package name
+#   --work       scratch directory (initramfs tree, console log)
+#   --timeout    hard limit on the VM's run (default 150 s)
+#   --hook       a shell script run inside the guest (or natively) after the tests, with /out as
+#                its output directory (native: $CMPC_OUT); its exit status joins the result
+#   --hook-file  files the hook needs, copied next to it (/hook/ in the guest, $CMPC_HOOK_DIR)
+#   --artifacts  where the hook's /out comes back to (tar over the VM's second serial port)
+# Environment: CMPC_VM_PATH=vm forces the VM even on a machine with CAN.
+# Every failure (missing tool or package, download, boot, module load, timeout) is one line
+# "vm-test: FAIL: ..." and exit status 1; success prints "vm-test: PASS".
+set -uo pipefail
+
+t_start=${EPOCHREALTIME}
+cache="" work="" timeout_s=150 artifacts="" hook=""
+tests=() hook_files=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --cache) cache=$2; shift 2 ;;
+    --work) work=$2; shift 2 ;;
+    --timeout) timeout_s=$2; shift 2 ;;
+    --test) tests+=("$2"); shift 2 ;;
+    --hook) hook=$2; shift 2 ;;
+    --hook-file) hook_files+=("$2"); shift 2 ;;
+    --artifacts) artifacts=$2; shift 2 ;;
+    *) echo "vm-test: FAIL: unknown argument '$1'"; exit 1 ;;
+  esac
+done
+
+fail() { echo "vm-test: FAIL: $*"; exit 1; }
+elapsed() { awk -v a="$1" -v b="${EPOCHREALTIME}" 'BEGIN { printf "%.1f", b - a }'; }
+# No `grep -q` after a pipe: under pipefail its early exit would fail the writer with SIGPIPE.
+is_static() { ! readelf -l "$1" 2>/dev/null | grep 'Requesting program interpreter' >/dev/null; }
+
+[ -n "$cache" ] && [ -n "$work" ] || fail "--cache and --work are required"
+[ ${#tests[@]} -gt 0 ] || fail "no --test binary given"
+for t in "${tests[@]}"; do [ -x "$t" ] || fail "test binary '$t' missing or not executable (build it first)"; done
+[ -z "$hook" ] || [ -r "$hook" ] || fail "hook script '$hook' not readable"
+for f in "${hook_files[@]}"; do [ -e "$f" ] || fail "hook file '$f' missing (build it first)"; done
+mkdir -p "$work" || fail "cannot create work directory '$work'"
+[ -n "$artifacts" ] && { rm -rf "$artifacts"; mkdir -p "$artifacts" || fail "cannot create '$artifacts'"; }
+
+# ---------------------------------------------------------------- native path
+native_reason() {
+  if ! /usr/bin/python3 -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)' 2>/dev/null; then
+    echo "this kernel has no CAN (socket(AF_CAN) fails)"; return 1
+  fi
+  [ "$(id -u)" -eq 0 ] || { echo "not root: the tests must take vcan0 down and up"; return 1; }
+  if ! ip link show vcan0 >/dev/null 2>&1; then
+    modprobe vcan 2>/dev/null
+    ip link add dev vcan0 type vcan 2>/dev/null || { echo "vcan0 absent and cannot be created"; return 1; }
+  fi
+  ip link set vcan0 up 2>/dev/null || { echo "cannot bring vcan0 up"; return 1; }
+  return 0
+}
+
+if [ "${CMPC_VM_PATH:-}" != "vm" ] && reason=$(native_reason); then
+  echo "vm-test: path: native (this kernel has CAN; using vcan0)"
+  rc=0
+  for t in "${tests[@]}"; do
+    CMPC_VCAN_IF=vcan0 "$t" -v || rc=1
+  done
+  if [ -n "$hook" ]; then
+    out=${artifacts:-$work/out}; mkdir -p "$out"
+    CMPC_VCAN_IF=vcan0 CMPC_OUT="$out" CMPC_HOOK_DIR="$(dirname "${hook_files[0]:-$hook}")" sh "$hook" || rc=1
+  fi
+  echo "vm-test: wall time $(elapsed "$t_start") s (native)"
+  [ $rc -eq 0 ] && { echo "vm-test: PASS"; exit 0; }
+  fail "a test failed natively (exit status above)"
+fi
+[ "${CMPC_VM_PATH:-}" = "vm" ] && reason="CMPC_VM_PATH=vm"
+echo "vm-test: path: QEMU VM ($reason)"
+
+# ---------------------------------------------------------------- tools
+need() { command -v "$1" >/dev/null 2>&1 || fail "'$1' not found (Debian package $2; scripts/setup.sh installs it)"; }
+need qemu-system-x86_64 qemu-system-x86
+need cpio cpio
+need xz xz-utils
+need gzip gzip
+need dpkg-deb dpkg
+need apt-cache apt
+need readelf binutils
+need timeout coreutils
+busybox_bin=/bin/busybox
+[ -x "$busybox_bin" ] || fail "$busybox_bin not found (Debian package busybox-static)"
+is_static "$busybox_bin" || fail "$busybox_bin is dynamically linked (install busybox-static, not busybox)"
+candump_bin=$(command -v candump) || fail "candump not found (Debian package can-utils)"
+for t in "${tests[@]}"; do is_static "$t" || fail "test binary '$t' is not statically linked"; done
+
+# ---------------------------------------------------------------- kernel package
+pkg=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ { print $2; exit }')
+[ -n "$pkg" ] || fail "cannot resolve linux-image-amd64's kernel package with apt-cache (run apt-get update)"
+kdir=$cache/$pkg
+if [ -f "$kdir/complete" ]; then
+  echo "vm-test: kernel $pkg from cache ($kdir)"
+else
+  echo "vm-test: fetching $pkg (not in $cache)"
+  rm -rf "$kdir.partial" && mkdir -p "$kdir.partial/modules" || fail "cannot create '$kdir.partial'"
+  t_dl=${EPOCHREALTIME}
+  (cd "$kdir.partial" && apt-get download "$pkg" >download.log 2>&1) ||
+    fail "apt-get download $pkg failed: $(tail -n 1 "$kdir.partial/download.log")"
+  deb=$(ls "$kdir.partial"/*.deb 2>/dev/null | head -n 1)
+  [ -n "$deb" ] || fail "apt-get download $pkg left no .deb"
+  echo "vm-test: downloaded $(du -m "$deb" | cut -f1) MB in $(elapsed "$t_dl") s"
+  t_x=${EPOCHREALTIME}
+  x="$kdir.partial/x"
+  mkdir -p "$x"
+  dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$x" --wildcards './boot/vmlinuz-*' \
+    '*/kernel/net/can/can.ko*' '*/kernel/net/can/can-raw.ko*' \
+    '*/kernel/drivers/net/can/dev/can-dev.ko*' '*/kernel/drivers/net/can/vcan.ko*' 2>"$kdir.partial/tar.log" ||
+    fail "extracting kernel and CAN modules from $deb failed: $(head -n 1 "$kdir.partial/tar.log")"
+  vmlinuz=$(ls "$x"/boot/vmlinuz-* 2>/dev/null | head -n 1)
+  [ -n "$vmlinuz" ] || fail "no /boot/vmlinuz-* in $pkg"
+  cp "$vmlinuz" "$kdir.partial/vmlinuz"
+  for m in can can-raw can-dev vcan; do
+    f=$(find "$x" -name "$m.ko*" | head -n 1)
+    [ -n "$f" ] || fail "module $m not found in $pkg"
+    case "$f" in
+      *.ko) cp "$f" "$kdir.partial/modules/$m.ko" ;;
+      *.ko.xz) xz -dc "$f" >"$kdir.partial/modules/$m.ko" || fail "cannot decompress $f" ;;
+      *.ko.zst) need zstd zstd; zstd -qdc "$f" >"$kdir.partial/modules/$m.ko" || fail "cannot decompress $f" ;;
+      *.ko.gz) gzip -dc "$f" >"$kdir.partial/modules/$m.ko" || fail "cannot decompress $f" ;;
+      *) fail "module $f has an unknown compression" ;;
+    esac
+  done
+  rm -rf "$x" "$deb"
+  touch "$kdir.partial/complete"
+  rm -rf "$kdir" && mv "$kdir.partial" "$kdir" || fail "cannot move the cache into '$kdir'"
+  echo "vm-test: extracted in $(elapsed "$t_x") s; cache $(du -sm "$kdir" | cut -f1) MB"
+fi
+# The bzImage's payload is an XZ stream: the ELF inside boots through PVH, skipping the in-guest
+# decompression that takes most of the boot time under emulation. Done once per cached kernel.
+# (xz stops at the stream's end: fed by process substitution, tail's SIGPIPE fails no pipeline.)
+if [ ! -f "$kdir/vmlinux" ] && [ ! -f "$kdir/no-pvh" ]; then
+  off=$(LC_ALL=C grep -obUaP '\xFD7zXZ\x00' "$kdir/vmlinuz" | head -n 1 | cut -d: -f1)
+  if [ -n "$off" ] && xz -dc --single-stream < <(tail -c +$((off + 1)) "$kdir/vmlinuz") >"$kdir/vmlinux.tmp" 2>/dev/null &&
+     [ "$(head -c 4 "$kdir/vmlinux.tmp" | od -An -tx1 | tr -d ' ')" = "7f454c46" ] &&
+     readelf -n "$kdir/vmlinux.tmp" 2>/dev/null | grep 'Xen' >/dev/null; then
+    mv "$kdir/vmlinux.tmp" "$kdir/vmlinux"
+    echo "vm-test: extracted the uncompressed kernel from the bzImage (PVH boot)"
+  else
+    rm -f "$kdir/vmlinux.tmp"
+    touch "$kdir/no-pvh"
+    echo "vm-test: no PVH-bootable ELF inside the bzImage; booting the bzImage"
+  fi
+fi
+kernel=$kdir/vmlinuz
+[ -f "$kdir/vmlinux" ] && kernel=$kdir/vmlinux
+
+# ---------------------------------------------------------------- initramfs
+root=$work/initramfs
+rm -rf "$root" && mkdir -p "$root"/{bin,dev,proc,sys,tmp,out,tests,hook,lib/modules} || fail "cannot create '$root'"
+cp "$busybox_bin" "$root/bin/busybox"
+ln -s busybox "$root/bin/sh"
+cp "$kdir"/modules/*.ko "$root/lib/modules/"
+# candump is dynamic in Debian: its libraries and loader come along at their own paths.
+copy_with_libs() {
+  cp "$1" "$root/bin/"
+  is_static "$1" && return 0
+  for lib in $(ldd "$1" | awk '/=> \// { print $3 } /^\s*\/[^ ]+/ { print $1 }'); do
+    mkdir -p "$root$(dirname "$lib")" && cp -L "$lib" "$root$lib" || fail "cannot copy $lib for $1"
+  done
+}
+copy_with_libs "$candump_bin"
+i=0
+for t in "${tests[@]}"; do i=$((i + 1)); cp "$t" "$root/tests/$(printf %02d $i)-$(basename "$t")"; done
+if [ -n "$hook" ]; then
+  cp "$hook" "$root/hook/hook.sh"
+  for f in "${hook_files[@]}"; do
+    cp -r "$f" "$root/hook/"
+    [ -f "$f" ] && [ -x "$f" ] && ! is_static "$f" && copy_with_libs "$f"
+  done
+fi
+cat >"$root/init" <<'INIT'
+#!/bin/sh
+/bin/busybox --install -s /bin
+export PATH=/bin
+mount -t proc proc /proc
+mount -t sysfs sys /sys
+mount -t devtmpfs dev /dev
+echo "CMPC-VM: init started"
+setup_failed() { echo "CMPC-VM-SETUP-FAILED: $*"; poweroff -f; sleep 5; }
+for m in can can-raw can-dev vcan; do
+  insmod /lib/modules/$m.ko || setup_failed "module $m does not load"
+done
+ip link add dev vcan0 type vcan || setup_failed "ip link add dev vcan0 type vcan failed"
+ip link set vcan0 up || setup_failed "ip link set vcan0 up failed"
+echo "CMPC-VM: modules loaded, vcan0 up"
+rc=0
+for t in /tests/*; do
+  echo "CMPC-VM: running ${t#/tests/??-}"
+  CMPC_VCAN_IF=vcan0 "$t" -v
+  r=$?
+  echo "CMPC-VM: ${t#/tests/??-} exit status $r"
+  [ $r -eq 0 ] || rc=1
+done
+if [ -f /hook/hook.sh ]; then
+  echo "CMPC-VM: running the hook"
+  CMPC_VCAN_IF=vcan0 CMPC_OUT=/out CMPC_HOOK_DIR=/hook sh /hook/hook.sh
+  r=$?
+  echo "CMPC-VM: hook exit status $r"
+  [ $r -eq 0 ] || rc=1
+  (cd /out && tar -cf - . | gzip -1 | base64) >/dev/ttyS1
+  echo "CMPC-VM: artifacts sent"
+fi
+echo "CMPC-VM-RESULT: $rc"
+poweroff -f
+sleep 5
+INIT
+chmod +x "$root/init"
+initrd=$work/initramfs.cpio.gz
+(cd "$root" && find . | cpio -o -H newc --quiet | gzip -1 >"$initrd") || fail "cannot build the initramfs"
+echo "vm-test: initramfs $(du -k "$initrd" | cut -f1) KiB; kernel $(basename "$kernel") of $pkg"
+
+# ---------------------------------------------------------------- boot
+log=$work/console.log
+ttys1=$work/ttyS1.b64
+rm -f "$log" "$ttys1"
+t_boot=${EPOCHREALTIME}
+boot_s="" result=""
+while IFS= read -r line; do
+  line=${line%$'\r'}
+  printf '%s\n' "$line" >>"$log"
+  # The console's terminal resets can precede a marker on its line.
+  case "$line" in *CMPC-VM*) line=CMPC-VM${line#*CMPC-VM} ;; esac
+  case "$line" in
+    "CMPC-VM: init started") boot_s=$(elapsed "$t_boot"); echo "vm-test: guest up after $boot_s s" ;;
+    CMPC-VM-RESULT:*) result=${line#CMPC-VM-RESULT: } ;;
+    CMPC-VM-SETUP-FAILED:*) echo "$line" ;;
+  esac
+  case "$line" in CMPC-VM*|*TEST*|*Errors*|*OK\ \(*|*Failure*|*expected*|*but\ was*|*rx\ stamps*|*txqueuelen*|*rcvbuf*|*clock:*|*cmpc*) echo "  guest| $line" ;; esac
+done < <(timeout -k 5 "$timeout_s" qemu-system-x86_64 -m 256 -smp 1 -nographic -no-reboot \
+           -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 panic=-1 quiet" \
+           -serial mon:stdio -serial "file:$ttys1" </dev/null 2>&1; echo "CMPC-HOST: qemu exit status $?")
+run_s=$(elapsed "$t_boot")
+qemu_status=$(sed -n 's/^CMPC-HOST: qemu exit status //p' "$log" | tail -n 1)
+
+if [ -n "$artifacts" ] && [ -s "$ttys1" ]; then
+  base64 -d <"$ttys1" | tar -xzf - -C "$artifacts" 2>/dev/null ||
+    echo "vm-test: the guest's artifacts did not decode"
+fi
+echo "vm-test: boot $boot_s s, VM run $run_s s, wall time $(elapsed "$t_start") s (console log: $log)"
+
+setup=$(grep -m1 '^CMPC-VM-SETUP-FAILED:' "$log")
+[ -z "$setup" ] || fail "${setup#CMPC-VM-SETUP-FAILED: } in the VM"
+[ -n "$boot_s" ] || { [ "$qemu_status" = "124" ] && fail "the VM did not boot within $timeout_s s"; fail "the VM did not boot (qemu exit status $qemu_status; last line: $(grep -v '^CMPC-HOST' "$log" | tail -n 1))"; }
+[ -n "$result" ] || { [ "$qemu_status" = "124" ] && fail "timeout: no result within $timeout_s s"; fail "the guest ended without a result line (qemu exit status $qemu_status)"; }
+[ "$result" = "0" ] || fail "tests failed in the VM (guest result $result; see $log)"
+echo "vm-test: PASS"
