@@ -246,7 +246,7 @@ if [ -n "$artifacts" ] && [ -s "$ttys1" ]; then
   base64 -d <"$ttys1" | tar -xzf - -C "$artifacts" 2>/dev/null ||
     echo "vm-test: the guest's artifacts did not decode"
 fi
-echo "vm-test: boot $boot_s s, VM run $run_s s, wall time $(elapsed "$t_start") s (console log: $log)"
+echo "vm-test: boot ${boot_s:-(none)} s, VM run $run_s s, wall time $(elapsed "$t_start") s (console log: $log)"
 
 setup=$(grep -m1 '^CMPC-VM-SETUP-FAILED:' "$log")
 [ -z "$setup" ] || fail "${setup#CMPC-VM-SETUP-FAILED: } in the VM"
