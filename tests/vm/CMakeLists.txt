@@ -3,6 +3,11 @@
 # under qemu-system-x86_64 with an initramfs holding the suite. The suite is linked statically so
 # the initramfs needs no libraries; a static binary cannot carry ASan/UBSan, so this directory
 # builds without them (the same sources are sanitised in the hal_linux library's other users).
+# The backend's edges that need no CAN (failed opens, a closed bus, filters, the clock): an ordinary
+# sanitised suite on this machine, defined before the sanitiser flags leave this directory.
+cmpc_add_suite(hal_socketcan_host test_socketcan_host.cpp)
+target_link_libraries(hal_socketcan_host PRIVATE cmpc::hal_linux)
+
 get_property(vm_compile_options DIRECTORY PROPERTY COMPILE_OPTIONS)
 list(FILTER vm_compile_options EXCLUDE REGEX "sanitize")
 set_property(DIRECTORY PROPERTY COMPILE_OPTIONS ${vm_compile_options})
