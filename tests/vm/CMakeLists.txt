@@ -35,4 +35,39 @@ add_test(NAME vm_vcan_socketcan
                  --work ${CMAKE_CURRENT_BINARY_DIR}/vm-work
                  --timeout 150
                  --test $<TARGET_FILE:vm_socketcan_vcan>)
-set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270)
+set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache)
+
+# ---- The host-side loop on vcan (issue 8): cmpc-fw and cmpc-plant as two processes on vcan0,
+# candump recording, compared with cmpc-sil, decoded with the DBC, replayed with cmpc-replay.
+# Registered once the firmware executables and the protocol's DBC exist in this tree.
+set(CMPC_DBC_FILE "" CACHE FILEPATH "The protocol's DBC (default: the one committed under hal/)")
+set(vm_dbc ${CMPC_DBC_FILE})
+if(NOT vm_dbc)
+  file(GLOB_RECURSE vm_dbc_found ${PROJECT_SOURCE_DIR}/hal/*.dbc)
+  list(LENGTH vm_dbc_found vm_dbc_count)
+  if(vm_dbc_count EQUAL 1)
+    set(vm_dbc ${vm_dbc_found})
+  endif()
+endif()
+set(vm_loop_missing "")
+foreach(t cmpc-fw cmpc-plant cmpc-sil cmpc-replay)
+  if(NOT TARGET ${t})
+    list(APPEND vm_loop_missing ${t})
+  endif()
+endforeach()
+if(NOT vm_dbc)
+  list(APPEND vm_loop_missing "one DBC under hal/ (or -DCMPC_DBC_FILE)")
+endif()
+if(vm_loop_missing)
+  message(STATUS "tests/vm: host-loop test vm_vcan_host_loop not registered; missing: ${vm_loop_missing}")
+else()
+  add_test(NAME vm_vcan_host_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh
+                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/host_loop --timeout 180)
+  # After the SocketCAN test: the first VM test fills the kernel cache.
+  set_tests_properties(vm_vcan_host_loop PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache)
+endif()

@@ -40,10 +40,10 @@ elapsed() { awk -v a="$1" -v b="${EPOCHREALTIME}" 'BEGIN { printf "%.1f", b - a 
 is_static() { ! readelf -l "$1" 2>/dev/null | grep 'Requesting program interpreter' >/dev/null; }
 
 [ -n "$cache" ] && [ -n "$work" ] || fail "--cache and --work are required"
-[ ${#tests[@]} -gt 0 ] || fail "no --test binary given"
-for t in "${tests[@]}"; do [ -x "$t" ] || fail "test binary '$t' missing or not executable (build it first)"; done
+[ ${#tests[@]} -gt 0 ] || [ -n "$hook" ] || fail "nothing to run: no --test binary and no --hook"
+for t in "${tests[@]+"${tests[@]}"}"; do [ -x "$t" ] || fail "test binary '$t' missing or not executable (build it first)"; done
 [ -z "$hook" ] || [ -r "$hook" ] || fail "hook script '$hook' not readable"
-for f in "${hook_files[@]}"; do [ -e "$f" ] || fail "hook file '$f' missing (build it first)"; done
+for f in "${hook_files[@]+"${hook_files[@]}"}"; do [ -e "$f" ] || fail "hook file '$f' missing (build it first)"; done
 mkdir -p "$work" || fail "cannot create work directory '$work'"
 [ -n "$artifacts" ] && { rm -rf "$artifacts"; mkdir -p "$artifacts" || fail "cannot create '$artifacts'"; }
 
@@ -64,12 +64,15 @@ native_reason() {
 if [ "${CMPC_VM_PATH:-}" != "vm" ] && reason=$(native_reason); then
   echo "vm-test: path: native (this kernel has CAN; using vcan0)"
   rc=0
-  for t in "${tests[@]}"; do
+  for t in "${tests[@]+"${tests[@]}"}"; do
     CMPC_VCAN_IF=vcan0 "$t" -v || rc=1
   done
   if [ -n "$hook" ]; then
     out=${artifacts:-$work/out}; mkdir -p "$out"
-    CMPC_VCAN_IF=vcan0 CMPC_OUT="$out" CMPC_HOOK_DIR="$(dirname "${hook_files[0]:-$hook}")" sh "$hook" || rc=1
+    hd=$work/hook
+    rm -rf "$hd" && mkdir -p "$hd" && cp "$hook" "$hd/hook.sh" || fail "cannot stage the hook in '$hd'"
+    for f in "${hook_files[@]+"${hook_files[@]}"}"; do cp -r "$f" "$hd/"; done
+    CMPC_VCAN_IF=vcan0 CMPC_OUT="$out" CMPC_HOOK_DIR="$hd" sh "$hd/hook.sh" || rc=1
   fi
   echo "vm-test: wall time $(elapsed "$t_start") s (native)"
   [ $rc -eq 0 ] && { echo "vm-test: PASS"; exit 0; }
@@ -92,12 +95,15 @@ busybox_bin=/bin/busybox
 [ -x "$busybox_bin" ] || fail "$busybox_bin not found (Debian package busybox-static)"
 is_static "$busybox_bin" || fail "$busybox_bin is dynamically linked (install busybox-static, not busybox)"
 candump_bin=$(command -v candump) || fail "candump not found (Debian package can-utils)"
-for t in "${tests[@]}"; do is_static "$t" || fail "test binary '$t' is not statically linked"; done
+for t in "${tests[@]+"${tests[@]}"}"; do is_static "$t" || fail "test binary '$t' is not statically linked"; done
 
 # ---------------------------------------------------------------- kernel package
 pkg=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ { print $2; exit }')
 [ -n "$pkg" ] || fail "cannot resolve linux-image-amd64's kernel package with apt-cache (run apt-get update)"
 kdir=$cache/$pkg
+mkdir -p "$cache" || fail "cannot create cache directory '$cache'"
+# One filler at a time: two builds sharing a cache must not download into the same place.
+exec 9>"$cache/.lock" && flock -w 300 9 || fail "cannot lock '$cache/.lock'"
 if [ -f "$kdir/complete" ]; then
   echo "vm-test: kernel $pkg from cache ($kdir)"
 else
@@ -164,16 +170,16 @@ cp "$kdir"/modules/*.ko "$root/lib/modules/"
 copy_with_libs() {
   cp "$1" "$root/bin/"
   is_static "$1" && return 0
-  for lib in $(ldd "$1" | awk '/=> \// { print $3 } /^\s*\/[^ ]+/ { print $1 }'); do
+  for lib in $(ldd "$1" | awk '/=> \// { print $3 } /^[ \t]*\// { print $1 }'); do
     mkdir -p "$root$(dirname "$lib")" && cp -L "$lib" "$root$lib" || fail "cannot copy $lib for $1"
   done
 }
 copy_with_libs "$candump_bin"
 i=0
-for t in "${tests[@]}"; do i=$((i + 1)); cp "$t" "$root/tests/$(printf %02d $i)-$(basename "$t")"; done
+for t in "${tests[@]+"${tests[@]}"}"; do i=$((i + 1)); cp "$t" "$root/tests/$(printf %02d $i)-$(basename "$t")"; done
 if [ -n "$hook" ]; then
   cp "$hook" "$root/hook/hook.sh"
-  for f in "${hook_files[@]}"; do
+  for f in "${hook_files[@]+"${hook_files[@]}"}"; do
     cp -r "$f" "$root/hook/"
     [ -f "$f" ] && [ -x "$f" ] && ! is_static "$f" && copy_with_libs "$f"
   done
@@ -195,6 +201,7 @@ ip link set vcan0 up || setup_failed "ip link set vcan0 up failed"
 echo "CMPC-VM: modules loaded, vcan0 up"
 rc=0
 for t in /tests/*; do
+  [ -e "$t" ] || continue
   echo "CMPC-VM: running ${t#/tests/??-}"
   CMPC_VCAN_IF=vcan0 "$t" -v
   r=$?
@@ -235,7 +242,8 @@ while IFS= read -r line; do
     CMPC-VM-RESULT:*) result=${line#CMPC-VM-RESULT: } ;;
     CMPC-VM-SETUP-FAILED:*) echo "$line" ;;
   esac
-  case "$line" in CMPC-VM*|*TEST*|*Errors*|*OK\ \(*|*Failure*|*expected*|*but\ was*|*rx\ stamps*|*txqueuelen*|*rcvbuf*|*clock:*|*cmpc*) echo "  guest| $line" ;; esac
+  # Everything the guest's userland prints, not the firmware's boot chatter or kernel messages.
+  if [ -n "$boot_s" ] && [[ "$line" != CMPC-HOST:* ]] && [[ ! "$line" =~ ^\[\ *[0-9]+\.[0-9]+\] ]]; then echo "  guest| $line"; fi
 done < <(timeout -k 5 "$timeout_s" qemu-system-x86_64 -m 256 -smp 1 -nographic -no-reboot \
            -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 panic=-1 quiet" \
            -serial mon:stdio -serial "file:$ttys1" </dev/null 2>&1; echo "CMPC-HOST: qemu exit status $?")
@@ -243,7 +251,8 @@ run_s=$(elapsed "$t_boot")
 qemu_status=$(sed -n 's/^CMPC-HOST: qemu exit status //p' "$log" | tail -n 1)
 
 if [ -n "$artifacts" ] && [ -s "$ttys1" ]; then
-  base64 -d <"$ttys1" | tar -xzf - -C "$artifacts" 2>/dev/null ||
+  # The guest's tty turns each newline into CR LF.
+  tr -d '\r' <"$ttys1" | base64 -d | tar -xzf - -C "$artifacts" 2>/dev/null ||
     echo "vm-test: the guest's artifacts did not decode"
 fi
 echo "vm-test: boot ${boot_s:-(none)} s, VM run $run_s s, wall time $(elapsed "$t_start") s (console log: $log)"
