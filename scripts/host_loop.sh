@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The host-side loop on a Linux machine with (virtual) CAN: cmpc-plant and cmpc-fw as two
+# processes on one interface, candump recording the bus, then the run's figures.
+#
+# Usage: scripts/host_loop.sh [--can IFACE] [--build DIR] [--out DIR] [--config FILE]
+#                             [--duration S] [--set section.key=value ...]
+# Defaults: --can vcan0, --build build/host-release, --out results/host_loop,
+#           --config config/paper.toml, scenario.kind=sine (override with --set scenario.kind=random).
+# Set up vcan once (root):  modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
+# Watch it meanwhile:       candump -t d vcan0    or    cansniffer -c vcan0
+# Exit status: 0 run done; 1 a process failed; 2 bad usage or missing binary; 3 no CAN here.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+can=vcan0 build=build/host-release out=results/host_loop config=config/paper.toml duration=3
+sets=(scenario.kind=sine)
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --can) can=$2; shift 2 ;;
+    --build) build=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --config) config=$2; shift 2 ;;
+    --duration) duration=$2; shift 2 ;;
+    --set) sets+=("$2"); shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    *) echo "host_loop: unknown argument '$1' (see --help)"; exit 2 ;;
+  esac
+done
+
+if ! /usr/bin/python3 -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)' 2>/dev/null; then
+  echo "host_loop: this kernel has no CAN support (socket(AF_CAN) fails), so there is no vcan here."
+  echo "host_loop: run the same loop in the test VM instead: ctest --preset host-release -R vm_vcan_host_loop"
+  echo "host_loop: (tests/vm/run_host_loop_test.sh boots Debian's kernel under QEMU; artifacts in build/host-release/artifacts/host_loop)"
+  exit 3
+fi
+if ! ip link show "$can" >/dev/null 2>&1; then
+  echo "host_loop: no interface '$can'. Create it (root): modprobe vcan; ip link add dev $can type vcan; ip link set up $can"
+  exit 3
+fi
+ip link show "$can" | head -n 1 | grep -q '[<,]UP[,>]' || { echo "host_loop: '$can' is down: ip link set up $can"; exit 3; }
+command -v candump >/dev/null || { echo "host_loop: candump not found (Debian package can-utils)"; exit 2; }
+[ -f "$config" ] || { echo "host_loop: no config file '$config'"; exit 2; }
+find_bin() { find "$build" -type f -name "$1" -perm -u+x 2>/dev/null | head -n 1; }
+fw=$(find_bin cmpc-fw) plant=$(find_bin cmpc-plant)
+[ -n "$fw" ] && [ -n "$plant" ] || {
+  echo "host_loop: cmpc-fw/cmpc-plant not found under '$build' (build: cmake --preset host-release && cmake --build --preset host-release)"
+  exit 2
+}
+
+set_args=()
+for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
+rm -rf "$out" && mkdir -p "$out/plant" || { echo "host_loop: cannot create '$out'"; exit 2; }
+candump -L "$can" >"$out/bus.log" &
+cpid=$!
+sleep 0.5
+"$fw" --can "$can" --config "$config" "${set_args[@]}" --duration "$duration" >"$out/fw.txt" 2>&1 &
+fpid=$!
+sleep 0.2
+"$plant" --can "$can" --config "$config" "${set_args[@]}" --out "$out/plant" >"$out/plant.txt" 2>&1
+prc=$?
+wait "$fpid"
+frc=$?
+sleep 0.2
+kill -INT "$cpid" 2>/dev/null
+wait "$cpid" 2>/dev/null
+echo "host_loop: firmware: $(tail -n 1 "$out/fw.txt")"
+echo "host_loop: bus log $out/bus.log ($(wc -l <"$out/bus.log") frames; replay: canplayer -I $out/bus.log)"
+[ "$prc" -eq 0 ] || { echo "host_loop: cmpc-plant failed (exit $prc): $(tail -n 1 "$out/plant.txt")"; exit 1; }
+[ "$frc" -eq 0 ] || { echo "host_loop: cmpc-fw failed (exit $frc): $(tail -n 1 "$out/fw.txt")"; exit 1; }
+if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
+  /usr/bin/python3 scripts/plots/make_figures.py --runs "$out/plant" --out "$out/figures" >"$out/figures.txt" 2>&1 &&
+    echo "host_loop: figures in $out/figures" || echo "host_loop: figures failed: $(tail -n 1 "$out/figures.txt")"
+fi
+echo "host_loop: CSVs in $out/plant"
