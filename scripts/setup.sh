@@ -11,7 +11,7 @@ packages=(
   python3 python3-matplotlib
   can-utils python3-can python3-canmatrix clang-14 libclang-rt-14-dev
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
-  qemu-system-x86 busybox-static can-utils cpio xz-utils zstd binutils apt
+  qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
 )
 
 missing=()
