@@ -24,7 +24,8 @@ set(vm_hal_linux_dir ${PROJECT_SOURCE_DIR}/hal/linux)
 add_executable(vm_socketcan_vcan test_socketcan_vcan.cpp ${PROJECT_SOURCE_DIR}/tests/test_main.cpp
                ${vm_hal_linux_dir}/src/socketcan_bus.cpp ${vm_hal_linux_dir}/src/linux_clock.cpp)
 target_include_directories(vm_socketcan_vcan PRIVATE ${vm_hal_linux_dir}/include ${CPPUTEST_INCLUDE_DIRS})
-target_link_libraries(vm_socketcan_vcan PRIVATE cmpc::hal ${CMPC_CPPUTEST_STATIC})
+find_package(Threads REQUIRED)
+target_link_libraries(vm_socketcan_vcan PRIVATE cmpc::hal ${CMPC_CPPUTEST_STATIC} Threads::Threads)
 target_link_options(vm_socketcan_vcan PRIVATE -static)
 
 # Kernel package and extracted modules are cached here, keyed by the package name.

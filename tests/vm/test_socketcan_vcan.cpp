@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <thread>
 
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
@@ -359,6 +360,46 @@ TEST(SocketCanVcan, InterfaceDownIsReportedAndRecovered) {
   CHECK_TRUE(tx.send(make_frame(0x502, 2, 3)) == SendResult::Sent);
   CHECK_TRUE(receive_within(rx, got, 500 * kMs) == ReceiveResult::Frame);
   UNSIGNED_LONGS_EQUAL(0x502, got.frame.id);
+}
+
+// A 200 Hz send/drain loop while another thread takes the link down for 100 ms: the loop sees
+// Down, keeps calling recover() and gets traffic back without being restarted.
+TEST(SocketCanVcan, ALinkDroppedUnderARunningLoopIsRecoveredInTheLoop) {
+  LinuxMonotonicClock clock;
+  SocketCanBus tx = open_bus();
+  SocketCanBus rx = open_bus();
+  bool toggled = false;
+  std::thread admin([&toggled] {
+    usleep(100000);
+    bool ok = set_link_up(false);
+    usleep(100000);
+    ok = set_link_up(true) && ok;
+    toggled = ok;
+  });
+  const std::int64_t start = clock.now_ns();
+  int ticks_down = 0;
+  std::uint64_t received_after_recovery = 0;
+  TimestampedFrame buf[16];
+  for (int k = 1; k <= 120; ++k) {  // 600 ms
+    if (tx.state() == BusState::Down) (void)tx.recover();
+    if (rx.state() == BusState::Down) (void)rx.recover();
+    if (tx.state() == BusState::Down || rx.state() == BusState::Down) ++ticks_down;
+    (void)tx.send(make_frame(0x600, 2, static_cast<std::uint8_t>(k)));
+    const std::size_t n = rx.drain(buf, 16);
+    if (rx.stats().recoveries > 0) received_after_recovery += n;
+    (void)clock.sleep_until(start + k * 5 * kMs);
+  }
+  admin.join();
+  CHECK_TRUE(toggled);
+  std::printf("\n  link dropped under the loop: %d of 120 ticks down, recoveries tx %llu rx %llu\n", ticks_down,
+              static_cast<unsigned long long>(tx.stats().recoveries),
+              static_cast<unsigned long long>(rx.stats().recoveries));
+  CHECK(ticks_down > 0);
+  CHECK(tx.stats().recoveries >= 1);
+  CHECK(rx.stats().recoveries >= 1);
+  CHECK_TRUE(tx.state() == BusState::Active);
+  CHECK_TRUE(rx.state() == BusState::Active);
+  CHECK(received_after_recovery > 10);
 }
 
 TEST(SocketCanVcan, AnInterfaceOpenedWhileDownComesInWhenUp) {
