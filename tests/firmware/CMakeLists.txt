@@ -27,3 +27,8 @@ if(TARGET cmpc-sil AND TARGET cmpc-replay AND TARGET cmpc-sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sil_replay_cli_test.sh $<TARGET_FILE:cmpc-sil>
                    $<TARGET_FILE:cmpc-replay> $<TARGET_FILE:cmpc-sim> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
+if(TARGET cmpc-fw AND TARGET cmpc-plant)
+  add_test(NAME firmware_fw_plant_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_plant_cli_test.sh $<TARGET_FILE:cmpc-fw>
+                   $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+endif()

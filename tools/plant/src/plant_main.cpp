@@ -1,0 +1,125 @@
+// cmpc-plant --can IFACE --config FILE [--set ...] --out DIR [--duration S]
+// The plant node on SocketCAN: the simulator's plant and scenario in real time (CLOCK_MONOTONIC
+// absolute periods). Each period it publishes the robot state and the accelerometers (plant.*
+// keys: several, noise, bias, dropouts), then takes the latest setpoint at the period's end and
+// integrates with it. Writes <scenario>_<controller>_<axis>.csv as cmpc-sim run does; the columns
+// only the controller knows (dcm from the true state aside) are 0 there.
+// Exit codes: 0 done, 1 I/O error, 2 bad option or config, 3 CAN interface missing or unusable.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cmpc_hal/linux_clock.hpp"
+#include "cmpc_hal/socketcan_bus.hpp"
+#include "cmpc_sil/host_config.hpp"
+#include "cmpc_sil/plant_node.hpp"
+#include "cmpc_sim/scenario_runner.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cmpc-plant: the simulator's plant and scenario as a CAN node"};
+  std::string iface, config, out;
+  std::vector<std::string> sets;
+  double duration = 0.0;
+  app.add_option("--can", iface, "CAN interface, e.g. vcan0")->required();
+  app.add_option("--config", config, "simulator TOML file")->required();
+  app.add_option("--set", sets, "section.key=value (also plant.*), repeatable");
+  app.add_option("--out", out, "output directory")->required();
+  app.add_option("--duration", duration, "seconds (default: the scenario's run duration)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
+    return 2;
+  }
+  cmpc::sil::HostConfig hc;
+  try {
+    hc = cmpc::sil::load_host_config(config, sets);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
+    return 2;
+  }
+  const auto ids = cmpc::sim::selected_controllers(hc.sim);
+  if (ids.size() != 1) {
+    std::fprintf(stderr, "cmpc-plant: controller.kind: name the controller on the bus (c1 or c2)\n");
+    return 2;
+  }
+  if (!(duration >= 0.0)) {
+    std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");
+    return 2;
+  }
+  cmpc::hal::SocketCanOpenResult opened = cmpc::hal::SocketCanBus::open(iface.c_str());
+  if (!opened.ok()) {
+    char line[160];
+    std::fprintf(stderr, "cmpc-plant: %s\n", cmpc::hal::describe(opened, line, sizeof line));
+    return 3;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  cmpc::sil::PlantNode plant(hc, opened.bus);
+  cmpc::hal::LinuxMonotonicClock clock;
+  const double dt = hc.sim.dt();
+  const auto period = static_cast<std::int64_t>(std::llround(dt * 1e9));
+  const auto ticks = static_cast<std::int64_t>(std::llround((duration > 0.0 ? duration : hc.sim.run_duration()) / dt));
+  std::vector<cmpc::sim::AxisRunResult> runs(2);
+  for (int a = 0; a < 2; ++a) {
+    runs[static_cast<std::size_t>(a)].controller = ids[0];
+    runs[static_cast<std::size_t>(a)].axis = a == 0 ? cmpc::Axis::X : cmpc::Axis::Y;
+  }
+  const double omega = std::sqrt(hc.sim.g / hc.sim.l);
+  const std::int64_t t0 = clock.now_ns();
+  std::int64_t k = 0;
+  for (; k < ticks && !g_stop; ++k) {
+    while (!clock.sleep_until(t0 + k * period) && !g_stop) {
+    }
+    const double t = static_cast<double>(k) * dt;
+    cmpc::sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
+    plant.publish(k);
+    while (!clock.sleep_until(t0 + (k + 1) * period - period / 10) && !g_stop) {
+    }
+    plant.consume(clock.now_ns());
+    for (int a = 0; a < 2; ++a) {
+      cmpc::sim::TickRecord r;
+      r.t = t;
+      r.zmp = plant.applied_zmp(a);
+      r.com = measured[a].com;
+      r.com_vel = measured[a].com_vel;
+      r.dcm = measured[a].com + measured[a].com_vel / omega;
+      r.surface_acc = plant.surface_acc(a, t);
+      runs[static_cast<std::size_t>(a)].ticks.push_back(r);
+    }
+    plant.advance(k);
+  }
+  try {
+    std::filesystem::create_directories(out);
+    for (cmpc::Axis axis : cmpc::sim::moving_axes(hc.sim)) {
+      const std::string name = std::string(cmpc::sim::to_string(hc.sim.scenario.kind)) + "_" +
+                               cmpc::sim::to_string(ids[0]) + "_" + cmpc::sim::axis_name(axis) + ".csv";
+      cmpc::sim::write_trace_csv(out + "/" + name, runs[axis == cmpc::Axis::X ? 0 : 1]);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
+    return 1;
+  }
+  const auto& c = plant.counters();
+  std::printf("cmpc-plant: %lld periods, frames sent %llu (send failures %llu), setpoints %llu, periods without one "
+              "%llu, rejected %llu\n",
+              static_cast<long long>(k), static_cast<unsigned long long>(c.frames_sent),
+              static_cast<unsigned long long>(c.send_failures), static_cast<unsigned long long>(c.setpoints),
+              static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected));
+  return 0;
+}
