@@ -2,7 +2,7 @@
 # The host-side loop on vcan, run by run_vm_test.sh inside the VM (BusyBox sh) or natively:
 # cmpc-plant and cmpc-fw as two processes on $CMPC_VCAN_IF, candump recording the bus.
 # Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, the config (config.toml) and host_loop.args (one
-# --set per line, shared by both processes). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
+# --set per line, shared by both processes), host_loop.duration (the firmware's upper limit, s). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
 # bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
 # log holds frames.
 d=$CMPC_HOOK_DIR
@@ -17,14 +17,17 @@ echo "host-loop: timing figures under emulation (TCG) are not performance figure
 candump -L -r 4194304 "$ifc" >"$out/bus.log" 2>"$out/candump.err" &
 cpid=$!
 sleep 1
-# The firmware first, so that it waits for the plant's first state; the plant drives the scenario.
+# The plant first (its period starts the scenario), the firmware right after; the firmware runs
+# until the plant has finished its scenario (SIGINT), then prints its summary.
+# shellcheck disable=SC2086
+"$d/cmpc-plant" --can "$ifc" --config "$d/config.toml" $sets --out "$out/plant" >"$out/plant.txt" 2>&1 &
+ppid=$!
 # shellcheck disable=SC2086
 "$d/cmpc-fw" --can "$ifc" --config "$d/config.toml" $sets --duration "$duration" >"$out/fw.txt" 2>&1 &
 fpid=$!
-sleep 0.5
-# shellcheck disable=SC2086
-"$d/cmpc-plant" --can "$ifc" --config "$d/config.toml" $sets --out "$out/plant" >"$out/plant.txt" 2>&1
+wait $ppid
 prc=$?
+kill -INT $fpid 2>/dev/null
 wait $fpid
 frc=$?
 sleep 0.2
