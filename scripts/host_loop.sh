@@ -4,15 +4,17 @@
 #
 # Usage: scripts/host_loop.sh [--can IFACE] [--build DIR] [--out DIR] [--config FILE]
 #                             [--duration S] [--set section.key=value ...]
+# --duration caps the firmware's run (default 60 s); it normally stops when the plant is done.
 # Defaults: --can vcan0, --build build/host-release, --out results/host_loop,
-#           --config config/paper.toml, scenario.kind=sine (override with --set scenario.kind=random).
+#           --config config/paper.toml, scenario.kind=sine, controller.kind=c1 (override with --set,
+#           e.g. --set scenario.kind=random --set controller.kind=c2).
 # Set up vcan once (root):  modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
 # Watch it meanwhile:       candump -t d vcan0    or    cansniffer -c vcan0
 # Exit status: 0 run done; 1 a process failed; 2 bad usage or missing binary; 3 no CAN here.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-can=vcan0 build=build/host-release out=results/host_loop config=config/paper.toml duration=3
-sets=(scenario.kind=sine)
+can=vcan0 build=build/host-release out=results/host_loop config=config/paper.toml duration=60
+sets=(scenario.kind=sine controller.kind=c1)
 while [ $# -gt 0 ]; do
   case "$1" in
     --can) can=$2; shift 2 ;;
@@ -52,11 +54,15 @@ rm -rf "$out" && mkdir -p "$out/plant" || { echo "host_loop: cannot create '$out
 candump -L "$can" >"$out/bus.log" &
 cpid=$!
 sleep 0.5
+# The plant first (its first period starts the scenario), the firmware right after; the firmware
+# stops (SIGINT, then its summary line) once the plant has run the scenario.
+"$plant" --can "$can" --config "$config" "${set_args[@]}" --out "$out/plant" >"$out/plant.txt" 2>&1 &
+ppid=$!
 "$fw" --can "$can" --config "$config" "${set_args[@]}" --duration "$duration" >"$out/fw.txt" 2>&1 &
 fpid=$!
-sleep 0.2
-"$plant" --can "$can" --config "$config" "${set_args[@]}" --out "$out/plant" >"$out/plant.txt" 2>&1
+wait "$ppid"
 prc=$?
+kill -INT "$fpid" 2>/dev/null
 wait "$fpid"
 frc=$?
 sleep 0.2
