@@ -52,7 +52,8 @@ printf '%s\n' "${sets[@]}" >"$stage/host_loop.args"
 # An upper limit only: the guest stops the firmware once the plant has run its scenario.
 echo 10 >"$stage/host_loop.duration"
 
-bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" \
+# 512 MiB: a sanitised (host-debug) cmpc-fw and cmpc-plant with libasan do not fit in 256.
+bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" --memory 512 \
   --hook "$here/host_loop_guest.sh" --artifacts "$art" \
   --hook-file "$stage/cmpc-fw" --hook-file "$stage/cmpc-plant" --hook-file "$stage/config.toml" \
   --hook-file "$stage/host_loop.args" --hook-file "$stage/host_loop.duration" ||

@@ -13,13 +13,14 @@
 #                its output directory (native: $CMPC_OUT); its exit status joins the result
 #   --hook-file  files the hook needs, copied next to it (/hook/ in the guest, $CMPC_HOOK_DIR)
 #   --artifacts  where the hook's /out comes back to (tar over the VM's second serial port)
+#   --memory     guest RAM in MiB (default 256; sanitised host-loop binaries need more)
 # Environment: CMPC_VM_PATH=vm forces the VM even on a machine with CAN.
 # Every failure (missing tool or package, download, boot, module load, timeout) is one line
 # "vm-test: FAIL: ..." and exit status 1; success prints "vm-test: PASS".
 set -uo pipefail
 
 t_start=${EPOCHREALTIME}
-cache="" work="" timeout_s=150 artifacts="" hook=""
+cache="" work="" timeout_s=150 artifacts="" hook="" memory_mb=256
 tests=() hook_files=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -30,6 +31,7 @@ while [ $# -gt 0 ]; do
     --hook) hook=$2; shift 2 ;;
     --hook-file) hook_files+=("$2"); shift 2 ;;
     --artifacts) artifacts=$2; shift 2 ;;
+    --memory) memory_mb=$2; shift 2 ;;
     *) echo "vm-test: FAIL: unknown argument '$1'"; exit 1 ;;
   esac
 done
@@ -167,13 +169,13 @@ cp "$busybox_bin" "$root/bin/busybox"
 ln -s busybox "$root/bin/sh"
 cp "$kdir"/modules/*.ko "$root/lib/modules/"
 # candump is dynamic in Debian: its libraries and loader come along at their own paths.
-copy_with_libs() {
-  cp "$1" "$root/bin/"
+copy_libs() {
   is_static "$1" && return 0
   for lib in $(ldd "$1" | awk '/=> \// { print $3 } /^[ \t]*\// { print $1 }'); do
     mkdir -p "$root$(dirname "$lib")" && cp -L "$lib" "$root$lib" || fail "cannot copy $lib for $1"
   done
 }
+copy_with_libs() { cp "$1" "$root/bin/" && copy_libs "$1"; }
 copy_with_libs "$candump_bin"
 i=0
 for t in "${tests[@]+"${tests[@]}"}"; do i=$((i + 1)); cp "$t" "$root/tests/$(printf %02d $i)-$(basename "$t")"; done
@@ -181,7 +183,11 @@ if [ -n "$hook" ]; then
   cp "$hook" "$root/hook/hook.sh"
   for f in "${hook_files[@]+"${hook_files[@]}"}"; do
     cp -r "$f" "$root/hook/"
-    [ -f "$f" ] && [ -x "$f" ] && ! is_static "$f" && copy_with_libs "$f"
+    if [ -f "$f" ] && [ -x "$f" ] && readelf -h "$f" >/dev/null 2>&1; then
+      # Debug info only fills the guest's RAM-backed root file system.
+      strip --strip-debug "$root/hook/$(basename "$f")" 2>/dev/null
+      copy_libs "$f"
+    fi
   done
 fi
 cat >"$root/init" <<'INIT'
@@ -244,7 +250,7 @@ while IFS= read -r line; do
   esac
   # Everything the guest's userland prints, not the firmware's boot chatter or kernel messages.
   if [ -n "$boot_s" ] && [[ "$line" != CMPC-HOST:* ]] && [[ ! "$line" =~ ^\[\ *[0-9]+\.[0-9]+\] ]]; then echo "  guest| $line"; fi
-done < <(timeout -k 5 "$timeout_s" qemu-system-x86_64 -m 256 -smp 1 -nographic -no-reboot \
+done < <(timeout -k 5 "$timeout_s" qemu-system-x86_64 -m "$memory_mb" -smp 1 -nographic -no-reboot \
            -kernel "$kernel" -initrd "$initrd" -append "console=ttyS0 panic=-1 quiet" \
            -serial mon:stdio -serial "file:$ttys1" </dev/null 2>&1; echo "CMPC-HOST: qemu exit status $?")
 run_s=$(elapsed "$t_boot")
