@@ -8,6 +8,12 @@
 cmpc_add_suite(hal_socketcan_host test_socketcan_host.cpp)
 target_link_libraries(hal_socketcan_host PRIVATE cmpc::hal_linux)
 
+# The VM boots Debian's amd64 kernel around x86-64 test binaries: nothing more to do in a cross build.
+if(CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  message(STATUS "tests/vm: cross or non-x86-64 build: the vcan VM tests are not registered")
+  return()
+endif()
+
 get_property(vm_compile_options DIRECTORY PROPERTY COMPILE_OPTIONS)
 list(FILTER vm_compile_options EXCLUDE REGEX "sanitize")
 set_property(DIRECTORY PROPERTY COMPILE_OPTIONS ${vm_compile_options})
