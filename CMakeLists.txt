@@ -37,9 +37,17 @@ add_subdirectory(tools/common)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
+# The bare-metal image (toolchain/arm-none-eabi.cmake, presets cortex-m7 and cortex-m4f).
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_subdirectory(firmware/baremetal)
+endif()
 
 if(CMPC_BUILD_TOOLS)
   add_subdirectory(tools)
+elseif(CMAKE_CROSSCOMPILING AND CMPC_BUILD_TESTS AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  # Cross Linux trees (toolchain/): no host tools, but the solver suites need tools/qp's QP library,
+  # which is plain C++ on core and builds for the target.
+  add_subdirectory(tools/qp)
 endif()
 
 if(CMPC_BUILD_TESTS)

@@ -10,6 +10,14 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib
 )
+# Cross targets (scripts/cross_check.sh): Linux cross compilers with qemu-user, bare-metal Cortex-M
+# with qemu-system-arm, and CppUTest for the Linux targets through Debian multiarch.
+packages+=(
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user-static
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev qemu-system-arm
+  libcpputest-dev:arm64 libcpputest-dev:armhf
+)
+foreign_architectures=(arm64 armhf)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -19,6 +27,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   sudo_cmd=""
   [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
   echo "setup: installing ${missing[*]}"
+  # The :arm64/:armhf packages need their architectures known to dpkg before apt-get update.
+  for arch in "${foreign_architectures[@]}"; do
+    dpkg --print-foreign-architectures | grep -qx "$arch" || $sudo_cmd dpkg --add-architecture "$arch"
+  done
   $sudo_cmd apt-get update
   # env, not a prefix assignment: sudo would drop the variable.
   $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,152 @@
+// The bare-metal closed loop: core's controllers (C1 and C2, N = 100, both axes in lock-step, as a
+// walking robot runs them) against the simulator's RK4 plant (tools/sim's lip_plant.hpp, reused
+// as it is) on the paper's sine and random scenarios, all on the target. Output, through
+// semihosting, is CSV: `scenario,t,axis,controller,zmp,feasible,instructions`, one line per tick
+// and axis, `instructions` counting that axis's controller tick (SysTick under -icount shift=0).
+// Lines starting with '#' carry the calibration and memory figures. Exit status 0: every run
+// completed; 2: core refused the configuration; 3: a tick returned a Status; 4: the SysTick
+// calibration failed; 5: scenario storage too small.
+#include <cstdint>
+#include <new>
+
+#include "cmpc/axis_controller.hpp"
+#include "cmpc_bm/semihosting.hpp"
+#include "cmpc_bm/systick.hpp"
+#include "cmpc_bm/target_scenario.hpp"
+#include "cmpc_sim/lip_plant.hpp"
+
+#ifndef CMPC_BM_REAL
+#define CMPC_BM_REAL double
+#endif
+
+namespace {
+
+using Real = CMPC_BM_REAL;
+constexpr int kN = 100;
+constexpr double kHorizonTime = 1.0;  // T_c, s
+constexpr int kSubsteps = 10;         // RK4 sub-steps per tick (contract section 7)
+
+using C1 = cmpc::ContingencyAxisController<Real, kN, 1>;
+using C2 = cmpc::RegularAxisController<Real, kN>;
+
+template <typename Ctrl>
+struct AxisPair {
+  Ctrl axis[2];
+};
+
+// One run uses one controller kind for both axes; the two kinds share this storage in turn.
+constexpr std::size_t kStorage = sizeof(AxisPair<C1>) > sizeof(AxisPair<C2>) ? sizeof(AxisPair<C1>) : sizeof(AxisPair<C2>);
+alignas(16) unsigned char controller_storage[kStorage];
+
+cmpc::bm::ConsoleOut out;
+
+// The simulator's parameters for one axis (tools/sim/src/closed_loop.cpp, config/paper.toml).
+cmpc::AxisControllerParams<Real> params_for(cmpc::Axis axis, double bound) {
+  cmpc::AxisControllerParams<Real> p;
+  p.model.g = Real(9.81);
+  p.model.l = Real(0.26);
+  p.horizon_time = Real(kHorizonTime);
+  p.tail = cmpc::TailMode::Hold;
+  p.w_prev = Real(0);
+  p.rho_scale = Real(1e6);
+  p.bounds.a_min = static_cast<Real>(-bound);
+  p.bounds.a_max = static_cast<Real>(bound);
+  p.bounds.j_min = axis == cmpc::Axis::X ? Real(-1) : Real(-2);
+  p.bounds.j_max = axis == cmpc::Axis::X ? Real(1) : Real(2);
+  return p;
+}
+
+template <typename Ctrl>
+int run(cmpc::bm::Scenario scenario, const char* controller) {
+  const cmpc::GaitParams<Real> gait{};
+  // The run's length in double from the double defaults, as the host computes it.
+  const cmpc::GaitParams<double> gait_d{};
+  const double run_time = gait_d.T_init + gait_d.steps * (gait_d.T_ss + gait_d.T_ds);
+  const double dt = kHorizonTime / kN;
+  const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / dt));
+
+  cmpc::bm::TargetSurfaceMotion motion[2];
+  auto* pair = new (controller_storage) AxisPair<Ctrl>();
+  for (int a = 0; a < 2; ++a) {
+    const auto axis = static_cast<cmpc::Axis>(a);
+    if (!motion[a].configure(scenario, axis, run_time + kHorizonTime)) return 5;
+    if (pair->axis[a].configure(params_for(axis, motion[a].bound()), gait, axis) != cmpc::Status::Ok) return 2;
+  }
+  // The plant's omega in double, as the simulator's (its controller is double).
+  cmpc::LipModel<double> lip;
+  if (lip.configure(cmpc::LipParams<double>{}) != cmpc::Status::Ok) return 2;
+  const double omega = lip.omega();
+
+  cmpc::sim::PlantState x[2];
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    for (int a = 0; a < 2; ++a) {
+      cmpc::AxisMeasurement<Real> m;
+      m.com = static_cast<Real>(x[a].com);
+      m.com_vel = static_cast<Real>(x[a].com_vel);
+      m.surface_acc = static_cast<Real>(motion[a].acceleration(t));
+      cmpc::AxisTickOutput<Real> o;
+      const std::uint32_t start = cmpc::bm::systick_now();
+      const cmpc::Status s = pair->axis[a].tick(k, m, o);
+      const std::uint32_t stop = cmpc::bm::systick_now();
+      if (s != cmpc::Status::Ok) return 3;
+      const double zmp = static_cast<double>(o.zmp);
+      out.put(cmpc::bm::to_string(scenario));
+      out.put(',');
+      out.put_double(t);
+      out.put(a == 0 ? ",x," : ",y,");
+      out.put(controller);
+      out.put(',');
+      out.put_double(zmp);
+      out.put(o.feasible ? ",1," : ",0,");
+      out.put_uint(cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount);
+      out.put('\n');
+      x[a] = cmpc::sim::integrate_tick(x[a], zmp, t, dt, kSubsteps, omega, motion[a]);
+    }
+  }
+  pair->~AxisPair<Ctrl>();
+  return 0;
+}
+
+// A loop of a known instruction count (2 per iteration: subs, bne) measured with SysTick: the
+// conversion from counts to instructions must reproduce it to one count.
+bool calibrate() {
+  constexpr std::uint32_t kIterations = 1000000;
+  std::uint32_t n = kIterations;
+  const std::uint32_t start = cmpc::bm::systick_now();
+  asm volatile(
+      "1: subs %0, %0, #1\n"
+      "   bne 1b\n"
+      : "+r"(n)
+      :
+      : "cc");
+  const std::uint32_t stop = cmpc::bm::systick_now();
+  const std::uint32_t measured = cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount;
+  const std::uint32_t expected = 2u * kIterations;
+  out.put("# calibration,loop_instructions,");
+  out.put_uint(expected);
+  out.put(",measured,");
+  out.put_uint(measured);
+  out.put('\n');
+  const std::uint32_t diff = measured > expected ? measured - expected : expected - measured;
+  return diff <= 4 * cmpc::bm::kInstructionsPerCount;
+}
+
+}  // namespace
+
+int main() {
+  cmpc::bm::systick_start();
+  out.put(sizeof(Real) == 8 ? "# precision,double\n" : "# precision,float\n");
+  const bool calibrated = calibrate();
+  out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
+  int status = calibrated ? 0 : 4;
+  for (cmpc::bm::Scenario s : {cmpc::bm::Scenario::Sine, cmpc::bm::Scenario::Random}) {
+    if (status == 0) status = run<C1>(s, "c1");
+    if (status == 0) status = run<C2>(s, "c2");
+  }
+  out.put("# exit_status,");
+  out.put_int(status);
+  out.put('\n');
+  out.flush();
+  return status;
+}
