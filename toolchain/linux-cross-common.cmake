@@ -25,5 +25,5 @@ set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/${CMPC_CROSS_TRIPLET}/pkgconfig:/usr/share/
 set(ENV{PKG_CONFIG_PATH} "")
 
 # No fused multiply-add contraction: results stay bit-comparable with the host's x86-64 build.
-set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
-set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
+set(CMAKE_C_FLAGS_INIT "-ffp-contract=off ${CMPC_CROSS_EXTRA_FLAGS}")
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off ${CMPC_CROSS_EXTRA_FLAGS}")

@@ -140,7 +140,7 @@ TEST(QpTextFormat, AnyTripletOrderIsRecognised) {
     SparseQp s = expanded(inst.qp);
     SplitMix r(i);
     for (auto* t : {&s.P, &s.Aeq})
-      for (std::size_t k = t->size(); k > 1; --k) std::swap((*t)[k - 1], (*t)[r.next() % k]);
+      for (std::size_t k = t->size(); k > 1; --k) std::swap((*t)[k - 1], (*t)[static_cast<std::size_t>(r.next() % k)]);
     for (int j = s.n - 1; j >= 0; --j)  // explicit zeros carry no structure
       if (std::none_of(s.P.begin(), s.P.end(), [j](const Triplet& t) { return t.row == 0 && t.col == j; })) {
         s.P.push_back({0, j, 0.0});
