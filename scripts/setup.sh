@@ -9,6 +9,9 @@ packages=(
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib
+  can-utils python3-can python3-canmatrix clang-14 libclang-rt-14-dev
+  # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
+  qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
 )
 # Cross targets (scripts/cross_check.sh): Linux cross compilers with qemu-user, bare-metal Cortex-M
 # with qemu-system-arm, and CppUTest for the Linux targets through Debian multiarch.

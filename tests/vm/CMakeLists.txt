@@ -1,0 +1,74 @@
+# The virtual-CAN test (issue 8): SocketCAN on a real kernel CAN stack. run_vm_test.sh runs the
+# suite natively when this machine's kernel has CAN and vcan, and otherwise boots Debian's kernel
+# under qemu-system-x86_64 with an initramfs holding the suite. The suite is linked statically so
+# the initramfs needs no libraries; a static binary cannot carry ASan/UBSan, so this directory
+# builds without them (the same sources are sanitised in the hal_linux library's other users).
+# The backend's edges that need no CAN (failed opens, a closed bus, filters, the clock): an ordinary
+# sanitised suite on this machine, defined before the sanitiser flags leave this directory.
+cmpc_add_suite(hal_socketcan_host test_socketcan_host.cpp)
+target_link_libraries(hal_socketcan_host PRIVATE cmpc::hal_linux)
+
+get_property(vm_compile_options DIRECTORY PROPERTY COMPILE_OPTIONS)
+list(FILTER vm_compile_options EXCLUDE REGEX "sanitize")
+set_property(DIRECTORY PROPERTY COMPILE_OPTIONS ${vm_compile_options})
+get_property(vm_link_options DIRECTORY PROPERTY LINK_OPTIONS)
+list(FILTER vm_link_options EXCLUDE REGEX "sanitize")
+set_property(DIRECTORY PROPERTY LINK_OPTIONS ${vm_link_options})
+
+find_library(CMPC_CPPUTEST_STATIC NAMES libCppUTest.a)
+if(NOT CMPC_CPPUTEST_STATIC)
+  message(FATAL_ERROR "tests/vm: libCppUTest.a not found (Debian package cpputest)")
+endif()
+
+set(vm_hal_linux_dir ${PROJECT_SOURCE_DIR}/hal/linux)
+add_executable(vm_socketcan_vcan test_socketcan_vcan.cpp ${PROJECT_SOURCE_DIR}/tests/test_main.cpp
+               ${vm_hal_linux_dir}/src/socketcan_bus.cpp ${vm_hal_linux_dir}/src/linux_clock.cpp)
+target_include_directories(vm_socketcan_vcan PRIVATE ${vm_hal_linux_dir}/include ${CPPUTEST_INCLUDE_DIRS})
+find_package(Threads REQUIRED)
+target_link_libraries(vm_socketcan_vcan PRIVATE cmpc::hal ${CMPC_CPPUTEST_STATIC} Threads::Threads)
+target_link_options(vm_socketcan_vcan PRIVATE -static)
+
+# Kernel package and extracted modules are cached here, keyed by the package name.
+set(CMPC_VM_CACHE_DIR ${CMAKE_BINARY_DIR}/vm-cache CACHE PATH "Cache of the test VM's kernel and modules")
+add_test(NAME vm_vcan_socketcan
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_vm_test.sh
+                 --cache ${CMPC_VM_CACHE_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/vm-work
+                 --timeout 150
+                 --test $<TARGET_FILE:vm_socketcan_vcan>)
+set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache)
+
+# ---- The host-side loop on vcan (issue 8): cmpc-fw and cmpc-plant as two processes on vcan0,
+# candump recording, compared with cmpc-sil, decoded with the DBC, replayed with cmpc-replay.
+# Registered once the firmware executables and the protocol's DBC exist in this tree.
+set(CMPC_DBC_FILE "" CACHE FILEPATH "The protocol's DBC (default: the one committed under hal/)")
+set(vm_dbc ${CMPC_DBC_FILE})
+if(NOT vm_dbc)
+  file(GLOB_RECURSE vm_dbc_found ${PROJECT_SOURCE_DIR}/hal/*.dbc)
+  list(LENGTH vm_dbc_found vm_dbc_count)
+  if(vm_dbc_count EQUAL 1)
+    set(vm_dbc ${vm_dbc_found})
+  endif()
+endif()
+set(vm_loop_missing "")
+foreach(t cmpc-fw cmpc-plant cmpc-sil cmpc-replay)
+  if(NOT TARGET ${t})
+    list(APPEND vm_loop_missing ${t})
+  endif()
+endforeach()
+if(NOT vm_dbc)
+  list(APPEND vm_loop_missing "one DBC under hal/ (or -DCMPC_DBC_FILE)")
+endif()
+if(vm_loop_missing)
+  message(STATUS "tests/vm: host-loop test vm_vcan_host_loop not registered; missing: ${vm_loop_missing}")
+else()
+  add_test(NAME vm_vcan_host_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh
+                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/host_loop --timeout 180)
+  # After the SocketCAN test: the first VM test fills the kernel cache.
+  set_tests_properties(vm_vcan_host_loop PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache)
+endif()
