@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CI step for the cross targets (called at the end of scripts/run_tests.sh, after host-release):
 #  1. aarch64 Linux: cross-build every suite and run it under qemu-aarch64-static (ctest preset);
-#     armhf too when CMPC_CROSS_ARMHF=1.
+#     armhf too when CMPC_CROSS_ARMHF=1 (none with CMPC_CROSS_SKIP_LINUX=1).
 #  2. The host's `cmpc-sim run` of the sine and random scenarios (the reference traces).
 #  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) images under qemu-system-arm with
 #     -icount shift=0; tests/cross/baremetal_check.py compares each run with the host, counts
@@ -26,7 +26,8 @@ timing=()
 
 linux_presets=(aarch64-linux)
 [ "${CMPC_CROSS_ARMHF:-0}" = "1" ] && linux_presets+=(armhf-linux)
-for preset in "${linux_presets[@]}"; do
+[ "${CMPC_CROSS_SKIP_LINUX:-0}" = "1" ] && linux_presets=()  # bare metal only (development)
+for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
   t=$SECONDS
   echo "== ${preset}: configure, build, test under qemu-user"
   cmake --preset "$preset"
@@ -43,19 +44,31 @@ done
 timing+=("host reference: $((SECONDS - t)) s")
 
 status=0
-# preset board precision tolerance(m) ram-budget(B) extra checks
+# Tolerances against the host: double 1e-9 m (measured: bit-identical but for one 1.4e-17);
+# float 1e-4 m: single precision carries 7 digits, the float solver's scaled KKT residuals are
+# accepted up to 1e-4 (tests/solver float suite), measured 3.6e-6 m at most over the 1040 lines, so
+# 1e-4 m (0.1 mm, ~30x the measured) is tight enough to catch a wrong formula and loose enough
+# for rounding; the firmware loop 2e-5 m: the CAN protocol's 1 um quanta (tests/firmware's SIL
+# tolerance, same reasoning). The loop image's RAM and unwinding table are advisory: both come from
+# firmware/'s ComputeStats (an 80 KB histogram; a 64-bit division) and are reported to its owner.
+# preset image board precision tolerance(m) ram-budget(B) extra checks
 targets=(
-  "cortex-m7 mps2-an500 double 1e-9 65536 --same-fail --instr-budget 1000000"
-  "cortex-m4f mps2-an386 float 1e-4 40960"
+  "cortex-m7 cmpc-bm mps2-an500 double 1e-9 65536 --same-fail --instr-budget 1000000"
+  "cortex-m4f cmpc-bm mps2-an386 float 1e-4 40960"
+  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail --advisory-memory"
 )
+reports=()
 for spec in "${targets[@]}"; do
-  read -r preset board precision tol ram extra <<<"$spec"
+  read -r preset image board precision tol ram extra <<<"$spec"
   t=$SECONDS
-  echo "== ${preset}: build the image, run it on ${board}, compare with the host"
+  echo "== ${preset}: build ${image}, run it on ${board}, compare with the host"
   cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset" --target cmpc-bm
-  elf=build/$preset/firmware/baremetal/cmpc-bm.elf
-  csv=$out/$preset.csv
+  cmake --build --preset "$preset" --target "$image"
+  elf=build/$preset/firmware/baremetal/$image.elf
+  ci_libs=""
+  [ "$image" = cmpc-bm-loop ] && for d in firmware/CMakeFiles/cmpc_firmware.dir hal/baremetal/CMakeFiles/cmpc_hal_baremetal.dir \
+    hal/protocol/CMakeFiles/cmpc_can_protocol.dir; do ci_libs+=" --ci-dir build/$preset/$d"; done
+  csv=$out/$preset-$image.csv
   set +e
   timeout 600 qemu-system-arm -M "$board" -nographic -monitor none -serial none \
     -semihosting-config enable=on,target=native,chardev=semihost -chardev file,id=semihost,path="$csv" \
@@ -67,10 +80,11 @@ for spec in "${targets[@]}"; do
     status=1
   fi
   # shellcheck disable=SC2086  # $extra holds several options
-  python3 tests/cross/baremetal_check.py --name "$preset on $board" --csv "$csv" --elf "$elf" \
-    --ci-dir "build/$preset/firmware/baremetal" --host-dir "$out/host" --precision "$precision" \
-    --tol "$tol" --ram-budget "$ram" --report "$out/$preset.md" $extra || status=1
-  timing+=("${preset}: $((SECONDS - t)) s")
+  python3 tests/cross/baremetal_check.py --name "$image on $preset ($board)" --csv "$csv" --elf "$elf" \
+    --ci-dir "build/$preset/firmware/baremetal/CMakeFiles/$image.dir" $ci_libs --host-dir "$out/host" \
+    --precision "$precision" --tol "$tol" --ram-budget "$ram" --report "$out/$preset-$image.md" $extra || status=1
+  reports+=("$out/$preset-$image.md")
+  timing+=("${preset} ${image}: $((SECONDS - t)) s")
 done
 
 echo "== heap guard: an image calling malloc must fail to link"
@@ -90,7 +104,7 @@ fi
   echo
   echo "Produced by scripts/cross_check.sh. Times: ${timing[*]}; total $((SECONDS - start)) s."
   echo
-  cat "$out"/cortex-m7.md "$out"/cortex-m4f.md 2>/dev/null || true
+  cat "${reports[@]}" 2>/dev/null || true
 } >"$out/report.md.tmp"
 mv "$out/report.md.tmp" "$out/report.md"
 echo "== cross checks $([ $status -eq 0 ] && echo passed || echo FAILED) in $((SECONDS - start)) s (${timing[*]}); report: $out/report.md"

@@ -98,7 +98,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
       out.put(controller);
       out.put(',');
       out.put_double(zmp);
-      out.put(o.feasible ? ",1," : ",0,");
+      out.put(o.feasible() ? ",1," : ",0,");
       out.put_uint(cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount);
       out.put('\n');
       x[a] = cmpc::sim::integrate_tick(x[a], zmp, t, dt, kSubsteps, omega, motion[a]);
@@ -108,36 +108,12 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
   return 0;
 }
 
-// A loop of a known instruction count (2 per iteration: subs, bne) measured with SysTick: the
-// conversion from counts to instructions must reproduce it to one count.
-bool calibrate() {
-  constexpr std::uint32_t kIterations = 1000000;
-  std::uint32_t n = kIterations;
-  const std::uint32_t start = cmpc::bm::systick_now();
-  asm volatile(
-      "1: subs %0, %0, #1\n"
-      "   bne 1b\n"
-      : "+r"(n)
-      :
-      : "cc");
-  const std::uint32_t stop = cmpc::bm::systick_now();
-  const std::uint32_t measured = cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount;
-  const std::uint32_t expected = 2u * kIterations;
-  out.put("# calibration,loop_instructions,");
-  out.put_uint(expected);
-  out.put(",measured,");
-  out.put_uint(measured);
-  out.put('\n');
-  const std::uint32_t diff = measured > expected ? measured - expected : expected - measured;
-  return diff <= 4 * cmpc::bm::kInstructionsPerCount;
-}
-
 }  // namespace
 
 int main() {
   cmpc::bm::systick_start();
   out.put(sizeof(Real) == 8 ? "# precision,double\n" : "# precision,float\n");
-  const bool calibrated = calibrate();
+  const bool calibrated = cmpc::bm::systick_calibrate(out);
   out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
   int status = calibrated ? 0 : 4;
   for (cmpc::bm::Scenario s : {cmpc::bm::Scenario::Sine, cmpc::bm::Scenario::Random}) {

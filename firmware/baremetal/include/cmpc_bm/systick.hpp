@@ -30,4 +30,10 @@ inline std::uint32_t systick_elapsed(std::uint32_t start, std::uint32_t stop) {
   return (start - stop) & 0x00FFFFFFu;
 }
 
+class ConsoleOut;
+// Measures a loop of a known instruction count (2 per iteration: subs, bne) with SysTick and prints
+// "# calibration,loop_instructions,<expected>,measured,<measured>"; true when the conversion
+// reproduces it to 4 counts.
+bool systick_calibrate(ConsoleOut& out);
+
 }  // namespace cmpc::bm

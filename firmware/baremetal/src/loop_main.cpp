@@ -1,0 +1,208 @@
+// The bare-metal firmware image: the firmware loop (firmware/, cmpc::fw::ControlLoop) on the
+// bare-metal HAL (hal/baremetal, BareMetalCanBus and BareMetalClock over src/loopback_port.cpp)
+// driving an on-target plant node (the simulator's RK4 plant, tools/sim's lip_plant.hpp) over
+// the CAN protocol (hal/protocol), in lock-step on virtual time, for the paper's sine and random
+// scenarios with C1 and C2 (N = 100, both axes, double). Output through semihosting:
+// `scenario,t,axis,controller,zmp,feasible,instructions`, zmp the setpoint the plant received and
+// `instructions` the loop's whole tick (drain, decode, fuse, both axes, encode, send) on the
+// x line, 0 on the y line. Exit status as main.cpp's, and 6: the loop refused its settings.
+#include <cstdint>
+#include <new>
+
+#include "cmpc/axis_controller.hpp"
+#include "cmpc_bm/loopback_port.hpp"
+#include "cmpc_bm/semihosting.hpp"
+#include "cmpc_bm/systick.hpp"
+#include "cmpc_bm/target_scenario.hpp"
+#include "cmpc_fw/control_loop.hpp"
+#include "cmpc_hal/baremetal_can.hpp"
+#include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_sim/lip_plant.hpp"
+
+namespace {
+
+constexpr int kN = 100;
+constexpr double kHorizonTime = 1.0;
+constexpr int kSubsteps = 10;
+
+using C1 = cmpc::ContingencyAxisController<double, kN, 1>;
+using C2 = cmpc::RegularAxisController<double, kN>;
+
+cmpc::bm::ConsoleOut out;
+
+// Instructions executed so far, in "ns" (one per instruction under -icount shift=0): SysTick
+// counts extended to 64 bits. Read at least once per 2^24 counts (671 M instructions).
+class InstructionClock final : public cmpc::hal::MonotonicClock {
+ public:
+  std::int64_t now_ns() const override {
+    const std::uint32_t v = cmpc::bm::systick_now();
+    total_ += cmpc::bm::systick_elapsed(last_, v);
+    last_ = v;
+    return static_cast<std::int64_t>(total_ * cmpc::bm::kInstructionsPerCount);
+  }
+  bool sleep_until(std::int64_t) override { return true; }  // measures only
+
+ private:
+  mutable std::uint32_t last_ = cmpc::bm::systick_now();
+  mutable std::uint64_t total_ = 0;
+};
+
+// The plant node on the target: publishes both axes' state and the surface acceleration at t_k,
+// applies the latest setpoint over [t_k, t_k + dt) (tools/sil's PlantNode, without its noise).
+class TargetPlant {
+ public:
+  bool configure(cmpc::bm::Scenario s, double horizon_end, const cmpc::proto::ProtocolConfig& protocol) {
+    protocol_ = protocol;
+    rx_ = cmpc::proto::ProtocolReceiver(protocol);
+    cmpc::LipModel<double> lip;
+    if (lip.configure(cmpc::LipParams<double>{}) != cmpc::Status::Ok) return false;
+    omega_ = lip.omega();
+    for (int a = 0; a < 2; ++a) {
+      if (!motion_[a].configure(s, static_cast<cmpc::Axis>(a), horizon_end)) return false;
+      x_[a] = cmpc::sim::PlantState{};
+      zmp_[a] = 0.0;
+    }
+    return true;
+  }
+  const cmpc::bm::TargetSurfaceMotion& motion(int a) const { return motion_[a]; }
+
+  bool publish(std::int64_t k) {
+    const double t = static_cast<double>(k) * dt_;
+    bool ok = true;
+    cmpc::hal::CanFrame f;
+    for (int a = 0; a < 2; ++a) {
+      cmpc::proto::RobotStateMsg m;
+      m.axis = a == 0 ? cmpc::proto::Axis::X : cmpc::proto::Axis::Y;
+      m.com_position_m = x_[a].com;
+      m.com_velocity_mps = x_[a].com_vel;
+      ok = ok && cmpc::proto::encode(protocol_, m, tx_.take(cmpc::proto::message_of(m.axis)), f) ==
+                     cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
+    }
+    cmpc::proto::SurfaceAccelMsg acc;
+    acc.sensor = 0;
+    acc.accel_x_mps2 = motion_[0].acceleration(t);
+    acc.accel_y_mps2 = motion_[1].acceleration(t);
+    ok = ok && cmpc::proto::encode(protocol_, acc, tx_.take(cmpc::proto::accel_message(0)), f) ==
+                   cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
+    return ok;
+  }
+  bool consume(std::int64_t now_ns) {
+    bool got = false;
+    cmpc::hal::TimestampedFrame f;
+    while (cmpc::bm::plant_receive(f)) {
+      cmpc::proto::DecodedFrame d;
+      if (!rx_.receive(f, d).usable()) continue;
+      cmpc::proto::ZmpSetpointMsg sp;
+      if (cmpc::proto::unpack(d, sp)) {
+        zmp_[0] = sp.x_m;
+        zmp_[1] = sp.y_m;
+        got = true;
+      }
+    }
+    rx_.poll(now_ns);
+    return got;
+  }
+  void advance(std::int64_t k) {
+    const double t = static_cast<double>(k) * dt_;
+    for (int a = 0; a < 2; ++a)
+      x_[a] = cmpc::sim::integrate_tick(x_[a], zmp_[a], t, dt_, kSubsteps, omega_, motion_[a]);
+  }
+  double applied_zmp(int a) const { return zmp_[a]; }
+
+ private:
+  cmpc::proto::ProtocolConfig protocol_{};
+  cmpc::proto::SenderCounters tx_{};
+  cmpc::proto::ProtocolReceiver rx_{};
+  cmpc::bm::TargetSurfaceMotion motion_[2];
+  cmpc::sim::PlantState x_[2];
+  double zmp_[2] = {0.0, 0.0};
+  double dt_ = kHorizonTime / kN, omega_ = 1.0;
+};
+
+cmpc::AxisControllerParams<double> params_for(cmpc::Axis axis, double bound) {
+  cmpc::AxisControllerParams<double> p;
+  p.horizon_time = kHorizonTime;
+  p.rho_scale = 1e6;
+  p.bounds.a_min = -bound;
+  p.bounds.a_max = bound;
+  p.bounds.j_min = axis == cmpc::Axis::X ? -1.0 : -2.0;
+  p.bounds.j_max = axis == cmpc::Axis::X ? 1.0 : 2.0;
+  return p;
+}
+
+template <typename Controller>
+struct Node {
+  cmpc::hal::BareMetalCanBus bus;
+  cmpc::hal::BareMetalClock clock;
+  InstructionClock timing;
+  cmpc::fw::ControlLoop<Controller> loop{bus, clock, timing};
+};
+
+// One run's objects: the loop (with both axes' controllers) and the plant; the two controller
+// kinds share this storage in turn.
+constexpr std::size_t kStorage = sizeof(Node<C1>) > sizeof(Node<C2>) ? sizeof(Node<C1>) : sizeof(Node<C2>);
+alignas(16) unsigned char node_storage[kStorage];
+TargetPlant plant;
+
+template <typename Controller>
+int run(cmpc::bm::Scenario scenario, const char* controller) {
+  const cmpc::GaitParams<double> gait{};
+  const double run_time = gait.T_init + gait.steps * (gait.T_ss + gait.T_ds);
+  const double dt = kHorizonTime / kN;
+  const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / dt));
+
+  cmpc::fw::LoopSettings s;
+  if (!plant.configure(scenario, run_time + kHorizonTime, s.protocol)) return 5;
+  for (int a = 0; a < 2; ++a) s.axis[a] = params_for(static_cast<cmpc::Axis>(a), plant.motion(a).bound());
+  s.gait = gait;
+  auto* node = new (node_storage) Node<Controller>();
+  if (!node->bus.open(1000000)) return 6;
+  if (node->loop.configure(s) != cmpc::fw::LoopStatus::Ok) return 6;
+  const std::int64_t period = node->loop.period_ns();
+  cmpc::bm::loopback_set_time(0);
+  node->loop.start_at(0);
+  int status = 0;
+  for (std::int64_t k = 0; k < ticks && status == 0; ++k) {
+    cmpc::bm::loopback_set_time(k * period);
+    if (!plant.publish(k)) status = 7;
+    node->loop.wait_release();
+    node->loop.run_released();
+    const cmpc::fw::TickReport& rep = node->loop.complete();
+    plant.consume(k * period);
+    const double t = static_cast<double>(k) * dt;
+    for (int a = 0; a < 2; ++a) {
+      out.put(cmpc::bm::to_string(scenario));
+      out.put(',');
+      out.put_double(t);
+      out.put(a == 0 ? ",x," : ",y,");
+      out.put(controller);
+      out.put(',');
+      out.put_double(plant.applied_zmp(a));
+      out.put(rep.ran[a] && rep.outcome[a] == cmpc::TickOutcome::HardSolved ? ",1," : ",0,");
+      out.put_uint(a == 0 ? static_cast<std::uint32_t>(rep.compute_ns) : 0u);
+      out.put('\n');
+    }
+    plant.advance(k);
+  }
+  node->~Node<Controller>();
+  return status;
+}
+
+}  // namespace
+
+int main() {
+  cmpc::bm::systick_start();
+  out.put("# precision,double\n# image,firmware-loop\n");
+  const bool calibrated = cmpc::bm::systick_calibrate(out);
+  out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
+  int status = calibrated ? 0 : 4;
+  for (cmpc::bm::Scenario s : {cmpc::bm::Scenario::Sine, cmpc::bm::Scenario::Random}) {
+    if (status == 0) status = run<C1>(s, "c1");
+    if (status == 0) status = run<C2>(s, "c2");
+  }
+  out.put("# exit_status,");
+  out.put_int(status);
+  out.put('\n');
+  out.flush();
+  return status;
+}
