@@ -55,7 +55,7 @@ status=0
 targets=(
   "cortex-m7 cmpc-bm mps2-an500 double 1e-9 65536 --same-fail --instr-budget 1000000"
   "cortex-m4f cmpc-bm mps2-an386 float 1e-4 40960"
-  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail --advisory-memory"
+  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail --advisory-memory --indirect-targets=(BareMetalCanBus|BareMetalClock|InstructionClock|_GLOBAL__sub_I)"
 )
 reports=()
 for spec in "${targets[@]}"; do

@@ -125,8 +125,10 @@ def parse_ci(ci_dirs):
     return defined, edges
 
 
-def worst_stack(defined, edges, root):
-    """Longest path (bytes) from root; functions without a .ci node count 0 and are listed."""
+def worst_stack(defined, edges, root, indirect=None):
+    """Longest path (bytes) from root; functions without a .ci node count 0 and are listed. An
+    indirect call (GCC's __indirect_call node) costs the deepest of the functions matching
+    `indirect` (the virtual overrides it can reach), 0 when none is given."""
     external, dynamic = set(), set()
     memo, on_path = {}, set()
 
@@ -145,6 +147,13 @@ def worst_stack(defined, edges, root):
         return d[0]
 
     def visit(name, tu_hint):
+        if name == "__indirect_call" and indirect is not None:
+            best, best_path = 0, []
+            for cand in sorted(n for n in defined if indirect.search(n)):
+                b, p = visit(cand, None)
+                if b > best:
+                    best, best_path = b, p
+            return best, ["<indirect>"] + best_path
         entry = resolve(name, tu_hint)
         if entry is None:
             external.add(name)
@@ -195,6 +204,8 @@ def main():
     ap.add_argument("--ram-budget", type=int, required=True)
     ap.add_argument("--instr-budget", type=int, default=0)
     ap.add_argument("--report", required=True)
+    ap.add_argument("--indirect-targets", default="",
+                    help="regex of the functions an indirect call may reach (virtual overrides)")
     ap.add_argument("--advisory-memory", action="store_true",
                     help="RAM budget and unwinding sections reported, not failed (code outside this image's owner)")
     a = ap.parse_args()
@@ -290,17 +301,22 @@ def main():
     if unwind:
         (advisories if a.advisory_memory else failures).append(f"unwinding sections in the image: {unwind}")
 
-    # Memory.
+    # Memory (section sizes and the stack bound; nm_lines from the symbol check above).
     text = sum(v for k, v in sections.items() if k in (".isr_vector", ".text"))
     data = sections.get(".data", 0)
     bss = sections.get(".bss", 0)
     stack_region = sections.get(".stack", 0)
     defined, edges = parse_ci(a.ci_dir)
     roots = ["cmpc_bm_init", "main", "cmpc_bm_finish"]  # called in turn by Reset_Handler (no frame)
+    indirect = re.compile(a.indirect_targets) if a.indirect_targets else None
+    # Without a target list the only indirect call allowed is the empty static-constructor loop.
+    nm_addr = {l[-1]: l[0] for l in nm_lines if len(l) == 3}
+    if indirect is None and nm_addr.get("__init_array_start") != nm_addr.get("__init_array_end"):
+        failures.append("static constructors present: their indirect calls are not in the stack bound")
     worst, worst_path, worst_root = -1, [], ""
     externals, dynamics = set(), set()
     for root in roots:
-        b, p, ext, dyn = worst_stack(defined, edges, root)
+        b, p, ext, dyn = worst_stack(defined, edges, root, indirect)
         externals.update(ext)
         dynamics.update(dyn)
         if b > worst:
@@ -308,7 +324,7 @@ def main():
     tick_roots = sorted({n for n in defined if re.match(r"_ZN4cmpc15AxisControllerT.*4tick", n)})
     tick_lines = []
     for n in tick_roots:
-        b, _, _, _ = worst_stack(defined, edges, n)
+        b, _, _, _ = worst_stack(defined, edges, n, indirect)
         tick_lines.append(f"{demangle([n])[0]}: {b} bytes")
     hwm = int(meta.get("stack_high_water_bytes", ["-1"])[0])
     stack = max(worst, hwm)

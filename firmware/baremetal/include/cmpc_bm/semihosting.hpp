@@ -49,7 +49,7 @@ class ConsoleOut {
 
  private:
   static constexpr int kSize = 512;
-  char buf_[kSize];
+  char buf_[kSize] = {};  // initialised: a constant-initialised global, no static constructor
   int len_ = 0;
 };
 
