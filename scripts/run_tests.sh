@@ -16,3 +16,8 @@ for preset in host-debug host-release; do
   ctest --preset "${preset}" --parallel "${jobs}"
 done
 echo "== all presets passed in $((SECONDS - start)) s"
+
+# == Cross targets (toolchain/README.md): aarch64 suites under qemu-user, the bare-metal Cortex-M7
+# (double) and Cortex-M4F (float) images under qemu-system-arm compared with host-release's
+# cmpc-sim, and the flash/RAM/stack/instruction budgets. Report: build/cross-check/report.md.
+bash scripts/cross_check.sh build/host-release/tools/sim/cmpc-sim
