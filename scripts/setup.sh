@@ -19,6 +19,7 @@ packages+=(
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user-static
   gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev qemu-system-arm
   libcpputest-dev:arm64 libcpputest-dev:armhf
+  libtomlplusplus-dev:arm64   # cmpc-fw / cmpc-plant for aarch64 (preset aarch64-linux-tools)
 )
 foreign_architectures=(arm64 armhf)
 
