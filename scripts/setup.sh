@@ -13,6 +13,15 @@ packages=(
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
   qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
 )
+# Cross targets (scripts/cross_check.sh): Linux cross compilers with qemu-user, bare-metal Cortex-M
+# with qemu-system-arm, and CppUTest for the Linux targets through Debian multiarch.
+packages+=(
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user-static
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev qemu-system-arm
+  libcpputest-dev:arm64 libcpputest-dev:armhf
+  libtomlplusplus-dev:arm64   # cmpc-fw / cmpc-plant for aarch64 (preset aarch64-linux-tools)
+)
+foreign_architectures=(arm64 armhf)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -22,6 +31,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   sudo_cmd=""
   [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
   echo "setup: installing ${missing[*]}"
+  # The :arm64/:armhf packages need their architectures known to dpkg before apt-get update.
+  for arch in "${foreign_architectures[@]}"; do
+    dpkg --print-foreign-architectures | grep -qx "$arch" || $sudo_cmd dpkg --add-architecture "$arch"
+  done
   $sudo_cmd apt-get update
   # env, not a prefix assignment: sudo would drop the variable.
   $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# CI step for the cross targets (called at the end of scripts/run_tests.sh, after host-release):
+#  1. aarch64 Linux: cross-build every suite and run it under qemu-aarch64-static (ctest preset);
+#     armhf too when CMPC_CROSS_ARMHF=1 (none with CMPC_CROSS_SKIP_LINUX=1).
+#  2. The host's `cmpc-sim run` of the sine and random scenarios (the reference traces).
+#  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) images under qemu-system-arm with
+#     -icount shift=0; tests/cross/baremetal_check.py compares each run with the host, counts
+#     instructions per tick, checks the image for heap/exception symbols and unwinding tables,
+#     and checks RAM (static + worst-case stack) against its budget. The heap guard must fail to link.
+# Writes build/cross-check/report.md. Usage: scripts/cross_check.sh [path/to/cmpc-sim]
+# Exit status: 0 all checks passed, 1 a check failed, 2 missing input (cmpc-sim not built).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+sim=${1:-build/host-release/tools/sim/cmpc-sim}
+if [ ! -x "$sim" ]; then
+  echo "cross_check: $sim is not built (build the host-release preset first)" >&2
+  exit 2
+fi
+jobs=$(nproc 2>/dev/null || echo 2)
+out=build/cross-check
+rm -rf "$out"
+mkdir -p "$out"
+start=$SECONDS
+timing=()
+
+linux_presets=(aarch64-linux)
+[ "${CMPC_CROSS_ARMHF:-0}" = "1" ] && linux_presets+=(armhf-linux)
+[ "${CMPC_CROSS_SKIP_LINUX:-0}" = "1" ] && linux_presets=()  # bare metal only (development)
+for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
+  t=$SECONDS
+  echo "== ${preset}: configure, build, test under qemu-user"
+  cmake --preset "$preset"
+  cmake --build --preset "$preset" --parallel "$jobs"
+  ctest --preset "$preset" --parallel "$jobs"
+  timing+=("${preset}: $((SECONDS - t)) s")
+done
+
+t=$SECONDS
+echo "== host reference runs (cmpc-sim run, sine and random)"
+for scenario in sine random; do
+  "$sim" run --set scenario.kind="$scenario" --no-timing --out "$out/host/$scenario" >/dev/null
+done
+timing+=("host reference: $((SECONDS - t)) s")
+
+status=0
+# Tolerances against the host: double 1e-9 m (measured: bit-identical but for one 1.4e-17);
+# float 1e-4 m: single precision carries 7 digits, the float solver's scaled KKT residuals are
+# accepted up to 1e-4 (tests/solver float suite), measured 3.6e-6 m at most over the 1040 lines, so
+# 1e-4 m (0.1 mm, ~30x the measured) is tight enough to catch a wrong formula and loose enough
+# for rounding; the firmware loop 2e-5 m: the CAN protocol's 1 um quanta (tests/firmware's SIL
+# tolerance, same reasoning). The loop image's RAM and unwinding table are advisory: both come from
+# firmware/'s ComputeStats (an 80 KB histogram; a 64-bit division) and are reported to its owner.
+# preset image board precision tolerance(m) ram-budget(B) extra checks
+targets=(
+  "cortex-m7 cmpc-bm mps2-an500 double 1e-9 65536 --same-fail --instr-budget 1000000"
+  "cortex-m4f cmpc-bm mps2-an386 float 1e-4 40960"
+  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail --advisory-memory --indirect-targets=(BareMetalCanBus|BareMetalClock|InstructionClock|_GLOBAL__sub_I)"
+)
+reports=()
+for spec in "${targets[@]}"; do
+  read -r preset image board precision tol ram extra <<<"$spec"
+  t=$SECONDS
+  echo "== ${preset}: build ${image}, run it on ${board}, compare with the host"
+  cmake --preset "$preset" >/dev/null
+  cmake --build --preset "$preset" --target "$image"
+  elf=build/$preset/firmware/baremetal/$image.elf
+  ci_libs=""
+  [ "$image" = cmpc-bm-loop ] && for d in firmware/CMakeFiles/cmpc_firmware.dir hal/baremetal/CMakeFiles/cmpc_hal_baremetal.dir \
+    hal/protocol/CMakeFiles/cmpc_can_protocol.dir; do ci_libs+=" --ci-dir build/$preset/$d"; done
+  csv=$out/$preset-$image.csv
+  set +e
+  timeout 600 qemu-system-arm -M "$board" -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native,chardev=semihost -chardev file,id=semihost,path="$csv" \
+    -icount shift=0 -kernel "$elf"
+  rc=$?
+  set -e
+  if [ "$rc" -ne 0 ]; then
+    echo "cross_check: ${preset}: the image exited with status ${rc} (main's return value, or a fault: 254)" >&2
+    status=1
+  fi
+  # shellcheck disable=SC2086  # $extra holds several options
+  python3 tests/cross/baremetal_check.py --name "$image on $preset ($board)" --csv "$csv" --elf "$elf" \
+    --ci-dir "build/$preset/firmware/baremetal/CMakeFiles/$image.dir" $ci_libs --host-dir "$out/host" \
+    --precision "$precision" --tol "$tol" --ram-budget "$ram" --report "$out/$preset-$image.md" $extra || status=1
+  reports+=("$out/$preset-$image.md")
+  timing+=("${preset} ${image}: $((SECONDS - t)) s")
+done
+
+echo "== heap guard: an image calling malloc must fail to link"
+if cmake --build build/cortex-m7 --target cmpc-bm-heap-probe >"$out/heap_probe.log" 2>&1; then
+  echo "cross_check: the heap probe linked: the linker script no longer stops heap use" >&2
+  status=1
+elif ! grep -q "undefined reference to \`_sbrk'" "$out/heap_probe.log"; then
+  echo "cross_check: the heap probe failed for another reason:" >&2
+  tail -5 "$out/heap_probe.log" >&2
+  status=1
+else
+  echo "heap probe: link failed on the undefined _sbrk, as it must"
+fi
+
+{
+  echo "# Cross targets: bare-metal runs and budgets"
+  echo
+  echo "Produced by scripts/cross_check.sh. Times: ${timing[*]}; total $((SECONDS - start)) s."
+  echo
+  cat "${reports[@]}" 2>/dev/null || true
+} >"$out/report.md.tmp"
+mv "$out/report.md.tmp" "$out/report.md"
+echo "== cross checks $([ $status -eq 0 ] && echo passed || echo FAILED) in $((SECONDS - start)) s (${timing[*]}); report: $out/report.md"
+exit $status
