@@ -30,7 +30,7 @@ qpfile=$out/sine_c1_n100.qp
 if [ -x "$sim" ]; then
   source_cmd="cmpc-sim run --config config/paper.toml --set controller.kind=c1 --set scenario.kind=sine --no-timing --dump-qp $qpfile"
   "$sim" run --config config/paper.toml --set controller.kind=c1 --set scenario.kind=sine --no-timing \
-    --out "$out/sim" --dump-qp "$qpfile" > "$out/sim.log"
+    --out "$out/sim" --force --dump-qp "$qpfile" > "$out/sim.log"
 else
   source_cmd="cmpc-qp gen --sine x --horizon 100 --solve -o $qpfile"
   "$qp_tool" gen --sine x --horizon 100 --solve -o "$qpfile"

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 
 bash scripts/setup.sh
-build/host-release/tools/sim/cmpc-sim report --config config/paper.toml --out results "$@"
+build/host-release/tools/sim/cmpc-sim report --config config/paper.toml --out results --force "$@"
 
 echo "run_study: report at $(pwd)/results/report.md (figures in results/figures/, data in results/*.csv)"
 echo "run_study: total $(( $(date +%s) - start )) s"

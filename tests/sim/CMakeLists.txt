@@ -30,3 +30,14 @@ if(TARGET cmpc-sim)
   cmpc_sim_cli_error(out_of_range "model.l=-1" "config error: model.l: must be > 0, got -1")
   cmpc_sim_cli_error(unsupported_N "horizon.N=37" "config error: horizon.N: unsupported horizon.*20, 50, 100, 200")
 endif()
+
+# Issue 12's classes, one CTest test each: bad input gets one clear line and a documented exit
+# code, and nothing is lost (tests/sim/cmpc_tools_cli_test.sh).
+if(TARGET cmpc-sim AND TARGET cmpc-qp)
+  foreach(cli_class grid_bounds int_range cost_limit output_atomic output_dir exit_codes vacuous size_caps)
+    add_test(NAME tools_cli_${cli_class}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmpc_tools_cli_test.sh $<TARGET_FILE:cmpc-sim>
+                     $<TARGET_FILE:cmpc-qp> ${cli_class})
+  endforeach()
+endif()
+cmpc_add_sim_suite(sim_atomic_output test_atomic_output.cpp)

@@ -73,7 +73,7 @@ TEST(ConfigErrors, UnsupportedHorizonListsTheSupportedOnes) {
   CHECK(contains(e.what(), "20, 50, 100, 200"));
   const ConfigError n = load_error("", {"horizon.n=4"});
   STRCMP_EQUAL("horizon.n", n.key().c_str());
-  CHECK(contains(n.what(), "1, 2 or 3"));
+  CHECK(contains(n.what(), "1..3"));
 }
 
 TEST(ConfigErrors, SetOverridesTheFileAndParsesBareStrings) {

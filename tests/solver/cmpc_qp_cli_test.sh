@@ -24,11 +24,11 @@ awk '/^x /{ $2 = $2 + 0.5 } { print }' "$dir/r.qp" > "$dir/bad_ref.qp"
 "$tool" gen -o "$dir/noref.qp" --count 5 --seed 4 --n-max 10 || fail "gen noref"
 "$tool" solve "$dir/noref.qp" | tail -n 1 | grep -Eq 'max_dist nan$' || fail "max_dist should be nan"
 
-"$tool" gen -o "$dir/sine.qp" --sine x --horizon 25 || fail "gen --sine"
+"$tool" gen -o "$dir/sine.qp" --sine x --horizon 20 || fail "gen --sine"
 bench=$("$tool" bench "$dir/sine.qp" --repeats 5 | tail -n 1)
-echo "$bench" | grep -Eq '^bench: instances 33 warm_median_us [0-9.e+-]+ warm_p99_us [0-9.e+-]+ warm_max_us [0-9.e+-]+ cold_median_us [0-9.e+-]+ cold_max_us [0-9.e+-]+ iters_median [0-9]+ iters_max [0-9]+$' \
+echo "$bench" | grep -Eq '^bench: instances 26 warm_median_us [0-9.e+-]+ warm_p99_us [0-9.e+-]+ warm_max_us [0-9.e+-]+ cold_median_us [0-9.e+-]+ cold_max_us [0-9.e+-]+ iters_median [0-9]+ iters_max [0-9]+$' \
   || fail "bench line: $bench"
-"$tool" solve "$dir/sine.qp" --float | tail -n 1 | grep -q '^summary: instances 33 optimal 33 ' || fail "float solve"
+"$tool" solve "$dir/sine.qp" --float | tail -n 1 | grep -q '^summary: instances 26 optimal 26 ' || fail "float solve"
 
 # Bad input: one line on stderr, exit 2.
 expect_refusal() {  # <file> <message fragment>

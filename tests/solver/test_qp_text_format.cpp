@@ -119,6 +119,7 @@ TEST(QpTextFormat, FixedCapacityConversionAndTheWriterClass) {
   QpFileWriter w(os);
   CHECK(w.write(42, 0.42, *qp, &err));
   LONGS_EQUAL(1, w.instances_written());
+  w.finish();  // the count line: without it the file reads as cut short
   const std::vector<SparseQp> back = parse(os.str(), &err);
   LONGS_EQUAL(1, back.size());
   LONGS_EQUAL(42, back[0].index);
@@ -259,8 +260,8 @@ TEST(QpTextFormat, ParseErrorsNameTheLine) {
   };
   // Each case edits the good text once; the message must carry the line and the reason.
   const Case cases[] = {
-      {"cmpc-qp 1", "cmpc-qp 2", "line 1: unsupported format version"},
-      {"cmpc-qp 1", "qp 1", "line 1: expected the header"},
+      {"cmpc-qp 2", "cmpc-qp 3", "line 1: unsupported format version"},
+      {"cmpc-qp 2", "qp 2", "line 1: expected the header"},
       {"\nq ", "\nq 1 ", "line "},
       {"\nP ", "\nQ ", "expected 'P <nnz>'"},
       {"\nlb ", "\nlb x", "is not a number"},
@@ -308,8 +309,12 @@ TEST(QpTextFormat, ParseErrorsNameTheLine) {
   CHECK_FALSE(parse(good.substr(0, good.size() / 2), &err).size());
   CHECK_TEXT(err.find("line ") == 0, err.c_str());
   // Blank lines are tolerated; a file of several instances reads them all.
-  const std::vector<SparseQp> two = parse(good + "\n\n" + good.substr(good.find('\n') + 1), &err);
+  const std::string body = good.substr(good.find('\n') + 1, good.rfind("count ") - good.find('\n') - 1);
+  const std::vector<SparseQp> two = parse("cmpc-qp 2\n" + body + "\n\n" + body + "count 2\n", &err);
   LONGS_EQUAL(2, two.size());
+  // Version 2 ends with its count: a file cut at an instance boundary is refused.
+  CHECK_FALSE(parse("cmpc-qp 2\n" + body, &err).size());
+  STRCMP_CONTAINS("without its 'count' line", err.c_str());
 }
 
 TEST(QpTextFormat, GeneralKktAgreesWithTheDenseChecker) {

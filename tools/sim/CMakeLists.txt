@@ -13,6 +13,7 @@ add_library(cmpc_sim_lib STATIC
   src/margins.cpp
   src/qp_dump.cpp
   src/report.cpp
+  src/run_cost.cpp
   src/scenario_runner.cpp
   src/sim_config.cpp
   src/surface_motion.cpp

@@ -1,11 +1,12 @@
-// cmpc-qp: solve, check, benchmark and generate tick QPs in the "cmpc-qp 1" text format.
+// cmpc-qp: solve, check, benchmark and generate tick QPs in the "cmpc-qp 2" text format (1 is read).
 //   cmpc-qp solve FILE [--warm] [--float] [--max-iter N] [--tol X]
 //   cmpc-qp check FILE [--tol-x 1e-8] [--tol-obj 1e-10]
 //   cmpc-qp bench FILE [--repeats 5] [--float] [--verbose]
 //   cmpc-qp gen -o FILE [--count 1000 --seed 1 --n-min 3 --n-max 100 ...] [--solve]
 //   cmpc-qp gen -o FILE --sine x|y [--horizon 100] [--solve]
-// Exit codes: 0 done (check: every reference matched), 1 check found a mismatch, 2 bad input or
-// usage. Errors are one line on stderr.
+// Exit codes (tools/qp/README.md): 0 done (check: every reference matched), 1 check failed (a
+// mismatch, or no instance had a reference to compare), 2 bad input or usage, 3 the output could
+// not be written (nothing is left at -o). Errors are one line on stderr.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +26,8 @@
 #include "cmpc_qp/qp_family.hpp"
 #include "cmpc_qp/qp_text_format.hpp"
 #include "cmpc_qp/sine_run.hpp"
+#include "cmpc_tools/atomic_output.hpp"
+#include "cmpc_tools/horizons.hpp"
 
 namespace {
 
@@ -42,10 +45,12 @@ struct Loaded {
 // Reads and recognises every instance; one line on stderr and false on the first problem.
 bool load(const std::string& path, Loaded& out) {
   std::string err;
-  if (!read_qp_file(path, out.sparse, &err)) {
+  ReadInfo info;
+  if (!read_qp_file(path, out.sparse, &err, &info)) {
     std::cerr << "cmpc-qp: " << err << "\n";
     return false;
   }
+  if (!info.warning.empty()) std::cerr << "cmpc-qp: warning: " << path << ": " << info.warning << "\n";
   for (const SparseQp& s : out.sparse) {
     CondensedDescription d;
     if (!recognise(s, d, &err)) {
@@ -190,6 +195,11 @@ int run_check(const Loaded& in, double tol_x, double tol_obj) {
   }
   std::printf("check: instances %zu compared %d mismatched %d without_reference %d tol_x %s tol_obj %s\n",
               qps.size(), compared, mismatched, skipped, g(tol_x).c_str(), g(tol_obj).c_str());
+  if (compared == 0) {
+    // A check that compared nothing proves nothing: it must not pass.
+    std::cerr << "cmpc-qp: check: no instance has a reference solution (x); nothing was compared\n";
+    return 1;
+  }
   return mismatched == 0 ? 0 : 1;
 }
 
@@ -334,31 +344,34 @@ bool gen_sine(const GenOptions& o, QpFileWriter& w) {
 }
 
 int run_gen(const GenOptions& o) {
-  std::ofstream f(o.out);
-  if (!f) {
-    std::cerr << "cmpc-qp: cannot write '" << o.out << "'\n";
-    return 2;
+  std::unique_ptr<cmpc::tools::AtomicFile> f;
+  try {
+    f = std::make_unique<cmpc::tools::AtomicFile>(o.out);  // complete or absent
+  } catch (const std::exception& e) {
+    std::cerr << "cmpc-qp: " << e.what() << "\n";
+    return 3;
   }
-  QpFileWriter w(f);
+  QpFileWriter w(f->stream());
   if (!o.sine.empty()) {
     bool ok = false;
-    switch (o.horizon) {
-      case 25: ok = gen_sine<25>(o, w); break;
-      case 50: ok = gen_sine<50>(o, w); break;
-      case 100: ok = gen_sine<100>(o, w); break;
-      case 200: ok = gen_sine<200>(o, w); break;
-      default: std::cerr << "cmpc-qp: --horizon must be 25, 50, 100 or 200 with --sine\n"; return 2;
+    if (!cmpc::tools::dispatch_horizon(o.horizon, [&](auto n) { ok = gen_sine<decltype(n)::value>(o, w); })) {
+      std::cerr << "cmpc-qp: --horizon must be one of " << cmpc::tools::supported_horizons_text()
+                << " with --sine\n";
+      return 2;
     }
-    return ok ? 0 : 2;
+    if (!ok) return 2;
+  } else {
+    for (int i = 0; i < o.count; ++i) {
+      const FamilyInstance inst = generate_instance(instance_seed(o.seed, static_cast<std::uint64_t>(i)), o.family);
+      if (!write_one(w, i, 0.0, inst.qp, o.solve)) return 2;
+    }
   }
-  for (int i = 0; i < o.count; ++i) {
-    const FamilyInstance inst = generate_instance(instance_seed(o.seed, static_cast<std::uint64_t>(i)), o.family);
-    if (!write_one(w, i, 0.0, inst.qp, o.solve)) return 2;
-  }
-  f.flush();
-  if (!f) {
-    std::cerr << "cmpc-qp: write error on '" << o.out << "'\n";
-    return 2;
+  w.finish();
+  try {
+    f->commit();
+  } catch (const std::exception& e) {
+    std::cerr << "cmpc-qp: " << e.what() << "\n";
+    return 3;
   }
   return 0;
 }
@@ -366,7 +379,7 @@ int run_gen(const GenOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cmpc-qp: solve, check, benchmark and generate CMPC tick QPs (format 'cmpc-qp 1')"};
+  CLI::App app{"cmpc-qp: solve, check, benchmark and generate CMPC tick QPs (format 'cmpc-qp 2')"};
   app.require_subcommand(1);
 
   std::string file;
@@ -408,14 +421,17 @@ int main(int argc, char** argv) {
   gen->add_option("--p-soft", gopt.family.p_soft, "probability of the soft fallback form")->check(CLI::Range(0.0, 1.0));
   gen->add_option("--p-footstep", gopt.family.p_footstep, "probability of footstep-plan boxes")->check(CLI::Range(0.0, 1.0));
   gen->add_option("--sine", gopt.sine, "axis of the paper's sine closed-loop run (C1, n = 1)")->check(CLI::IsMember({"x", "y"}));
-  gen->add_option("--horizon", gopt.horizon, "horizon N of the sine run: 25, 50, 100 or 200");
+  gen->add_option("--horizon", gopt.horizon, "horizon N of the sine run: " + cmpc::tools::supported_horizons_text());
   gen->add_flag("--solve", gopt.solve, "add this solver's optimum as the reference x/obj");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "cmpc-qp: " << e.what() << " (see --help)\n";
+    std::string what = e.what();
+    for (char& ch : what)
+      if (ch == '\n') ch = ' ';
+    std::cerr << "cmpc-qp: usage error: " << what << " (see --help)\n";
     return 2;
   }
 

@@ -1,9 +1,10 @@
-// The "cmpc-qp 1" text format: expansion, recognition, writing and parsing (see the header).
+// The "cmpc-qp 2" text format: expansion, recognition, writing and parsing (see the header).
 #include "cmpc_qp/qp_text_format.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -296,7 +297,9 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
 
 // ---- writing --------------------------------------------------------------------------------------
 
-void write_header(std::ostream& os) { os << "cmpc-qp 1\n"; }
+void write_header(std::ostream& os) { os << "cmpc-qp " << kFormatVersion << "\n"; }
+
+void write_footer(std::ostream& os, std::int64_t count) { os << "count " << count << "\n"; }
 
 void write_instance(std::ostream& os, const SparseQp& qp) {
   std::string s;
@@ -341,10 +344,13 @@ std::string to_text(const std::vector<SparseQp>& instances) {
   std::ostringstream os;
   write_header(os);
   for (const SparseQp& qp : instances) write_instance(os, qp);
+  write_footer(os, static_cast<std::int64_t>(instances.size()));
   return os.str();
 }
 
 QpFileWriter::QpFileWriter(std::ostream& os) : os_(&os) { write_header(os); }
+
+void QpFileWriter::finish() { write_footer(*os_, written_); }
 
 bool QpFileWriter::write(std::int64_t k, double t_k, const CondensedDescription& d,
                          std::string* error, const std::vector<double>* x, const double* obj) {
@@ -378,10 +384,11 @@ class LineReader {
  public:
   explicit LineReader(std::istream& is) : is_(is) {}
 
-  // Next non-blank line split into whitespace-separated tokens; false at the end of the input.
+  // Next non-blank line split into whitespace-separated tokens; false at the end of the input or
+  // at a line or file beyond the limits (then error() says which).
   bool next() {
     tokens_.clear();
-    while (std::getline(is_, text_)) {
+    while (read_line()) {
       ++line_;
       std::string_view v(text_);
       std::size_t i = 0;
@@ -396,12 +403,38 @@ class LineReader {
     }
     return false;
   }
+  const std::string& limit_error() const { return limit_error_; }
   const std::vector<std::string_view>& tokens() const { return tokens_; }
   int line() const { return line_; }
 
  private:
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+  // getline with the caps: a file without newlines (/dev/zero) must not grow memory without bound.
+  bool read_line() {
+    text_.clear();
+    std::streambuf* sb = is_.rdbuf();
+    if (!sb || !limit_error_.empty()) return false;
+    bool any = false;
+    for (;;) {
+      const int c = sb->sbumpc();
+      if (c == std::char_traits<char>::eof()) return any;
+      any = true;
+      if (++bytes_ > kMaxFileBytes) {
+        limit_error_ = "file longer than " + std::to_string(kMaxFileBytes) + " bytes";
+        return false;
+      }
+      if (c == '\n') return true;
+      if (text_.size() >= kMaxLineBytes) {
+        ++line_;
+        limit_error_ = "line longer than " + std::to_string(kMaxLineBytes) + " bytes";
+        return false;
+      }
+      text_.push_back(static_cast<char>(c));
+    }
+  }
   std::istream& is_;
+  unsigned long long bytes_ = 0;
+  std::string limit_error_;
   std::string text_;
   std::vector<std::string_view> tokens_;
   int line_ = 0;
@@ -425,16 +458,27 @@ class Parser {
  public:
   Parser(std::istream& is, std::string* error) : in_(is), error_(error) {}
 
-  bool run(std::vector<SparseQp>& out) {
-    if (!in_.next()) return err("empty input: expected the header 'cmpc-qp 1'");
+  bool run(std::vector<SparseQp>& out, ReadInfo& info) {
+    if (!next()) return in_.limit_error().empty() ? err("empty input: expected the header 'cmpc-qp 2'") : false;
     const auto& h = in_.tokens();
-    if (h.size() != 2 || h[0] != "cmpc-qp") return err("expected the header 'cmpc-qp 1'");
-    if (h[1] != "1") return err("unsupported format version '" + std::string(h[1]) + "' (this reader knows 1)");
-    while (in_.next()) {
+    if (h.size() != 2 || h[0] != "cmpc-qp") return err("expected the header 'cmpc-qp 2'");
+    if (h[1] == "1") {
+      info.version = 1;
+      info.warning = "format version 1 has no count line: a file cut between instances cannot be detected";
+    } else if (h[1] == "2") {
+      info.version = 2;
+    } else {
+      return err("unsupported format version '" + std::string(h[1]) + "' (this reader knows 1 and 2)");
+    }
+    while (next()) {
+      if (info.version >= 2 && in_.tokens()[0] == "count") return footer(out.size());
       SparseQp qp;
       if (!instance(qp)) return false;
       out.push_back(std::move(qp));
     }
+    if (!in_.limit_error().empty()) return false;
+    if (info.version >= 2)
+      return err("file ends after " + std::to_string(out.size()) + " instances without its 'count' line (cut short?)");
     return true;
   }
 
@@ -442,6 +486,22 @@ class Parser {
   bool err(const std::string& what) {
     if (error_) *error_ = "line " + std::to_string(in_.line()) + ": " + what;
     return false;
+  }
+  // LineReader::next, with a cap hit reported as the error.
+  bool next() {
+    if (in_.next()) return true;
+    if (!in_.limit_error().empty()) err(in_.limit_error());
+    return false;
+  }
+  // "count <K>": K must be the instances read, and nothing may follow.
+  bool footer(std::size_t read) {
+    const auto& t = in_.tokens();
+    unsigned long long k = 0;
+    if (t.size() != 2 || !parse_int(t[1], k)) return err("expected 'count <K>', found '" + found() + "'");
+    if (k != read)
+      return err("the count line says " + std::string(t[1]) + " instances, the file has " + std::to_string(read));
+    if (next()) return err("text after the count line: '" + found() + "'");
+    return in_.limit_error().empty();
   }
   std::string found() const {
     std::string s;
@@ -452,7 +512,8 @@ class Parser {
     return in_.tokens().size() > 4 ? s + " ..." : s;
   }
   bool need_line(const char* what) {
-    if (in_.next()) return true;
+    if (next()) return true;
+    if (!in_.limit_error().empty()) return false;
     return err(std::string("unexpected end of file: expected ") + what);
   }
 
@@ -462,8 +523,10 @@ class Parser {
     if (t.size() != 8 || t[0] != "instance" || t[2] != "n" || t[4] != "meq" || t[6] != "t")
       return err("expected 'instance <k> n <n> meq <m> t <t_k>', found '" + found() + "'");
     if (!parse_int(t[1], qp.index)) return err("instance number '" + std::string(t[1]) + "' is not an integer");
-    if (!parse_int(t[3], qp.n) || qp.n < 1) return err("n must be a positive integer");
-    if (!parse_int(t[5], qp.m) || qp.m < 0) return err("meq must be a non-negative integer");
+    if (!parse_int(t[3], qp.n) || qp.n < 1 || qp.n > kMaxVariables)
+      return err("n must be an integer in 1.." + std::to_string(kMaxVariables));
+    if (!parse_int(t[5], qp.m) || qp.m < 0 || qp.m > qp.n + 2)
+      return err("meq must be an integer in 0..n+2");
     if (!parse_double(t[7], qp.t) || !std::isfinite(qp.t)) return err("t must be a finite number");
     if (!need_line("'P <nnz>'") || !triplets("P", qp.n, qp.n, true, qp.P)) return false;
     if (!need_line("'q'") || !vector("q", qp.n, false, false, qp.q)) return false;
@@ -544,16 +607,19 @@ class Parser {
 
 }  // namespace
 
-bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error) {
+bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error, ReadInfo* info) {
   Parser p(is, error);
-  return p.run(out);
+  ReadInfo local;
+  return p.run(out, info ? *info : local);
 }
 
-bool read_qp_file(const std::string& path, std::vector<SparseQp>& out, std::string* error) {
-  std::ifstream f(path);
+bool read_qp_file(const std::string& path, std::vector<SparseQp>& out, std::string* error, ReadInfo* info) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return fail(error, "cannot read '" + path + "': it is a directory");
+  std::ifstream f(path, std::ios::binary);
   if (!f) return fail(error, "cannot open '" + path + "'");
   std::string e;
-  if (!read_qp_text(f, out, &e)) return fail(error, path + ":" + e.substr(5));  // "path:<L>: ..."
+  if (!read_qp_text(f, out, &e, info)) return fail(error, path + ":" + e.substr(5));  // "path:<L>: ..."
   return true;
 }
 

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "cmpc_sim/run_cost.hpp"
+
 namespace cmpc::sim {
 
 AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const SurfaceMotion& motion) {
@@ -23,13 +25,12 @@ AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const Su
 AxisRunResult run_axis(const SimConfig& c, ControllerId controller, Axis axis, const AxisRunOptions& opt) {
   // Random knots beyond the run's end are never read by the plant; the controller sees a_k only.
   const SurfaceMotion motion(c.scenario, axis, c.run_duration() + c.T_c);
-  switch (c.N) {
-    case 20: return detail::run_axis_fixed<20>(c, controller, axis, motion, opt);
-    case 50: return detail::run_axis_fixed<50>(c, controller, axis, motion, opt);
-    case 100: return detail::run_axis_fixed<100>(c, controller, axis, motion, opt);
-    case 200: return detail::run_axis_fixed<200>(c, controller, axis, motion, opt);
-    default: break;
-  }
+  check_core_accepts(c, axis, motion);
+  AxisRunResult result;
+  if (cmpc::tools::dispatch_horizon(c.N, [&](auto n) {
+        result = detail::run_axis_fixed<decltype(n)::value>(c, controller, axis, motion, opt);
+      }))
+    return result;
   throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N) + "; supported: " +
                            supported_horizons_text());
 }

@@ -1,11 +1,16 @@
 // cmpc-sim: the command line of the simulator. Subcommands run | margins | map | report; each takes
-// --config FILE, --set section.key=value (repeatable) and --out DIR. Exit status: 0 done (a
-// controller failing is a result, not an error), 1 run-time error, 2 bad configuration or usage.
+// --config FILE, --set section.key=value (repeatable), --out DIR, --force and --allow-large.
+// Exit status (tools/sim/README.md): 0 done (a controller failing is a result, not an error),
+// 1 run-time error (a write failed, out of memory), 2 usage or configuration error (one line
+// naming the option, key or file; a cost beyond the limits; a non-empty --out without --force),
+// 3 the output directory is in use by another run.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -13,17 +18,25 @@
 
 #include "cmpc_sim/margins.hpp"
 #include "cmpc_sim/report.hpp"
+#include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_sim/sim_config.hpp"
+#include "cmpc_tools/atomic_output.hpp"
+#include "cmpc_tools/output_dir.hpp"
 
 namespace {
 
 using namespace cmpc::sim;
+using cmpc::tools::OutputDirClaim;
+using cmpc::tools::OutputDirError;
+using cmpc::tools::write_file_atomically;
 
 struct CommonOptions {
   std::string config;
   std::vector<std::string> sets;
   std::string out;
+  bool force = false;
+  bool allow_large = false;
 };
 
 void add_common(CLI::App* app, CommonOptions& o, const std::string& default_out) {
@@ -31,6 +44,30 @@ void add_common(CLI::App* app, CommonOptions& o, const std::string& default_out)
   app->add_option("--config", o.config, "TOML configuration (default: built-in paper values)");
   app->add_option("--set", o.sets, "override one key, section.key=value (repeatable)");
   app->add_option("--out", o.out, "output directory")->capture_default_str();
+  app->add_flag("--force", o.force, "write into a non-empty --out, removing the previous run's files first");
+  app->add_flag("--allow-large", o.allow_large, "run even when the estimated cost is beyond the limits");
+}
+
+// Estimates above this many seconds are announced, with progress (CMPC_SIM_ANNOUNCE_SECONDS
+// overrides it, so that a test can see both without a long run).
+double announce_seconds() {
+  const char* v = std::getenv("CMPC_SIM_ANNOUNCE_SECONDS");
+  char* end = nullptr;
+  const double s = v ? std::strtod(v, &end) : 0.0;
+  return v && end != v && s >= 0.0 ? s : kAnnounceSeconds;
+}
+
+// Loads the configuration, estimates the command's cost, refuses it beyond the limits, and says
+// it when it is long.
+SimConfig load_checked(const CommonOptions& o, Command cmd, int workers_override) {
+  SimConfig c = load_config(o.config, o.sets);
+  if (workers_override > 0) c.margins.workers = workers_override;
+  if (cmd == Command::Run) check_core_accepts(c);
+  const RunCost cost = estimate_cost(c, cmd, c.margins.workers);
+  check_cost(cost, o.allow_large);
+  if (cost.seconds > announce_seconds())
+    std::fprintf(stderr, "cmpc-sim %s: estimated %s\n", to_string(cmd), describe(cost).c_str());
+  return c;
 }
 
 std::string joined_command(int argc, char** argv) {
@@ -44,10 +81,27 @@ std::string joined_command(int argc, char** argv) {
   return s;
 }
 
-void write_config_used(const std::string& out, const SimConfig& c) {
-  std::filesystem::create_directories(out);
-  std::ofstream(out + "/config_used.toml") << "# Effective configuration (file + --set), every key.\n" << to_toml(c);
+void write_config_used(OutputDirClaim& dir, const SimConfig& c) {
+  write_file_atomically(dir.path("config_used.toml"),
+                        "# Effective configuration (file + --set), every key.\n" + to_toml(c));
+  dir.record("config_used.toml");
 }
+
+// One line, "cmpc-sim: usage error: ...", exit 2; --help and its kin print and exit 0.
+int usage_error(const CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+  std::string what = e.what();
+  for (char& ch : what)
+    if (ch == '\n') ch = ' ';
+  std::cerr << "cmpc-sim: usage error: " << what << " (see cmpc-sim --help)\n";
+  return 2;
+}
+
+// What each command rewrites, removed first under --force (with the previous run's manifest).
+// "*.ext" removes every top-level file with that ending.
+const std::vector<std::string> kReportOutputs = {"runs", "figures", "config_used.toml", "*.csv", "*.md"};
+const std::vector<std::string> kReportFiles = {"runs", "figures", "config_used.toml", "margins.csv",
+                                               "margins.md", "margin_map.csv", "report.md"};
 
 }  // namespace
 
@@ -94,7 +148,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return usage_error(app, e);
   }
   if (help_config) {
     std::cout << "Configuration keys (TOML section.key; --set section.key=value):\n" << describe_keys()
@@ -102,21 +156,25 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (app.get_subcommands().empty()) {
-    std::cout << app.help();
+    std::cerr << "cmpc-sim: usage error: a subcommand is required: run, margins, map or report (see cmpc-sim --help)\n";
     return 2;
   }
 
   try {
     std::FILE* progress = quiet ? nullptr : stderr;
     if (run->parsed()) {
-      const SimConfig c = load_config(run_o.config, run_o.sets);
+      const SimConfig c = load_checked(run_o, Command::Run, 0);
       ScenarioRunOptions so;
       so.plan_at = plan_at;
       so.timing = !no_timing;
       so.stop_at_failure = stop_at_failure;
       so.dump_qp_path = dump_qp;
-      write_config_used(run_o.out, c);
+      if (estimate_cost(c, Command::Run, 1).seconds > announce_seconds()) so.progress = stderr;
+      OutputDirClaim dir(run_o.out, run_o.force, {"*.csv", "config_used.toml"});
+      write_config_used(dir, c);
       const ScenarioRunResult r = run_scenario(c, so, run_o.out);
+      for (const auto& f : r.files) dir.record(f);
+      dir.write_manifest();
       for (const auto& o : r.outcomes) std::cout << summary_line(r, o) << "\n";
       for (const auto& a : r.runs)
         if (a.solver_disagreements > 0)
@@ -126,15 +184,18 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (margins->parsed()) {
-      SimConfig c = load_config(margins_o.config, margins_o.sets);
-      if (workers > 0) c.margins.workers = workers;
-      write_config_used(margins_o.out, c);
+      const SimConfig c = load_checked(margins_o, Command::Margins, workers);
+      OutputDirClaim dir(margins_o.out, margins_o.force, {"*.csv", "*.md", "config_used.toml"});
+      write_config_used(dir, c);
       const auto t0 = std::chrono::steady_clock::now();
       const auto results = run_margin_sweep(c, c.margins.workers, progress);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      write_margins_csv(margins_o.out + "/margins.csv", results);
+      write_margins_csv(dir.path("margins.csv"), results);
+      dir.record("margins.csv");
       const std::string md = margin_table_markdown(results, c.margins);
-      std::ofstream(margins_o.out + "/margins.md") << md;
+      write_file_atomically(dir.path("margins.md"), md);
+      dir.record("margins.md");
+      dir.write_manifest();
       long runs = 0;
       for (const auto& r : results) runs += r.result.runs;
       std::cout << md << "\n" << runs << " runs in " << s << " s on " << c.margins.workers << " workers; wrote "
@@ -142,30 +203,40 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (map->parsed()) {
-      SimConfig c = load_config(map_o.config, map_o.sets);
-      if (workers > 0) c.margins.workers = workers;
-      write_config_used(map_o.out, c);
+      const SimConfig c = load_checked(map_o, Command::Map, workers);
+      OutputDirClaim dir(map_o.out, map_o.force, {"*.csv", "*.md", "config_used.toml"});
+      write_config_used(dir, c);
       const auto t0 = std::chrono::steady_clock::now();
       const auto cells = run_margin_map(c, c.margins.workers, progress);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      write_map_csv(map_o.out + "/margin_map.csv", cells);
+      write_map_csv(dir.path("margin_map.csv"), cells);
+      dir.record("margin_map.csv");
+      dir.write_manifest();
       std::cout << cells.size() << " runs in " << s << " s; wrote " << map_o.out << "/margin_map.csv\n";
       return 0;
     }
     if (report->parsed()) {
-      SimConfig c = load_config(report_o.config, report_o.sets);
-      if (workers > 0) c.margins.workers = workers;
+      const SimConfig c = load_checked(report_o, Command::Report, workers);
+      OutputDirClaim dir(report_o.out, report_o.force, kReportOutputs);
       ro.out_dir = report_o.out;
       ro.plots = !no_plots;
       ro.command_line = joined_command(argc, argv);
       ro.config_file = report_o.config;
       const int status = write_report(c, ro, progress);
+      for (const auto& f : kReportFiles) dir.record(f);
+      dir.write_manifest();
       std::cout << "report: " << report_o.out << "/report.md\n";
       return status;
     }
   } catch (const ConfigError& e) {
     std::cerr << "cmpc-sim: config error: " << e.what() << "\n";
     return 2;
+  } catch (const OutputDirError& e) {
+    std::cerr << "cmpc-sim: " << e.what() << "\n";
+    return e.kind() == OutputDirError::Kind::Busy ? 3 : e.kind() == OutputDirError::Kind::NotEmpty ? 2 : 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "cmpc-sim: error: out of memory (see the estimate; lower the key it names)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "cmpc-sim: error: " << e.what() << "\n";
     return 1;

@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "cmpc_tools/atomic_output.hpp"
+
 namespace cmpc::sim {
 
 namespace {
@@ -219,8 +221,8 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
 }
 
 void write_margins_csv(const std::string& path, const std::vector<MarginJobResult>& results) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
+  cmpc::tools::AtomicFile out(path);  // complete or absent
+  std::ostream& f = out.stream();
   f << "protocol,tail,kind,axis,controller,margin,first_fail,first_fail_time\n";
   for (const auto& r : results) {
     const auto& s = r.result;
@@ -229,7 +231,7 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
       << (s.margin ? fmt_value(*s.margin) : "") << ',' << (s.first_fail ? fmt_value(*s.first_fail) : "") << ','
       << (s.first_fail ? fmt_value(s.first_fail_time) : "") << '\n';
   }
-  if (!f) throw std::runtime_error("error writing " + path);
+  out.commit();
 }
 
 std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FILE* progress) {
@@ -262,8 +264,8 @@ std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FIL
 }
 
 void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
+  cmpc::tools::AtomicFile out(path);  // complete or absent
+  std::ostream& f = out.stream();
   f << "tail,axis,controller,f,acc_amplitude,A,passed,fail_time\n";
   char buf[256];
   for (const auto& c : cells) {
@@ -276,7 +278,7 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
     }
     f << '\n';
   }
-  if (!f) throw std::runtime_error("error writing " + path);
+  out.commit();
 }
 
 }  // namespace cmpc::sim

@@ -3,17 +3,15 @@
 #include <stdexcept>
 
 #include "cmpc_qp/qp_text_format.hpp"
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::sim {
 
 struct QpDumpWriter::Impl {
   std::string path;
-  std::ofstream os;
+  cmpc::tools::AtomicFile file;  // complete or absent
   qpio::QpFileWriter writer;
-  explicit Impl(const std::string& p) : path(p), os(p), writer((check(), os)) {}
-  void check() const {
-    if (!os) throw std::runtime_error("cannot write " + path);
-  }
+  explicit Impl(const std::string& p) : path(p), file(p), writer(file.stream()) {}
 };
 
 QpDumpWriter::QpDumpWriter(const std::string& path) : impl_(std::make_unique<Impl>(path)) {}
@@ -27,9 +25,8 @@ void QpDumpWriter::write(const QpRecord& r) {
 }
 
 void QpDumpWriter::close() {
-  impl_->os.flush();
-  if (!impl_->os) throw std::runtime_error("error writing " + impl_->path);
-  impl_->os.close();
+  impl_->writer.finish();
+  impl_->file.commit();
 }
 
 QpDumpWriter::~QpDumpWriter() = default;

@@ -1,36 +1,16 @@
 #include "cmpc_sim/scenario_runner.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <stdexcept>
 
 #include "cmpc_sim/qp_dump.hpp"
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::sim {
 
 namespace {
-
-// fopen-based writer: %.17g through snprintf is the fastest exact text for doubles here.
-struct File {
-  std::FILE* f = nullptr;
-  std::string path;
-  explicit File(const std::string& p) : f(std::fopen(p.c_str(), "w")), path(p) {
-    if (!f) throw std::runtime_error("cannot write " + p);
-  }
-  ~File() {
-    if (f) std::fclose(f);
-  }
-  void close() {
-    const bool bad = std::ferror(f) != 0;
-    const bool close_failed = std::fclose(f) != 0;
-    f = nullptr;
-    if (bad || close_failed) throw std::runtime_error("error writing " + path);
-  }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-};
 
 std::string plan_time_label(double t) {
   char buf[32];
@@ -54,37 +34,37 @@ std::vector<Axis> moving_axes(const SimConfig& c) {
   return {Axis::X, Axis::Y};
 }
 
+// Complete or absent: written to a temporary beside `path`, renamed after a checked close.
 void write_trace_csv(const std::string& path, const AxisRunResult& r) {
-  File f(path);
-  std::fputs("t,axis,controller,zmp,com,com_vel,dcm,surface_acc,feasible,iterations,solve_us,"
+  cmpc::tools::AtomicFile f(path);
+  f.write("t,axis,controller,zmp,com,com_vel,dcm,surface_acc,feasible,iterations,solve_us,"
              "fallback,closed_form_feasible,status,feasibility_margin,b_u,b_l,region_lo,region_hi,kkt,"
-             "bound_violation\n",
-             f.f);
+             "bound_violation\n");
   const char* axis = axis_name(r.axis);
   const char* ctrl = to_string(r.controller);
   for (const TickRecord& t : r.ticks) {
-    std::fprintf(f.f, "%.17g,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
+    f.printf("%.17g,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%.17g,%d,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
                  t.t, axis, ctrl, t.zmp, t.com, t.com_vel, t.dcm, t.surface_acc, t.feasible ? 1 : 0, t.iterations,
                  t.solve_us, t.fallback ? 1 : 0, t.closed_form_feasible ? 1 : 0, to_string(t.status),
                  t.feasibility_margin, t.b_u, t.b_l, t.region_lo, t.region_hi, t.kkt, t.bound_violation ? 1 : 0);
   }
-  f.close();
+  f.commit();
 }
 
 void write_plan_csv(const std::string& path, const AxisRunResult& r, const PlanSnapshot& p, double dt) {
-  File f(path);
+  cmpc::tools::AtomicFile f(path);
   const bool c1 = r.controller == ControllerId::C1;
-  std::fputs(c1 ? "k,t_k,i,t,feasible,U_u,U_l,region_lo,region_hi\n" : "k,t_k,i,t,feasible,U,region_lo,region_hi\n", f.f);
+  f.write(c1 ? "k,t_k,i,t,feasible,U_u,U_l,region_lo,region_hi\n" : "k,t_k,i,t,feasible,U,region_lo,region_hi\n");
   for (std::size_t i = 0; i < p.upper.size(); ++i) {
     const double t = static_cast<double>(p.k + static_cast<std::int64_t>(i)) * dt;
     if (c1)
-      std::fprintf(f.f, "%lld,%.17g,%zu,%.17g,%d,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(p.k), p.t_k, i, t,
+      f.printf("%lld,%.17g,%zu,%.17g,%d,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(p.k), p.t_k, i, t,
                    p.feasible ? 1 : 0, p.upper[i], p.lower[i], p.region_lo[i], p.region_hi[i]);
     else
-      std::fprintf(f.f, "%lld,%.17g,%zu,%.17g,%d,%.17g,%.17g,%.17g\n", static_cast<long long>(p.k), p.t_k, i, t,
+      f.printf("%lld,%.17g,%zu,%.17g,%d,%.17g,%.17g,%.17g\n", static_cast<long long>(p.k), p.t_k, i, t,
                    p.feasible ? 1 : 0, p.upper[i], p.region_lo[i], p.region_hi[i]);
   }
-  f.close();
+  f.commit();
 }
 
 ScenarioRunResult run_scenario(const SimConfig& c, const ScenarioRunOptions& opt, const std::string& out_dir) {
@@ -102,7 +82,12 @@ ScenarioRunResult run_scenario(const SimConfig& c, const ScenarioRunOptions& opt
       ao.timing = opt.timing;
       ao.plan_at = opt.plan_at;
       if (dump) ao.qp_sink = [&dump](const QpRecord& q) { dump->write(q); };
+      const auto t0 = std::chrono::steady_clock::now();
       AxisRunResult r = run_axis(c, ctrl, axis, ao);
+      if (opt.progress)
+        std::fprintf(opt.progress, "run: %s %s: %lld ticks in %.1f s\n", to_string(ctrl), axis_name(axis),
+                     static_cast<long long>(r.ticks_run),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       const std::string stem = res.scenario + "_" + to_string(ctrl) + "_" + axis_name(axis);
       write_trace_csv(out_dir + "/" + stem + ".csv", r);
       res.files.push_back(stem + ".csv");

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
@@ -12,14 +15,24 @@
 
 namespace cmpc::sim {
 
-std::string supported_horizons_text() {
-  std::string s;
-  for (int N : kSupportedHorizons) {
-    if (!s.empty()) s += ", ";
-    s += std::to_string(N);
-  }
-  return s;
+namespace {
+std::string format_count(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, v < 1e7 ? "%.0f" : "%.3g", v);
+  return buf;
 }
+}  // namespace
+
+int checked_grid_count(double start, double step, double max, const std::string& step_key) {
+  const double count = std::floor((max - start) / step + 1e-9) + 1.0;
+  if (!(count >= 1.0)) throw ConfigError(step_key, "gives an empty grid (start above max)");
+  if (!(count <= kMaxGridCount))
+    throw ConfigError(step_key, "gives a grid of " + format_count(count) + " values; at most " +
+                                    format_count(kMaxGridCount) + " (raise the step or lower the range)");
+  return static_cast<int>(count);
+}
+
+double run_ticks(double duration, double dt) { return std::round(duration / dt); }
 
 double SimConfig::run_duration() const {
   if (duration > 0.0) return duration;
@@ -57,9 +70,6 @@ std::string positive(double v) { return v > 0.0 ? "" : "must be > 0"; }
 std::string non_negative(double v) { return v >= 0.0 ? "" : "must be >= 0"; }
 std::string negative(double v) { return v < 0.0 ? "" : "must be < 0"; }
 std::string any_value(double) { return ""; }
-std::string at_least_one(std::int64_t v) { return v >= 1 ? "" : "must be >= 1"; }
-std::string at_least_zero(std::int64_t v) { return v >= 0 ? "" : "must be >= 0"; }
-std::string non_negative_int(std::int64_t v) { return v >= 0 ? "" : "must be >= 0"; }
 std::string supported_horizon(std::int64_t v) {
   for (int N : kSupportedHorizons)
     if (v == N) return "";
@@ -67,11 +77,18 @@ std::string supported_horizon(std::int64_t v) {
          "} (template instantiations, see tools/sim/README.md)";
 }
 std::string supported_coupling(std::int64_t v) {
-  return v >= 1 && v <= kMaxCoupled ? "" : "unsupported contingency length; n must be 1, 2 or 3";
+  return v >= 1 && v <= kMaxCoupled ? "" : "unsupported contingency length; n must be in 1.." + std::to_string(kMaxCoupled);
 }
-std::string worker_count(std::int64_t v) { return v >= 1 && v <= 64 ? "" : "must be in 1..64"; }
-std::string substep_count(std::int64_t v) { return v >= 1 && v <= 10000 ? "" : "must be in 1..10000"; }
 
+// Integer keys carry their range: a value outside it is refused, never narrowed.
+struct IntRange {
+  std::int64_t lo;
+  std::int64_t hi;
+};
+std::string in_range(std::int64_t v, IntRange r) {
+  if (v >= r.lo && v <= r.hi) return "";
+  return "must be in " + std::to_string(r.lo) + ".." + std::to_string(r.hi);
+}
 struct Field {
   std::string type_name;  // for messages and --help-config
   std::function<void(SimConfig&, const toml::node&, const std::string& key)> apply;
@@ -96,10 +113,11 @@ double read_double(const std::string& key, const toml::node& n, DoubleCheck chec
   return v;
 }
 
-std::int64_t read_int(const std::string& key, const toml::node& n, IntCheck check) {
+std::int64_t read_int(const std::string& key, const toml::node& n, IntCheck check, IntRange range) {
   const auto i = n.value_exact<std::int64_t>();
   if (!i) wrong_type(key, "an integer", n);
-  const std::string problem = check(*i);
+  std::string problem = in_range(*i, range);
+  if (problem.empty() && check) problem = check(*i);
   if (!problem.empty()) throw ConfigError(key, problem + ", got " + std::to_string(*i));
   return *i;
 }
@@ -129,9 +147,10 @@ Field optional_double_field(OptionalRef ref) {
             ref(c) = read_double(key, n, any_value);
           }};
 }
-Field int_field(IntRef ref, IntCheck check) {
-  return {"integer", [ref, check](SimConfig& c, const toml::node& n, const std::string& key) {
-            ref(c) = static_cast<int>(read_int(key, n, check));
+Field int_field(IntRef ref, IntRange range, IntCheck check = nullptr) {
+  return {"integer " + std::to_string(range.lo) + ".." + std::to_string(range.hi),
+          [ref, range, check](SimConfig& c, const toml::node& n, const std::string& key) {
+            ref(c) = static_cast<int>(read_int(key, n, check, range));  // in range, so it fits
           }};
 }
 template <typename E>
@@ -150,9 +169,9 @@ const std::vector<std::pair<std::string, Field>>& fields() {
   static const std::vector<std::pair<std::string, Field>> table = {
       {"model.g", double_field([](SimConfig& c) -> double& { return c.g; }, positive)},
       {"model.l", double_field([](SimConfig& c) -> double& { return c.l; }, positive)},
-      {"horizon.N", int_field([](SimConfig& c) -> int& { return c.N; }, supported_horizon)},
+      {"horizon.N", int_field([](SimConfig& c) -> int& { return c.N; }, {1, 100000}, supported_horizon)},
       {"horizon.T_c", double_field([](SimConfig& c) -> double& { return c.T_c; }, positive)},
-      {"horizon.n", int_field([](SimConfig& c) -> int& { return c.n; }, supported_coupling)},
+      {"horizon.n", int_field([](SimConfig& c) -> int& { return c.n; }, {1, 100000}, supported_coupling)},
       {"horizon.tail", enum_field<TailMode>([](SimConfig& c) -> TailMode& { return c.tail; },
                                             {{"hold", TailMode::Hold}, {"truncated", TailMode::Truncated}})},
       {"horizon.w_prev", double_field([](SimConfig& c) -> double& { return c.w_prev; }, non_negative)},
@@ -160,7 +179,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"gait.s_y", double_field([](SimConfig& c) -> double& { return c.gait.s_y; }, non_negative)},
       {"gait.d_x", double_field([](SimConfig& c) -> double& { return c.gait.d_x; }, positive)},
       {"gait.d_y", double_field([](SimConfig& c) -> double& { return c.gait.d_y; }, positive)},
-      {"gait.steps", int_field([](SimConfig& c) -> int& { return c.gait.steps; }, at_least_one)},
+      {"gait.steps", int_field([](SimConfig& c) -> int& { return c.gait.steps; }, {1, kMaxSteps})},
       {"gait.T_ss", double_field([](SimConfig& c) -> double& { return c.gait.T_ss; }, positive)},
       {"gait.T_ds", double_field([](SimConfig& c) -> double& { return c.gait.T_ds; }, non_negative)},
       {"gait.T_init", double_field([](SimConfig& c) -> double& { return c.gait.T_init; }, non_negative)},
@@ -185,7 +204,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
                                  {"margin", ScenarioKind::Margin}, {"none", ScenarioKind::None}})},
       {"scenario.seed",
        {"integer", [](SimConfig& c, const toml::node& n, const std::string& key) {
-          c.scenario.random.seed = static_cast<std::uint64_t>(read_int(key, n, non_negative_int));
+          c.scenario.random.seed = static_cast<std::uint64_t>(read_int(key, n, nullptr, {0, INT64_MAX}));
         }}},
       {"scenario.knot_dt", double_field([](SimConfig& c) -> double& { return c.scenario.random.knot_dt; }, positive)},
       {"scenario.random_start", double_field([](SimConfig& c) -> double& { return c.scenario.random.start; }, non_negative)},
@@ -204,10 +223,10 @@ const std::vector<std::pair<std::string, Field>>& fields() {
                                     {{"c1", ControllerChoice::C1}, {"c2", ControllerChoice::C2},
                                      {"both", ControllerChoice::Both}})},
       {"controller.rho_scale", double_field([](SimConfig& c) -> double& { return c.rho_scale; }, positive)},
-      {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, at_least_zero)},
+      {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, {0, 1000000})},
       {"solver.feasibility_tol", double_field([](SimConfig& c) -> double& { return c.feasibility_tol; }, positive)},
       {"run.duration", double_field([](SimConfig& c) -> double& { return c.duration; }, non_negative)},
-      {"run.substeps", int_field([](SimConfig& c) -> int& { return c.substeps; }, substep_count)},
+      {"run.substeps", int_field([](SimConfig& c) -> int& { return c.substeps; }, {1, 10000})},
       {"margins.amplitude_f", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_f; }, positive)},
       {"margins.amplitude_start", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_start; }, non_negative)},
       {"margins.amplitude_step", double_field([](SimConfig& c) -> double& { return c.margins.amplitude_step; }, positive)},
@@ -216,16 +235,16 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"margins.frequency_start", double_field([](SimConfig& c) -> double& { return c.margins.frequency_start; }, non_negative)},
       {"margins.frequency_step", double_field([](SimConfig& c) -> double& { return c.margins.frequency_step; }, positive)},
       {"margins.frequency_max", double_field([](SimConfig& c) -> double& { return c.margins.frequency_max; }, positive)},
-      {"margins.paper_steps", int_field([](SimConfig& c) -> int& { return c.margins.paper_steps; }, at_least_one)},
-      {"margins.sustained_steps", int_field([](SimConfig& c) -> int& { return c.margins.sustained_steps; }, at_least_one)},
-      {"margins.workers", int_field([](SimConfig& c) -> int& { return c.margins.workers; }, worker_count)},
+      {"margins.paper_steps", int_field([](SimConfig& c) -> int& { return c.margins.paper_steps; }, {1, kMaxSteps})},
+      {"margins.sustained_steps", int_field([](SimConfig& c) -> int& { return c.margins.sustained_steps; }, {1, kMaxSteps})},
+      {"margins.workers", int_field([](SimConfig& c) -> int& { return c.margins.workers; }, {1, 64})},
       {"map.f_min", double_field([](SimConfig& c) -> double& { return c.map.f_min; }, positive)},
       {"map.f_max", double_field([](SimConfig& c) -> double& { return c.map.f_max; }, positive)},
-      {"map.f_count", int_field([](SimConfig& c) -> int& { return c.map.f_count; }, at_least_one)},
+      {"map.f_count", int_field([](SimConfig& c) -> int& { return c.map.f_count; }, {1, kMaxMapCount})},
       {"map.acc_min", double_field([](SimConfig& c) -> double& { return c.map.acc_min; }, non_negative)},
       {"map.acc_max", double_field([](SimConfig& c) -> double& { return c.map.acc_max; }, non_negative)},
-      {"map.acc_count", int_field([](SimConfig& c) -> int& { return c.map.acc_count; }, at_least_one)},
-      {"map.steps", int_field([](SimConfig& c) -> int& { return c.map.steps; }, at_least_one)},
+      {"map.acc_count", int_field([](SimConfig& c) -> int& { return c.map.acc_count; }, {1, kMaxMapCount})},
+      {"map.steps", int_field([](SimConfig& c) -> int& { return c.map.steps; }, {1, kMaxSteps})},
       {"report.plan_at_sine", double_field([](SimConfig& c) -> double& { return c.report.plan_at_sine; }, non_negative)},
       {"report.plan_at_random", double_field([](SimConfig& c) -> double& { return c.report.plan_at_random; }, non_negative)},
   };
@@ -251,6 +270,46 @@ std::string where(const toml::node& n, const std::string& origin) {
   return " (" + origin + ":" + std::to_string(src.begin.line) + ")";
 }
 
+// The key that makes a run's tick count what it is: the duration's key, or T_c when dt is the
+// smaller of the two against the defaults.
+std::string tick_key(const SimConfig& c, const char* steps_key) {
+  const SimConfig d;
+  const double dt_ratio = d.dt() / c.dt();
+  const double dur_ratio = c.run_duration() / d.run_duration();
+  if (dt_ratio >= dur_ratio) return "horizon.T_c";
+  return c.duration > 0.0 ? "run.duration" : steps_key;
+}
+
+// Every count a run derives from the configuration, in double, before any of it is used.
+void validate_counts(const SimConfig& c) {
+  const double ticks = run_ticks(c.run_duration(), c.dt());
+  const std::string key = tick_key(c, "gait.steps");
+  if (!(ticks >= 1.0))
+    throw ConfigError(c.duration > 0.0 ? "run.duration" : key,
+                      "gives a run of no tick (duration " + format_double(c.run_duration()) + " s, dt " +
+                          format_double(c.dt()) + " s)");
+  if (!(ticks <= kMaxTicksPerRun))
+    throw ConfigError(key, "gives " + format_count(ticks) + " ticks per run; at most " + format_count(kMaxTicksPerRun));
+  for (const auto& [steps, steps_key] : {std::pair<int, const char*>{c.margins.paper_steps, "margins.paper_steps"},
+                                         {c.margins.sustained_steps, "margins.sustained_steps"},
+                                         {c.map.steps, "map.steps"}}) {
+    SimConfig m = c;
+    m.gait.steps = steps;
+    m.duration = 0.0;
+    const double t = run_ticks(m.run_duration(), m.dt());
+    if (!(t <= kMaxTicksPerRun))
+      throw ConfigError(tick_key(m, steps_key),
+                        "gives " + format_count(t) + " ticks per run; at most " + format_count(kMaxTicksPerRun));
+  }
+  const double knots = (c.run_duration() + c.T_c) / c.scenario.random.knot_dt + 2.0;
+  if (!(knots <= kMaxKnots))
+    throw ConfigError("scenario.knot_dt", "gives " + format_count(knots) + " knots per run; at most " +
+                                              format_count(kMaxKnots) + " (raise scenario.knot_dt)");
+  const MarginsConfig& g = c.margins;
+  (void)checked_grid_count(g.amplitude_start, g.amplitude_step, g.amplitude_max, "margins.amplitude_step");
+  (void)checked_grid_count(g.frequency_start, g.frequency_step, g.frequency_max, "margins.frequency_step");
+}
+
 // Cross-field rules, after every key is in. Each names the key it blames.
 void validate_whole(const SimConfig& c) {
   if (c.n > c.N) throw ConfigError("horizon.n", "must be <= horizon.N");
@@ -270,6 +329,7 @@ void validate_whole(const SimConfig& c) {
     throw ConfigError("margins.frequency_start", "must be <= margins.frequency_max");
   if (c.scenario.kind == ScenarioKind::Margin && !(c.scenario.margin.f > 0.0))
     throw ConfigError("scenario.f", "must be > 0 for the margin scenario");
+  validate_counts(c);
 }
 
 void apply_table(SimConfig& c, const toml::table& root, const std::string& origin) {
@@ -311,7 +371,9 @@ toml::table parse_set(const std::string& assignment) {
   toml::table inner;
   try {
     toml::table parsed = toml::parse("v = " + value);
-    inner.insert(name, *parsed.get("v"));
+    const toml::node* v = parsed.get("v");
+    if (!v) throw ConfigError(key, "--set value does not parse");
+    inner.insert(name, *v);
   } catch (const toml::parse_error&) {
     inner.insert(name, value);
   }
@@ -324,9 +386,30 @@ toml::table parse_set(const std::string& assignment) {
 SimConfig load_config(const std::string& file, const std::vector<std::string>& sets) {
   SimConfig c;
   if (!file.empty()) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (ec || !fs::exists(st)) throw ConfigError(file, "cannot read the configuration file: no such file");
+    if (fs::is_directory(st)) throw ConfigError(file, "cannot read the configuration file: it is a directory");
+    if (!fs::is_regular_file(st))
+      throw ConfigError(file, "cannot read the configuration file: not a regular file");
+    const std::uintmax_t size = fs::file_size(file, ec);
+    if (ec) throw ConfigError(file, "cannot read the configuration file: " + ec.message());
+    if (size > kMaxConfigFileBytes)
+      throw ConfigError(file, "configuration file of " + std::to_string(size) + " bytes; at most " +
+                                  std::to_string(kMaxConfigFileBytes));
+    std::string text;
+    {
+      std::ifstream in(file, std::ios::binary);
+      if (!in) throw ConfigError(file, "cannot read the configuration file: permission denied or I/O error");
+      text.resize(static_cast<std::size_t>(size));
+      in.read(text.data(), static_cast<std::streamsize>(size));
+      if (static_cast<std::uintmax_t>(in.gcount()) != size)
+        throw ConfigError(file, "cannot read the configuration file: short read");
+    }
     toml::table root;
     try {
-      root = toml::parse_file(file);
+      root = toml::parse(text, file);
     } catch (const toml::parse_error& e) {
       const auto& src = e.source();
       throw ConfigError(file, "TOML syntax error at line " + std::to_string(src.begin.line) + ": " +

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "cmpc_sim/sim_config.hpp"
 #include "cmpc_sim/splitmix64.hpp"
 
 namespace cmpc::sim {
@@ -40,7 +41,10 @@ SurfaceMotion::SurfaceMotion(const ScenarioConfig& sc, Axis axis, double horizon
       SplitMix64 rng(x ? sc.random.seed : sc.random.seed + 1);
       const double lo = -bound_, hi = bound_;
       const double span = horizon_end - start_;
-      const long count = span > 0.0 ? static_cast<long>(std::ceil(span / knot_dt_)) + 2 : 1;
+      // Counted in double first: a tiny knot_dt must be refused, not overflow the conversion.
+      const double wanted = span > 0.0 ? std::ceil(span / knot_dt_) + 2.0 : 1.0;
+      if (!(wanted <= kMaxKnots)) throw ConfigError("scenario.knot_dt", "gives too many knots for the run");
+      const long count = static_cast<long>(wanted);
       knots_.reserve(static_cast<std::size_t>(count));
       knots_.push_back(0.0);
       for (long j = 1; j < count; ++j) knots_.push_back(lo + (hi - lo) * rng.uniform());

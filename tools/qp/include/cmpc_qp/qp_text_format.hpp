@@ -1,7 +1,7 @@
-// The QP exchange format "cmpc-qp 1": tick QPs written as general sparse QPs, so that any solver can
+// The QP exchange format "cmpc-qp 2" (version 1 is still read): tick QPs written as general sparse QPs, so that any solver can
 // read them and any file can be replayed through DualActiveSetSolver. Host-only (heap, iostreams).
 //
-//   cmpc-qp 1
+//   cmpc-qp 2
 //   instance <k> n <n> meq <m> t <t_k>
 //   P <nnz>            then nnz lines "<i> <j> <v>": upper triangle of P with the diagonal, 0-based
 //   q <v_0> ... <v_{n-1}>
@@ -12,6 +12,11 @@
 //   x <v_0> ... <v_{n-1}>     optional reference solution
 //   obj <v>                   optional objective of x
 //   end
+//   ... more instances ...
+//   count <K>                 version 2: the last line, K = the number of instances above
+// A version-2 file without its count line, or with a different count, is refused: a file cut at an
+// instance boundary is detected. Version 1 ("cmpc-qp 1", no count line) is read with a warning.
+// Limits: a line is at most kMaxLineBytes, a file at most kMaxFileBytes, n at most kMaxVariables.
 // Problem: minimise 0.5 z'Pz + q'z s.t. Aeq z = beq, lb <= z <= ub. Numbers are written with %.17g
 // (an exact round trip of every double); "inf"/"-inf" are allowed in lb/ub only.
 //
@@ -38,6 +43,11 @@
 #include "cmpc/condensed_qp.hpp"
 
 namespace cmpc::qpio {
+
+inline constexpr int kFormatVersion = 2;
+inline constexpr std::size_t kMaxLineBytes = 1u << 20;          // 1 MiB
+inline constexpr unsigned long long kMaxFileBytes = 4ull << 30;  // 4 GiB
+inline constexpr int kMaxVariables = 100000;
 
 struct Triplet {
   int row = 0;
@@ -161,20 +171,30 @@ template <int NMax>
 
 // ---- text ---------------------------------------------------------------------------------------
 
-// "cmpc-qp 1\n": once at the top of a file.
+// "cmpc-qp 2\n": once at the top of a file.
 void write_header(std::ostream& os);
+// "count <K>\n": once at the end of a version-2 file.
+void write_footer(std::ostream& os, std::int64_t count);
 // One "instance ... end" block.
 void write_instance(std::ostream& os, const SparseQp& qp);
 // The whole text (header and blocks) as a string: handy for tests and error reports.
 std::string to_text(const std::vector<SparseQp>& instances);
 
+// What a read found besides the instances.
+struct ReadInfo {
+  int version = 0;
+  std::string warning;  // non-empty: e.g. a version-1 file, whose completeness cannot be checked
+};
+
 // Reads a whole file. On error: false and "line <L>: <what>" (instances read so far are kept).
-[[nodiscard]] bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error);
+[[nodiscard]] bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error,
+                                ReadInfo* info = nullptr);
 [[nodiscard]] bool read_qp_file(const std::string& path, std::vector<SparseQp>& out,
-                                std::string* error);
+                                std::string* error, ReadInfo* info = nullptr);
 
 // For producers such as the simulator's --dump-qp: writes the header on construction, then one
-// block per call. The stream must outlive the writer.
+// block per call, and the count line on finish() (call it once, before closing the stream; a file
+// without it is refused as cut short). The stream must outlive the writer.
 class QpFileWriter {
  public:
   explicit QpFileWriter(std::ostream& os);
@@ -190,6 +210,7 @@ class QpFileWriter {
                            std::string* error, const std::vector<double>* x = nullptr,
                            const double* obj = nullptr);
   std::int64_t instances_written() const { return written_; }
+  void finish();
 
  private:
   std::ostream* os_;

@@ -1,6 +1,7 @@
 // A scenario run as `cmpc-sim run` does it: every selected controller on every moving axis, the
 // per-tick CSVs, the plan snapshots and the summary.
 #pragma once
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ struct ScenarioRunOptions {
   bool timing = true;            // false: solve_us written as 0 (byte-identical outputs)
   std::vector<double> plan_at;   // s
   std::string dump_qp_path;      // empty: no dump
+  std::FILE* progress = nullptr;  // non-null: a line per axis run
 };
 
 struct ControllerOutcome {

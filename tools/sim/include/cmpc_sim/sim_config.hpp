@@ -7,6 +7,7 @@
 // used as it is for every run of that config, including every grid point of a sweep: that is how a
 // mis-specified bound is studied.
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -14,14 +15,30 @@
 
 #include "cmpc/disturbance_envelope.hpp"
 #include "cmpc/zmp_region_plan.hpp"
+#include "cmpc_tools/horizons.hpp"
 #include "cmpc_sim/surface_motion.hpp"
 
 namespace cmpc::sim {
 
-// Horizons compiled into the simulator (template instantiations); n may be 1, 2 or 3 with each.
-inline constexpr int kSupportedHorizons[] = {20, 50, 100, 200};
-inline constexpr int kMaxCoupled = 3;
-std::string supported_horizons_text();  // "20, 50, 100, 200"
+// Horizons compiled into the simulator (template instantiations) and n: the tools' one list.
+using cmpc::tools::kMaxCoupled;
+using cmpc::tools::kSupportedHorizons;
+using cmpc::tools::supported_horizons_text;
+
+// Hard limits of what a configuration may ask for, whatever --allow-large says: beyond them a count
+// would not fit the types that hold it. The softer cost limits are in run_cost.hpp.
+inline constexpr std::int64_t kMaxSteps = 1000000;          // gait.steps, margins.*_steps, map.steps
+inline constexpr std::int64_t kMaxMapCount = 10000;         // map.f_count, map.acc_count
+inline constexpr double kMaxTicksPerRun = 1e9;              // ticks of one axis run
+inline constexpr double kMaxGridCount = 1e6;                // values of one margin search grid
+inline constexpr double kMaxKnots = 1e9;                    // knots of the random scenario, per axis
+inline constexpr std::uintmax_t kMaxConfigFileBytes = 1u << 20;  // a TOML file larger is refused
+
+// Number of values start, start + step, ... <= max (to 1e-9 step), computed in double and
+// bounded: throws ConfigError(step_key) when it is 0 or above kMaxGridCount.
+int checked_grid_count(double start, double step, double max, const std::string& step_key);
+// Ticks of one axis run of `c` (llround(duration / dt)), computed in double.
+double run_ticks(double duration, double dt);
 
 class ConfigError : public std::runtime_error {
  public:
@@ -107,6 +124,8 @@ struct SimConfig {
 };
 
 // Loads `file` (empty: the built-in defaults, which are the paper's) and applies `sets`
+// ("section.key=value"). The file must be a readable regular file of at most kMaxConfigFileBytes;
+// otherwise the ConfigError names the file.
 // ("section.key=value"; the value is read as a TOML value, or as a string when it does not parse
 // as one). Throws ConfigError.
 SimConfig load_config(const std::string& file, const std::vector<std::string>& sets);
