@@ -41,3 +41,11 @@ if(TARGET cmpc-sim AND TARGET cmpc-qp)
   endforeach()
 endif()
 cmpc_add_sim_suite(sim_atomic_output test_atomic_output.cpp)
+
+# libFuzzer targets (built with clang by the script), run briefly: the config parser with --set,
+# and the QP text reader with the structure recogniser.
+foreach(fuzz_target config qp)
+  add_test(NAME tools_fuzz_${fuzz_target}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${fuzz_target} 20)
+endforeach()
