@@ -13,6 +13,9 @@ flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
 case $target in
   config)
     sources=("$src/tests/sim/fuzz_config.cpp" "$src/tools/sim/src/sim_config.cpp" "$src/tools/sim/src/surface_motion.cpp")
+    # As the tools link it: the system's compiled toml++ (its header-only mode asserts on inputs
+    # that the compiled library reports as syntax errors).
+    flags+=(-DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1)
     libs=(-ltomlplusplus)
     seeds=("$src/config/"*.toml)
     ;;
@@ -32,5 +35,5 @@ if [ "$target" = qp ]; then
   printf 'cmpc-qp 2\ninstance 0 n 1 meq 1 t 0\nP 1\n0 0 2\nq 1\nAeq 1\n0 0 1\nbeq 0.5\nlb -1\nub 1\nend\ncount 1\n' > "$corpus/seed1.qp"
 fi
 # -rss_limit_mb bounds memory (a reader without caps fails here); -timeout catches a hang.
-"$exe" "$corpus" -max_total_time="$seconds" -rss_limit_mb=1024 -timeout=10 -max_len=65536 \
+"$exe" "$corpus" -artifact_prefix="$work/" -max_total_time="$seconds" -rss_limit_mb=1024 -timeout=10 -max_len=65536 \
   -print_final_stats=1 2>&1 | tail -n 15
