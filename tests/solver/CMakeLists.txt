@@ -51,3 +51,8 @@ endif()
 if(TARGET cmpc_qp_io)
   cmpc_add_solver_suite(solver_dense_reference_is_right test_dense_reference_is_right.cpp)
 endif()
+
+if(TARGET cmpc_qp_io)
+  # QP files of other tools: rows in any order and scale, full symmetric P (issue 12).
+  cmpc_add_solver_suite(solver_qp_foreign_structure test_qp_foreign_structure.cpp)
+endif()

@@ -283,12 +283,13 @@ TEST(QpTextFormat, ParseErrorsNameTheLine) {
     CHECK_TEXT(err.find(c.needle) != std::string::npos, (std::string(c.to) + " -> " + err).c_str());
     CHECK_TEXT(err.rfind("line ", 0) == 0, err.c_str());
   }
-  // Line numbers are exact: the third line is "0 0 <v>" (P's first entry); make it lower-triangle.
+  // Line numbers are exact: the third line is "0 0 <v>" (P's first entry); make it lower-triangle,
+  // which makes P neither an upper triangle nor symmetric (P(0,1) holds another value).
   std::string text = good;
   const std::size_t l3 = text.find('\n', text.find('\n', text.find('\n') + 1) + 1);
   text.replace(l3 + 1, 3, "1 0");
   CHECK_FALSE(parse(text, &err).size());
-  STRCMP_CONTAINS("line 4: P(1,0) is below the diagonal", err.c_str());
+  STRCMP_CONTAINS("line 4: P(1,0) differs from its mirror P(0,1)", err.c_str());
   // Duplicates, out-of-range indices and a truncated file.
   text = good;
   const std::size_t p = text.find("\nP ");

@@ -51,7 +51,15 @@ bool load(const std::string& path, Loaded& out) {
     return false;
   }
   if (!info.warning.empty()) std::cerr << "cmpc-qp: warning: " << path << ": " << info.warning << "\n";
-  for (const SparseQp& s : out.sparse) {
+  for (SparseQp& s : out.sparse) {
+    // Rows in the writer's order and scale: the KKT residuals are then those of the canonical rows.
+    SparseQp canonical;
+    if (!canonicalise(s, canonical, &err)) {
+      std::cerr << "cmpc-qp: " << path << ":" << s.line << ": instance " << s.index
+                << " is not a CMPC tick QP: " << err << "\n";
+      return false;
+    }
+    s = std::move(canonical);
     CondensedDescription d;
     if (!recognise(s, d, &err)) {
       std::cerr << "cmpc-qp: " << path << ":" << s.line << ": instance " << s.index

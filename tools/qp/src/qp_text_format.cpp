@@ -163,9 +163,145 @@ bool expand(const CondensedDescription& d, SparseQp& out, std::string* error) {
   return true;
 }
 
+// ---- canonical form -------------------------------------------------------------------------------
+//
+// Other modelling tools write the same problem with the equality rows in another order, each row
+// multiplied by a nonzero factor (possibly negative), and P as the full symmetric matrix (the reader
+// folds that into the upper triangle). The canonical form undoes the row part: coupling rows first,
+// in slice order, as U_u[i] - U_l[i] = 0; then the stability row of U_u, then that of U_l, each with
+// positive weights (and, when soft, slack coefficient exactly +1). The U_l row is rescaled onto the
+// U_u row: within kRowRatioTolerance (relative) they must be the same row, and then get its exact
+// values, since both branches share A. Variables keep their order. A row that is none of these is
+// left for recognise() to name.
+
+namespace {
+
+constexpr double kRowRatioTolerance = 1e-12;
+
+struct Row {
+  std::map<int, double> entries;  // column -> nonzero value
+  double rhs = 0.0;
+  void scale(double f) {
+    for (auto& [c, v] : entries) v = v == 0.0 ? v : v * f;
+    rhs *= f;
+  }
+  void divide(double f) {
+    for (auto& [c, v] : entries) v /= f;
+    rhs /= f;
+  }
+};
+
+}  // namespace
+
+bool canonicalise(const SparseQp& in, SparseQp& out, std::string* error) {
+  out = in;
+  const int n = in.n, m = in.m;
+  if (m < 1 || static_cast<int>(in.beq.size()) != m || static_cast<int>(in.lb.size()) != n ||
+      static_cast<int>(in.ub.size()) != n)
+    return true;  // not for this pass: recognise() says what is wrong
+  int ns = 0;
+  while (ns < n && in.lb[sz(n - 1 - ns)] == -std::numeric_limits<double>::infinity() &&
+         in.ub[sz(n - 1 - ns)] == std::numeric_limits<double>::infinity())
+    ++ns;
+  const int B = m == 1 ? 1 : 2;
+  if (m == 2 || (n - ns) % B != 0 || (ns != 0 && ns != B)) return true;
+  const int N = (n - ns) / B, nz = B * N, nc = B == 2 ? m - 2 : 0;
+  if (N < 1) return true;
+
+  std::vector<Row> rows(sz(m));
+  for (const Triplet& e : in.Aeq) {
+    if (e.row < 0 || e.row >= m || e.col < 0 || e.col >= n) return true;
+    if (e.value != 0.0) rows[sz(e.row)].entries[e.col] = e.value;
+  }
+  for (int r = 0; r < m; ++r) rows[sz(r)].rhs = in.beq[sz(r)];
+
+  std::vector<Row> coupling(sz(nc));
+  std::vector<bool> have_coupling(sz(nc), false);
+  std::vector<Row> stability(sz(B));
+  std::vector<bool> have_stability(sz(B), false);
+  for (int r = 0; r < m; ++r) {
+    Row row = rows[sz(r)];
+    const auto& e = row.entries;
+    // Coupling: v at slice i of U_u, -v at slice i of U_l, right-hand side 0.
+    if (B == 2 && e.size() == 2 && row.rhs == 0.0) {
+      const auto a = *e.begin(), b = *std::next(e.begin());
+      const int i = a.first;
+      if (i < nc && b.first == N + i && b.second == -a.second) {
+        if (have_coupling[sz(i)])
+          return fail(error, "equality rows couple slice " + std::to_string(i) + " twice");
+        row.divide(a.second);  // v / v = 1 and -v / v = -1 exactly
+        coupling[sz(i)] = row;
+        have_coupling[sz(i)] = true;
+        continue;
+      }
+    }
+    // Stability: every slice of one branch with weights of one sign, and that branch's slack.
+    int branch = -1;
+    bool one_branch = !e.empty();
+    for (const auto& [c, v] : e) {
+      const int bc = c < nz ? c / N : c - nz;
+      if (branch < 0) branch = bc;
+      if (bc != branch) one_branch = false;
+    }
+    if (!one_branch || branch < 0 || branch >= B) continue;  // recognise() names it
+    int slices = 0, positive = 0;
+    for (const auto& [c, v] : e)
+      if (c < nz) {
+        ++slices;
+        positive += v > 0.0 ? 1 : 0;
+      }
+    if (slices != N || (positive != 0 && positive != N)) continue;
+    if (positive == 0) row.scale(-1.0);  // exact
+    if (ns > 0) {
+      const auto sl = row.entries.find(nz + branch);
+      if (sl == row.entries.end() || !(sl->second > 0.0)) continue;
+      row.divide(sl->second);
+      row.entries[nz + branch] = 1.0;
+    }
+    if (have_stability[sz(branch)])
+      return fail(error, "two equality rows are stability rows of branch " + std::to_string(branch));
+    stability[sz(branch)] = row;
+    have_stability[sz(branch)] = true;
+  }
+  for (int i = 0; i < nc; ++i)
+    if (!have_coupling[sz(i)]) return true;
+  for (int b = 0; b < B; ++b)
+    if (!have_stability[sz(b)]) return true;
+  if (B == 2) {
+    // The U_l row onto the U_u row: one ratio for every slice, then the shared A exactly.
+    Row& lo = stability[1];
+    const Row& up = stability[0];
+    const double ratio = lo.entries.at(N) / up.entries.at(0);
+    bool same = true;
+    for (int i = 0; i < N; ++i) {
+      const double a = up.entries.at(i), b = lo.entries.at(N + i) / ratio;
+      if (!(std::fabs(a - b) <= kRowRatioTolerance * std::fabs(a))) same = false;
+    }
+    // A soft row's scale is fixed by its slack's +1: there the ratio must be 1 (to rounding).
+    if (same && ns > 0 && !(std::fabs(ratio - 1.0) <= kRowRatioTolerance)) same = false;
+    if (same) {
+      if (ns == 0) lo.rhs /= ratio;
+      for (int i = 0; i < N; ++i) lo.entries[N + i] = up.entries.at(i);
+    }
+  }
+  out.Aeq.clear();
+  out.beq.assign(sz(m), 0.0);
+  int r = 0;
+  auto emit = [&](const Row& row) {
+    for (const auto& [c, v] : row.entries) out.Aeq.push_back({r, c, v});
+    out.beq[sz(r)] = row.rhs;
+    ++r;
+  };
+  for (const Row& row : coupling) emit(row);
+  for (const Row& row : stability) emit(row);
+  return true;
+}
+
 // ---- recognition ----------------------------------------------------------------------------------
 
-bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error) {
+bool recognise(const SparseQp& given, CondensedDescription& out, std::string* error) {
+  SparseQp qp;
+  if (!canonicalise(given, qp, error)) return false;
   const int n = qp.n, m = qp.m;
   if (n < 1) return fail(error, "no variables");
   if (static_cast<int>(qp.q.size()) != n || static_cast<int>(qp.lb.size()) != n ||
@@ -567,8 +703,7 @@ class Parser {
       if (x.row < 0 || x.row >= rows || x.col < 0 || x.col >= cols)
         return err(entry(name, x.row, x.col) + " is outside the " + std::to_string(rows) + " x " +
                    std::to_string(cols) + " matrix (indices are 0-based)");
-      if (upper && x.row > x.col)
-        return err(entry(name, x.row, x.col) + " is below the diagonal: the format stores the upper triangle");
+
       if (!std::isfinite(x.value)) return err(entry(name, x.row, x.col) + " is not finite");
       const auto ins = seen.emplace(Key{x.row, x.col}, in_.line());
       if (!ins.second)
@@ -576,6 +711,42 @@ class Parser {
                    std::to_string(ins.first->second) + ")");
       out.push_back(x);
     }
+    return !upper || fold_symmetric(name, seen, out);
+  }
+
+  // P as the upper triangle (each off-diagonal entry once), or as the full symmetric matrix (every
+  // off-diagonal entry with its mirror, of the same value): folded into the upper triangle.
+  bool fold_symmetric(const char* name, const std::map<Key, int>& lines, std::vector<Triplet>& t) {
+    std::map<Key, double> value;
+    bool any_lower = false;
+    for (const Triplet& e : t) {
+      value[{e.row, e.col}] = e.value;
+      any_lower = any_lower || e.row > e.col;
+    }
+    if (!any_lower) return true;
+    for (const Triplet& e : t) {
+      if (e.row == e.col) continue;
+      const auto mirror = value.find({e.col, e.row});
+      if (mirror == value.end() || mirror->second != e.value) {
+        const Key lower{std::max(e.row, e.col), std::min(e.row, e.col)};
+        const Key upper{lower.second, lower.first};
+        const auto line = lines.find(mirror == value.end() ? Key{e.row, e.col} : lower);
+        const std::string at = line != lines.end() ? "line " + std::to_string(line->second) + ": " : "";
+        std::string what;
+        if (mirror != value.end())
+          what = entry(name, lower.first, lower.second) + " differs from its mirror " + entry(name, upper.first, upper.second);
+        else if (e.row > e.col)
+          what = entry(name, e.row, e.col) + " is below the diagonal without its mirror " + entry(name, e.col, e.row);
+        else
+          what = entry(name, e.row, e.col) + " has no mirror " + entry(name, e.col, e.row) + " while other entries are below the diagonal";
+        if (error_) *error_ = at + what + ": give the upper triangle or the full symmetric matrix";
+        return false;
+      }
+    }
+    std::vector<Triplet> upper_only;
+    for (const Triplet& e : t)
+      if (e.row <= e.col) upper_only.push_back(e);
+    t = std::move(upper_only);
     return true;
   }
 

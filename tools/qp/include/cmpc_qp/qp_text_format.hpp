@@ -29,8 +29,13 @@
 // (one per stability row, coefficient +1 in that row), P(s_j, s_j) = 2 rho, bounds -inf/inf. So the
 // file stays a plain QP whose optimum and objective are the fallback's (rho s_j^2 = 0.5 (2 rho) s_j^2).
 //
-// Recognition accepts exactly the instances whose re-expansion reproduces the file bit for bit (any
-// order of triplets, explicit zeros ignored), which makes write -> read -> recognise -> write exact.
+// P may be given as its upper triangle or as the full symmetric matrix (every off-diagonal entry
+// with its mirror of the same value); the reader folds the latter into the upper triangle.
+//
+// Recognition first puts the equality rows in canonical form (canonicalise()): any row order, each
+// row times any nonzero factor (of either sign). It then accepts exactly the instances whose
+// re-expansion reproduces the canonical form bit for bit (any order of triplets, explicit zeros
+// ignored), which makes write -> read -> recognise -> write exact for files in canonical form.
 // What comes back is the file's problem: h0 appears only in P(0,0) = diff_weight + h0, so it is
 // recovered as a value whose sum reproduces P(0,0) exactly (not always h0's own bits), and for N = 1
 // the difference weight does not appear at all and is set to 2 (the core's).
@@ -157,8 +162,16 @@ template <typename T, int NMax>
 // breaks CondensedQp's invariants (sizes, A > 0, lb <= ub, finite values, rho > 0 when soft).
 [[nodiscard]] bool expand(const CondensedDescription& d, SparseQp& out, std::string* error);
 
-// The CMPC structure of a general instance, or false with one message naming what is wrong. The
-// capacity is not checked here (see the template below).
+// The same problem with its equality rows in the writer's order and scale: coupling rows first
+// (slice order, U_u[i] - U_l[i] = 0), then one stability row per branch with positive weights (and
+// slack coefficient +1 when soft); the U_l row rescaled onto the U_u row when they agree to 1e-12
+// relative. Variables, P, q and the bounds are unchanged, so the primal solution is the same; the
+// multipliers are those of the canonical rows. A row that fits no role is left as it is (then
+// recognise() names it). False only for a row that fits a role twice.
+[[nodiscard]] bool canonicalise(const SparseQp& qp, SparseQp& out, std::string* error);
+
+// The CMPC structure of a general instance (after canonicalise()), or false with one message
+// naming what is wrong. The capacity is not checked here (see the template below).
 [[nodiscard]] bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error);
 
 template <int NMax>
