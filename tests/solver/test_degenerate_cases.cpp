@@ -45,7 +45,7 @@ TEST(Degenerate, PointBoxesOnSomeSlices) {
     qp->rhs[0] = 0.004;
     qp->rhs[1] = -0.006;
     const Verified v = solve_checked(*qp, "point_boxes_some");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
     for (int i = 0; i < 30; i += 3) DOUBLES_EQUAL(qp->lb(i), v.z[sz(i)], 0.0);  // exactly on the point
   }
 }
@@ -57,7 +57,7 @@ TEST(Degenerate, PointBoxesOnEverySliceAndExactRhs) {
     for (int i = 0; i < 25; ++i) qp->lb(i) = qp->ub(i) = 0.25 - 0.01 * i;
     qp->rhs[0] = qp->rhs[1] = weighted(*qp, false);  // the one feasible point
     const Verified v = solve_checked(*qp, "point_boxes_all");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
     // Within rounding: a point-box slice may stay free in the working set and be computed, not set.
     double off = 0.0;
     for (int i = 0; i < qp->num_variables(); ++i) off = std::fmax(off, std::fabs(qp->lb(i % 25) - v.z[sz(i)]));
@@ -66,7 +66,7 @@ TEST(Degenerate, PointBoxesOnEverySliceAndExactRhs) {
     // Any other rhs (well away from rounding) has no solution.
     qp->rhs[0] += 1e-6;
     const Verified w = solve_checked(*qp, "point_boxes_all_infeasible");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Infeasible), static_cast<int>(w.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Infeasible), to_string(w.result.status));
   }
 }
 
@@ -77,7 +77,7 @@ TEST(Degenerate, EveryVariableAtItsBound) {
       simple_qp(*qp, kind, 35, 3, -0.01, 0.02);
       qp->rhs[0] = qp->rhs[1] = weighted(*qp, upper);  // reachable only with every slice at the bound
       const Verified v = solve_checked(*qp, upper ? "all_at_upper" : "all_at_lower");
-      LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+      STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
       for (int i = 0; i < qp->num_variables(); ++i) DOUBLES_EQUAL(upper ? 0.02 : -0.01, v.z[sz(i)], 1e-12);
     }
 }
@@ -89,7 +89,7 @@ TEST(Degenerate, FreeSegmentWithNoBoundActiveIsConstant) {
     simple_qp(*qp, kind, 40, 1, -1.0, 1.0);
     qp->rhs[0] = qp->rhs[1] = 0.123;
     const Verified v = solve_checked(*qp, "free_segment");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
     double sum_a = 0.0;
     for (int i = 0; i < 40; ++i) sum_a += qp->A(i);
     for (double z : v.z) DOUBLES_EQUAL(0.123 / sum_a, z, 1e-12);
@@ -109,7 +109,7 @@ TEST(Degenerate, TinyBoxesNanometreWide) {
     qp->rhs[0] = lo + 0.3 * (hi - lo);
     qp->rhs[1] = lo + 0.7 * (hi - lo);
     const Verified v = solve_checked(*qp, "tiny_boxes");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
     for (int i = 0; i < qp->num_variables(); ++i) {
       CHECK(v.z[sz(i)] >= qp->lb(i % 30) - 1e-15);
       CHECK(v.z[sz(i)] <= qp->ub(i % 30) + 1e-15);
@@ -125,7 +125,7 @@ TEST(Degenerate, EqualEnvelopesGiveIdenticalBranches) {
     for (int i = 0; i < 20; ++i) qp->ub(i) = 0.015 - 0.001 * i;
     qp->rhs[0] = qp->rhs[1] = 0.002;
     const Verified v = solve_checked(*qp, "equal_envelopes");
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(v.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(v.result.status));
     for (int i = 0; i < 20; ++i) DOUBLES_EQUAL(v.z[sz(i)], v.z[sz(20 + i)], 1e-12);
   }
 }
@@ -136,11 +136,11 @@ TEST(Degenerate, FullyCoupledWithDifferentEnvelopesIsInfeasibleUnlessSoft) {
   qp->rhs[0] = 0.001;
   qp->rhs[1] = -0.001;
   const Verified hard = solve_checked(*qp, "fully_coupled_hard");
-  LONGS_EQUAL(static_cast<int>(SolveStatus::Infeasible), static_cast<int>(hard.result.status));
+  STRCMP_EQUAL(to_string(SolveStatus::Infeasible), to_string(hard.result.status));
   qp->soft = true;
   qp->rho = 4e6;
   const Verified soft = solve_checked(*qp, "fully_coupled_soft");
-  LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(soft.result.status));
+  STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(soft.result.status));
 }
 
 TEST(Degenerate, ShortestHorizons) {
@@ -156,8 +156,7 @@ TEST(Degenerate, ShortestHorizons) {
         const Verified v = solve_checked(*qp, "short_horizon");
         // C1 with N = n = 1 and different envelopes is infeasible; everything else is feasible.
         const bool expect_feasible = !(kind == ControllerKind::Contingency && N == 1);
-        LONGS_EQUAL(static_cast<int>(expect_feasible ? SolveStatus::Optimal : SolveStatus::Infeasible),
-                    static_cast<int>(v.result.status));
+        STRCMP_EQUAL(to_string(expect_feasible ? SolveStatus::Optimal : SolveStatus::Infeasible), to_string(v.result.status));
       }
 }
 

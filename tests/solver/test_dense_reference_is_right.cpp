@@ -30,7 +30,7 @@ TEST(DenseReference, AgreesWithEnumerationOfWorkingSets) {
     const cmpc_ref::RefResult a = cmpc_ref::solve_reference(d);
     const cmpc_ref::RefResult b = cmpc_ref::solve_by_enumeration(d);
     CHECK_TEXT(a.status != cmpc_ref::RefStatus::Failed, (inst.label + ": " + a.note).c_str());
-    CHECK_EQUAL_TEXT(static_cast<int>(b.status), static_cast<int>(a.status), inst.label.c_str());
+    STRCMP_EQUAL_TEXT(ref_status(b.status), ref_status(a.status), inst.label.c_str());
     if (a.status != cmpc_ref::RefStatus::Optimal) {
       ++infeasible;
       continue;
@@ -56,10 +56,10 @@ TEST(DenseReference, TextbookQpWithKnownAnswer) {
   d.lb = {0, 0};
   d.ub = {10, 1.5};
   const cmpc_ref::RefResult r = cmpc_ref::solve_reference(d);
-  LONGS_EQUAL(static_cast<int>(cmpc_ref::RefStatus::Optimal), static_cast<int>(r.status));
+  STRCMP_EQUAL(ref_status(cmpc_ref::RefStatus::Optimal), ref_status(r.status));
   DOUBLES_EQUAL(0.5, r.x[0], 1e-14);
   DOUBLES_EQUAL(1.5, r.x[1], 1e-14);
   d.b = {20};  // beyond 10 + 1.5: infeasible
-  LONGS_EQUAL(static_cast<int>(cmpc_ref::RefStatus::Infeasible), static_cast<int>(cmpc_ref::solve_reference(d).status));
-  LONGS_EQUAL(static_cast<int>(cmpc_ref::RefStatus::Infeasible), static_cast<int>(cmpc_ref::solve_by_enumeration(d).status));
+  STRCMP_EQUAL(ref_status(cmpc_ref::RefStatus::Infeasible), ref_status(cmpc_ref::solve_reference(d).status));
+  STRCMP_EQUAL(ref_status(cmpc_ref::RefStatus::Infeasible), ref_status(cmpc_ref::solve_by_enumeration(d).status));
 }

@@ -34,8 +34,8 @@ TEST(FloatSolver, PaperSineRunsMatchDoubleWithinFiftyMicrometres) {
           CHECK_TRUE(cmpc::qpio::to_condensed(cmpc::qpio::describe(*fqp), *dqp, &err));
           const SolveResult<float> rf = fsolver->solve(*fqp, warm ? WarmStart::Shifted : WarmStart::Cold);
           const SolveResult<double> rd = dsolver->solve(*dqp, WarmStart::Cold);
-          LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(rd.status));
-          LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(rf.status));
+          STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(rd.status));
+          STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(rf.status));
           warm = !qp.soft;
           const auto pf = point_of(*fsolver, *fqp);
           const auto pd = point_of(*dsolver, *dqp);

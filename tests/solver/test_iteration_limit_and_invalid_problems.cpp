@@ -41,12 +41,12 @@ TEST(IterationLimit, CapGivesIterationLimitWithAFinitePoint) {
   for (ControllerKind kind : {ControllerKind::Contingency, ControllerKind::Regular}) {
     zigzag(*qp, kind);
     const SolveResult<double> full = solver->solve(*qp, WarmStart::Cold);
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(full.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(full.status));
     CHECK_TRUE(full.iterations >= 3);  // the cap below really cuts the solve short
     for (int cap : {1, 2, full.iterations - 1}) {  // (0 selects the default cap)
       solver->settings().max_iterations = cap;
       const SolveResult<double> r = solver->solve(*qp, WarmStart::Cold);
-      LONGS_EQUAL(static_cast<int>(SolveStatus::IterationLimit), static_cast<int>(r.status));
+      STRCMP_EQUAL(to_string(SolveStatus::IterationLimit), to_string(r.status));
       CHECK_TRUE(r.iterations <= cap + 1);
       const auto pt = point_of(*solver, *qp);
       for (double z : pt.z) CHECK_TRUE(std::isfinite(z));
@@ -54,7 +54,7 @@ TEST(IterationLimit, CapGivesIterationLimitWithAFinitePoint) {
       CHECK_TRUE(std::isfinite(r.objective));
     }
     solver->settings().max_iterations = full.iterations;  // exactly enough
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(solver->solve(*qp, WarmStart::Cold).status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(solver->solve(*qp, WarmStart::Cold).status));
     solver->settings() = cmpc::SolverSettings<double>{};
   }
 }
@@ -67,7 +67,7 @@ TEST(InvalidProblem, EveryBrokenInvariantIsRefused) {
   auto solver = std::make_unique<Solver>();
   zigzag(*base, ControllerKind::Contingency);
   base->coupled = 2;
-  LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(solver->solve(*base, WarmStart::Cold).status));
+  STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(solver->solve(*base, WarmStart::Cold).status));
   struct Case {
     const char* what;
     void (*breaks)(Qp&);
@@ -96,17 +96,17 @@ TEST(InvalidProblem, EveryBrokenInvariantIsRefused) {
     *qp = *base;
     c.breaks(*qp);
     const SolveResult<double> r = solver->solve(*qp, WarmStart::Shifted);
-    CHECK_EQUAL_TEXT(static_cast<int>(SolveStatus::InvalidProblem), static_cast<int>(r.status), c.what);
+    STRCMP_EQUAL_TEXT(to_string(SolveStatus::InvalidProblem), to_string(r.status), c.what);
   }
   // C2 ignores `coupled`, so that field cannot make a C2 description invalid.
   *qp = *base;
   qp->kind = ControllerKind::Regular;
   qp->coupled = 0;
-  LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(solver->solve(*qp, WarmStart::Cold).status));
+  STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(solver->solve(*qp, WarmStart::Cold).status));
   // A negative iteration cap is an invalid request too.
   solver->settings().max_iterations = -1;
-  LONGS_EQUAL(static_cast<int>(SolveStatus::InvalidProblem), static_cast<int>(solver->solve(*base, WarmStart::Cold).status));
+  STRCMP_EQUAL(to_string(SolveStatus::InvalidProblem), to_string(solver->solve(*base, WarmStart::Cold).status));
   // And the solver recovers: the next valid solve is optimal (cold, since the last was invalid).
   solver->settings() = cmpc::SolverSettings<double>{};
-  LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(solver->solve(*base, WarmStart::Shifted).status));
+  STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(solver->solve(*base, WarmStart::Shifted).status));
 }

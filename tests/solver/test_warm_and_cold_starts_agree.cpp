@@ -46,8 +46,8 @@ void solve_three_ways(const Qp& qp, Solver& chain, bool chain_warm, Solver& scra
   c.solves += 3;
   c.warm_iterations += warm.iterations;
   c.cold_iterations += cold.result.iterations;
-  CHECK_EQUAL_TEXT(static_cast<int>(cold.result.status), static_cast<int>(warm.status), (what + ": warm status").c_str());
-  CHECK_EQUAL_TEXT(static_cast<int>(cold.result.status), static_cast<int>(again.status), (what + ": unshifted status").c_str());
+  STRCMP_EQUAL_TEXT(to_string(cold.result.status), to_string(warm.status), (what + ": warm status").c_str());
+  STRCMP_EQUAL_TEXT(to_string(cold.result.status), to_string(again.status), (what + ": unshifted status").c_str());
   if (cold.result.status != SolveStatus::Optimal) return;
   CHECK_TEXT(kkt_ratio(chain, qp) <= 1.0, (what + ": warm KKT").c_str());
   CHECK_TEXT(kkt_ratio(scratch, qp) <= 1.0, (what + ": unshifted KKT").c_str());
@@ -137,7 +137,7 @@ TEST(WarmStart, WarmStartFromAnUnrelatedProblemStillSolves) {
     for (int i = 0; i < 60; ++i) lo += qp->A(i) * qp->lb(i);
     qp->rhs[0] = qp->rhs[1] = lo;  // only U = lb is feasible
     const Verified a = verify_solve(*qp, *solver, WarmStart::Cold);
-    LONGS_EQUAL(static_cast<int>(SolveStatus::Optimal), static_cast<int>(a.result.status));
+    STRCMP_EQUAL(to_string(SolveStatus::Optimal), to_string(a.result.status));
     CHECK_TEXT(a.error.empty(), a.error.c_str());
     double hi = 0.0;
     for (int i = 0; i < 60; ++i) hi += qp->A(i) * qp->ub(i);
