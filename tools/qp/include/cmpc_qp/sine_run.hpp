@@ -3,6 +3,7 @@
 // realistic tick sequence without the simulator. The simulator (tools/sim) is the reference run;
 // this one exists so that bench/ and `cmpc-qp gen --sine` depend on core only.
 #pragma once
+#include "cmpc_tools/lip_plant.hpp"
 #include <cmath>
 #include <cstdint>
 
@@ -84,18 +85,11 @@ bool run_sine(const SineAxis& s, ContingencyAxisController<double, N>& ctrl, OnT
     const Status st = ctrl.tick(k, tick.m, out);
     on_tick(tick, ctrl.last_qp(), out);
     if (st != Status::Ok) return false;
-    // Plant: xdd = omega^2 (x - z) - a(t), ZMP held, RK4 with 10 sub-steps.
-    const double w2 = omega * omega, h = dt / 10.0, z = out.zmp;
-    auto acc = [&](double t, double px) { return w2 * (px - z) - s.acc(t); };
-    for (int j = 0; j < 10; ++j) {
-      const double t = tick.t + j * h;
-      const double k1x = v, k1v = acc(t, x);
-      const double k2x = v + 0.5 * h * k1v, k2v = acc(t + 0.5 * h, x + 0.5 * h * k1x);
-      const double k3x = v + 0.5 * h * k2v, k3v = acc(t + 0.5 * h, x + 0.5 * h * k2x);
-      const double k4x = v + h * k3v, k4v = acc(t + h, x + h * k3x);
-      x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-      v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-    }
+    // Plant: the tools' RK4 LIP (section 7), ZMP held, 10 sub-steps.
+    const cmpc::tools::PlantState next =
+        cmpc::tools::integrate_tick({x, v}, out.zmp, tick.t, dt, 10, omega, [&](double t) { return s.acc(t); });
+    x = next.com;
+    v = next.com_vel;
   }
   return true;
 }
