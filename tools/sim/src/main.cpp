@@ -23,6 +23,7 @@
 #include "cmpc_sim/sim_config.hpp"
 #include "cmpc_tools/atomic_output.hpp"
 #include "cmpc_tools/output_dir.hpp"
+#include "cmpc_tools/text.hpp"
 
 namespace {
 
@@ -72,12 +73,7 @@ SimConfig load_checked(const CommonOptions& o, Command cmd, int workers_override
 
 std::string joined_command(int argc, char** argv) {
   std::string s = "cmpc-sim";
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    const bool plain = a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") ==
-                       std::string::npos;
-    s += " " + (plain && !a.empty() ? a : "'" + a + "'");
-  }
+  for (int i = 1; i < argc; ++i) s += " " + cmpc::tools::shell_quote(argv[i]);
   return s;
 }
 

@@ -13,6 +13,8 @@
 
 #include <toml++/toml.h>
 
+#include "cmpc_tools/text.hpp"
+
 namespace cmpc::sim {
 
 namespace {
@@ -41,12 +43,10 @@ double SimConfig::run_duration() const {
 
 namespace {
 
-// Shortest text that reads back as the same double.
+// Shortest text that reads back as the same double, kept a TOML float.
 std::string format_double(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  std::string s = cmpc::tools::format_shortest(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
 
@@ -426,7 +426,7 @@ std::string to_toml(const SimConfig& c) {
   // Same sections and keys, in the same order, as the registry above (the round-trip test checks it).
   std::ostringstream out;
   auto d = [](double v) { return format_double(v); };
-  auto tail = c.tail == TailMode::Hold ? "hold" : "truncated";
+  const char* tail = to_string(c.tail);
   auto axis_name = [](Axis a) { return a == Axis::X ? "x" : "y"; };
   const char* controller = c.controller == ControllerChoice::C1 ? "c1" : c.controller == ControllerChoice::C2 ? "c2" : "both";
   out << "[model]\ng = " << d(c.g) << "\nl = " << d(c.l) << "\n\n";

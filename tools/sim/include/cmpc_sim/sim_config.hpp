@@ -52,6 +52,9 @@ class ConfigError : public std::runtime_error {
 
 enum class ControllerChoice { C1, C2, Both };
 
+// The tail mode's configuration name (horizon.tail), "hold" or "truncated".
+constexpr const char* to_string(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
+
 struct AxisBoundsConfig {
   std::optional<double> a_min;  // m/s^2; absent: the scenario's bound
   std::optional<double> a_max;
