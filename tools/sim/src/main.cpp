@@ -101,45 +101,123 @@ const std::vector<std::string> kReportFiles = {"runs", "figures", "config_used.t
 
 }  // namespace
 
+// Every option of the command line, filled by CLI11.
+struct Cli {
+  CommonOptions run, margins, map, report;
+  std::vector<double> plan_at;
+  std::string dump_qp;
+  bool no_timing = false, stop_at_failure = false;
+  int workers = 0;
+  bool quiet = false;
+  ReportOptions ro;
+  bool no_plots = false;
+};
+
+// One function per subcommand: load and check the configuration, claim --out, run, write.
+int cmd_run(Cli& o, std::FILE* progress) {
+  (void)progress;
+  const SimConfig c = load_checked(o.run, Command::Run, 0);
+  ScenarioRunOptions so;
+  so.plan_at = o.plan_at;
+  so.timing = !o.no_timing;
+  so.stop_at_failure = o.stop_at_failure;
+  so.dump_qp_path = o.dump_qp;
+  if (estimate_cost(c, Command::Run, 1).seconds > announce_seconds()) so.progress = stderr;
+  OutputDirClaim dir(o.run.out, o.run.force, {"*.csv", "config_used.toml"});
+  write_config_used(dir, c);
+  const ScenarioRunResult r = run_scenario(c, so, o.run.out);
+  for (const auto& f : r.files) dir.record(f);
+  dir.write_manifest();
+  for (const auto& oc : r.outcomes) std::cout << summary_line(r, oc) << "\n";
+  for (const auto& a : r.runs)
+    if (a.solver_disagreements > 0)
+      std::cout << "warning: " << to_string(a.controller) << " " << axis_name(a.axis) << ": "
+                << a.solver_disagreements << " ticks where the solver and the closed-form feasibility disagree\n";
+  std::cout << "wrote " << r.files.size() << " files to " << o.run.out << "\n";
+  return 0;
+}
+
+int cmd_margins(Cli& o, std::FILE* progress) {
+  const SimConfig c = load_checked(o.margins, Command::Margins, o.workers);
+  OutputDirClaim dir(o.margins.out, o.margins.force, {"*.csv", "*.md", "config_used.toml"});
+  write_config_used(dir, c);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto results = run_margin_sweep(c, c.margins.workers, progress);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_margins_csv(dir.path("margins.csv"), results);
+  dir.record("margins.csv");
+  const std::string md = margin_table_markdown(results, c.margins);
+  write_file_atomically(dir.path("margins.md"), md);
+  dir.record("margins.md");
+  dir.write_manifest();
+  long runs = 0;
+  for (const auto& r : results) runs += r.result.runs;
+  std::cout << md << "\n" << runs << " runs in " << s << " s on " << c.margins.workers << " workers; wrote "
+            << o.margins.out << "/margins.csv\n";
+  return 0;
+}
+
+int cmd_map(Cli& o, std::FILE* progress) {
+  const SimConfig c = load_checked(o.map, Command::Map, o.workers);
+  OutputDirClaim dir(o.map.out, o.map.force, {"*.csv", "*.md", "config_used.toml"});
+  write_config_used(dir, c);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto cells = run_margin_map(c, c.margins.workers, progress);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_map_csv(dir.path("margin_map.csv"), cells);
+  dir.record("margin_map.csv");
+  dir.write_manifest();
+  std::cout << cells.size() << " runs in " << s << " s; wrote " << o.map.out << "/margin_map.csv\n";
+  return 0;
+}
+
+int cmd_report(Cli& o, std::FILE* progress, int argc, char** argv) {
+  const SimConfig c = load_checked(o.report, Command::Report, o.workers);
+  OutputDirClaim dir(o.report.out, o.report.force, kReportOutputs);
+  o.ro.out_dir = o.report.out;
+  o.ro.plots = !o.no_plots;
+  o.ro.command_line = joined_command(argc, argv);
+  o.ro.config_file = o.report.config;
+  const int status = write_report(c, o.ro, progress);
+  for (const auto& f : kReportFiles) dir.record(f);
+  dir.write_manifest();
+  std::cout << "report: " << o.report.out << "/report.md\n";
+  return status;
+}
+
+
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-sim: closed-loop simulation of CMPC (C1) and intrinsically stable MPC (C2) on a moving surface"};
   app.require_subcommand(0, 1);
   bool help_config = false;
   app.add_flag("--help-config", help_config, "list every configuration key and its type");
 
-  CommonOptions run_o, margins_o, map_o, report_o;
+  Cli o;
   CLI::App* run = app.add_subcommand("run", "one scenario (scenario.kind), the selected controllers, both axes");
-  add_common(run, run_o, "out");
-  std::vector<double> plan_at;
-  std::string dump_qp;
-  bool no_timing = false, stop_at_failure = false;
-  run->add_option("--plan-at", plan_at, "keep the predicted plans of the tick at this time, s (repeatable)");
-  run->add_option("--dump-qp", dump_qp, "write every QP solved in the cmpc-qp 1 text format to FILE");
-  run->add_flag("--no-timing", no_timing, "write solve_us as 0, so that equal configs give identical files");
-  run->add_flag("--stop-at-failure", stop_at_failure,
+  add_common(run, o.run, "out");
+  run->add_option("--plan-at", o.plan_at, "keep the predicted plans of the tick at this time, s (repeatable)");
+  run->add_option("--dump-qp", o.dump_qp, "write every QP solved in the cmpc-qp 2 text format to FILE");
+  run->add_flag("--no-timing", o.no_timing, "write solve_us as 0, so that equal configs give identical files");
+  run->add_flag("--stop-at-failure", o.stop_at_failure,
                 "end an axis's run at its first infeasible tick (default: go on with the fallback)");
 
   CLI::App* margins = app.add_subcommand("margins", "the Table II sweep (margins.csv, margins.md)");
-  add_common(margins, margins_o, "out");
-  int workers = 0;
-  bool quiet = false;
-  margins->add_option("-j,--workers", workers, "worker threads (default: margins.workers)");
-  margins->add_flag("-q,--quiet", quiet, "no progress on stderr");
+  add_common(margins, o.margins, "out");
+  margins->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
+  margins->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
 
   CLI::App* map = app.add_subcommand("map", "margin maps over frequency x amplitude (margin_map.csv)");
-  add_common(map, map_o, "out");
-  map->add_option("-j,--workers", workers, "worker threads (default: margins.workers)");
-  map->add_flag("-q,--quiet", quiet, "no progress on stderr");
+  add_common(map, o.map, "out");
+  map->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
+  map->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
 
   CLI::App* report = app.add_subcommand("report", "the whole study: runs, Table II, maps, figures, report.md");
-  add_common(report, report_o, "results");
-  ReportOptions ro;
-  bool no_plots = false;
-  report->add_option("--plots-dir", ro.plots_dir, "directory of make_figures.py (default: the source tree's)");
-  report->add_option("--python", ro.python, "Python with matplotlib")->capture_default_str();
-  report->add_flag("--no-plots", no_plots, "skip the figures");
-  report->add_option("-j,--workers", workers, "worker threads (default: margins.workers)");
-  report->add_flag("-q,--quiet", quiet, "no progress on stderr");
+  add_common(report, o.report, "results");
+  report->add_option("--plots-dir", o.ro.plots_dir, "directory of make_figures.py (default: the source tree's)");
+  report->add_option("--python", o.ro.python, "Python with matplotlib")->capture_default_str();
+  report->add_flag("--no-plots", o.no_plots, "skip the figures");
+  report->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
+  report->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
 
   try {
     app.parse(argc, argv);
@@ -157,73 +235,11 @@ int main(int argc, char** argv) {
   }
 
   try {
-    std::FILE* progress = quiet ? nullptr : stderr;
-    if (run->parsed()) {
-      const SimConfig c = load_checked(run_o, Command::Run, 0);
-      ScenarioRunOptions so;
-      so.plan_at = plan_at;
-      so.timing = !no_timing;
-      so.stop_at_failure = stop_at_failure;
-      so.dump_qp_path = dump_qp;
-      if (estimate_cost(c, Command::Run, 1).seconds > announce_seconds()) so.progress = stderr;
-      OutputDirClaim dir(run_o.out, run_o.force, {"*.csv", "config_used.toml"});
-      write_config_used(dir, c);
-      const ScenarioRunResult r = run_scenario(c, so, run_o.out);
-      for (const auto& f : r.files) dir.record(f);
-      dir.write_manifest();
-      for (const auto& o : r.outcomes) std::cout << summary_line(r, o) << "\n";
-      for (const auto& a : r.runs)
-        if (a.solver_disagreements > 0)
-          std::cout << "warning: " << to_string(a.controller) << " " << axis_name(a.axis) << ": "
-                    << a.solver_disagreements << " ticks where the solver and the closed-form feasibility disagree\n";
-      std::cout << "wrote " << r.files.size() << " files to " << run_o.out << "\n";
-      return 0;
-    }
-    if (margins->parsed()) {
-      const SimConfig c = load_checked(margins_o, Command::Margins, workers);
-      OutputDirClaim dir(margins_o.out, margins_o.force, {"*.csv", "*.md", "config_used.toml"});
-      write_config_used(dir, c);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto results = run_margin_sweep(c, c.margins.workers, progress);
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      write_margins_csv(dir.path("margins.csv"), results);
-      dir.record("margins.csv");
-      const std::string md = margin_table_markdown(results, c.margins);
-      write_file_atomically(dir.path("margins.md"), md);
-      dir.record("margins.md");
-      dir.write_manifest();
-      long runs = 0;
-      for (const auto& r : results) runs += r.result.runs;
-      std::cout << md << "\n" << runs << " runs in " << s << " s on " << c.margins.workers << " workers; wrote "
-                << margins_o.out << "/margins.csv\n";
-      return 0;
-    }
-    if (map->parsed()) {
-      const SimConfig c = load_checked(map_o, Command::Map, workers);
-      OutputDirClaim dir(map_o.out, map_o.force, {"*.csv", "*.md", "config_used.toml"});
-      write_config_used(dir, c);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto cells = run_margin_map(c, c.margins.workers, progress);
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      write_map_csv(dir.path("margin_map.csv"), cells);
-      dir.record("margin_map.csv");
-      dir.write_manifest();
-      std::cout << cells.size() << " runs in " << s << " s; wrote " << map_o.out << "/margin_map.csv\n";
-      return 0;
-    }
-    if (report->parsed()) {
-      const SimConfig c = load_checked(report_o, Command::Report, workers);
-      OutputDirClaim dir(report_o.out, report_o.force, kReportOutputs);
-      ro.out_dir = report_o.out;
-      ro.plots = !no_plots;
-      ro.command_line = joined_command(argc, argv);
-      ro.config_file = report_o.config;
-      const int status = write_report(c, ro, progress);
-      for (const auto& f : kReportFiles) dir.record(f);
-      dir.write_manifest();
-      std::cout << "report: " << report_o.out << "/report.md\n";
-      return status;
-    }
+    std::FILE* progress = o.quiet ? nullptr : stderr;
+    if (run->parsed()) return cmd_run(o, progress);
+    if (margins->parsed()) return cmd_margins(o, progress);
+    if (map->parsed()) return cmd_map(o, progress);
+    if (report->parsed()) return cmd_report(o, progress, argc, argv);
   } catch (const ConfigError& e) {
     std::cerr << "cmpc-sim: config error: " << e.what() << "\n";
     return 2;
