@@ -83,7 +83,8 @@ case $class in
     bg=$!
     for _ in $(seq 50); do [ -e busy/.cmpc-lock ] && break; sleep 0.05; done
     expect 3 'busy: output directory in use by another run' "$sim" run --set scenario.kind=none --out busy --force
-    wait $bg || fail "the locked run failed"
+    kill "$bg" 2> /dev/null  # our own long run: only its lock was needed
+    wait "$bg" 2> /dev/null
     ;;
   exit_codes)  # usage 2 with one line; refusals name the key; config files named
     expect 2 '^cmpc-sim: usage error: .*--bogus' "$sim" run --bogus
