@@ -299,9 +299,11 @@ bool canonicalise(const SparseQp& in, SparseQp& out, std::string* error) {
 
 // ---- recognition ----------------------------------------------------------------------------------
 
-bool recognise(const SparseQp& given, CondensedDescription& out, std::string* error) {
-  SparseQp qp;
-  if (!canonicalise(given, qp, error)) return false;
+namespace {
+
+// Recognition in phases. Sizes and index ranges; returns the number of trailing free variables
+// (slacks) in ns.
+bool check_shape(const SparseQp& qp, int& ns, std::string* error) {
   const int n = qp.n, m = qp.m;
   if (n < 1) return fail(error, "no variables");
   if (static_cast<int>(qp.q.size()) != n || static_cast<int>(qp.lb.size()) != n ||
@@ -315,7 +317,7 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
       return fail(error, entry("Aeq", e.row, e.col) + " is outside the meq x n matrix");
 
   // Slacks: the trailing variables with no bounds; every other variable has a finite box.
-  int ns = 0;
+  ns = 0;
   while (ns < n && qp.lb[sz(n - 1 - ns)] == -std::numeric_limits<double>::infinity() &&
          qp.ub[sz(n - 1 - ns)] == std::numeric_limits<double>::infinity())
     ++ns;
@@ -324,8 +326,12 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
       return fail(error, "variable " + std::to_string(i) + " has the bounds [" + num(qp.lb[sz(i)]) +
                              ", " + num(qp.ub[sz(i)]) +
                              "]: ZMP boxes are finite; only a soft QP's trailing slacks are free");
+  return true;
+}
 
-  CondensedDescription d;
+// C1 or C2, N, n and soft, from the row count and the free variables.
+bool classify(const SparseQp& qp, int ns, CondensedDescription& d, std::string* error) {
+  const int n = qp.n, m = qp.m;
   int N = 0;
   if (m == 1) {
     d.kind = ControllerKind::Regular;
@@ -352,11 +358,12 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
   if (N < 1) return fail(error, "no ZMP variables");
   d.horizon = N;
   d.soft = ns > 0;
-  const int B = d.branches(), nz = B * N, nc = d.kind == ControllerKind::Contingency ? d.coupled : 0;
+  return true;
+}
 
-  if (has_duplicate(qp.P)) return fail(error, "P has a duplicate entry");
-  if (has_duplicate(qp.Aeq)) return fail(error, "Aeq has a duplicate entry");
-  const EntryMap P = to_map(qp.P), Aeq = to_map(qp.Aeq);
+// diff_weight and h0 from P, q0 from q; both branches must cost the same.
+bool recover_cost(const SparseQp& qp, const EntryMap& P, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches();
   // Cost: diff_weight from the first off-diagonal entry, h0 from P(0,0) = diff_weight + h0.
   if (N >= 2) {
     const double off = get(P, 0, 1);
@@ -382,6 +389,12 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
     if (get(P, N, N) != get(P, 0, 0) || get(P, N, N + 1) != get(P, 0, 1) || qp.q[sz(N)] != qp.q[0])
       return fail(error, "the two branches have different costs (P or q at U_l[0] differ from U_u[0])");
   }
+  return true;
+}
+
+// The coupling rows, the shared weights A and the right-hand sides.
+bool recover_rows(const SparseQp& qp, const EntryMap& Aeq, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches(), nc = d.kind == ControllerKind::Contingency ? d.coupled : 0;
   for (int r = 0; r < nc; ++r)
     if (get(Aeq, r, r) != 1.0 || get(Aeq, r, N + r) != -1.0 || qp.beq[sz(r)] != 0.0)
       return fail(error, "row " + std::to_string(r) + " is not the coupling row U_u[" +
@@ -399,6 +412,12 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
                              num(a) + " (both branches share A)");
   }
   for (int b = 0; b < B; ++b) d.rhs[b] = qp.beq[sz(nc + b)];
+  return true;
+}
+
+// One box per slice shared by both branches, and rho of a soft QP.
+bool recover_boxes(const SparseQp& qp, const EntryMap& P, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches(), nz = B * N;
   d.lb.resize(sz(N));
   d.ub.resize(sz(N));
   for (int i = 0; i < N; ++i) {
@@ -416,7 +435,12 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
     if (!(d.rho > 0.0)) return fail(error, "the slack's P entry must be positive (2 rho)");
   }
 
-  // Everything else must be exactly what the expansion of this candidate writes.
+  return true;
+}
+
+// Everything else must be exactly what the expansion of the candidate writes.
+bool matches_expansion(const SparseQp& qp, const EntryMap& P, const EntryMap& Aeq, const CondensedDescription& d,
+                       std::string* error) {
   SparseQp e;
   if (!expand(d, e, error)) return false;
   if (!same_entries("P", P, to_map(e.P), "P must be diff_weight*C'C + h0*e0e0' per branch", error) ||
@@ -426,6 +450,23 @@ bool recognise(const SparseQp& given, CondensedDescription& out, std::string* er
       !same_vector("beq", qp.beq, e.beq, "coupling rows have 0", error) ||
       !same_vector("lb", qp.lb, e.lb, "one box for both branches", error) ||
       !same_vector("ub", qp.ub, e.ub, "one box for both branches", error))
+    return false;
+  return true;
+}
+
+}  // namespace
+
+bool recognise(const SparseQp& given, CondensedDescription& out, std::string* error) {
+  SparseQp qp;
+  if (!canonicalise(given, qp, error)) return false;
+  int ns = 0;
+  CondensedDescription d;
+  if (!check_shape(qp, ns, error) || !classify(qp, ns, d, error)) return false;
+  if (has_duplicate(qp.P)) return fail(error, "P has a duplicate entry");
+  if (has_duplicate(qp.Aeq)) return fail(error, "Aeq has a duplicate entry");
+  const EntryMap P = to_map(qp.P), Aeq = to_map(qp.Aeq);
+  if (!recover_cost(qp, P, d, error) || !recover_rows(qp, Aeq, d, error) || !recover_boxes(qp, P, d, error) ||
+      !matches_expansion(qp, P, Aeq, d, error))
     return false;
   out = std::move(d);
   return true;
