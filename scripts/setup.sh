@@ -8,6 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev
+  clang-14 libclang-rt-14-dev
   python3 python3-matplotlib
 )
 
