@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev cpputest libbenchmark-dev valgrind
-  libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
+  libtomlplusplus-dev libcli11-dev
+  clang-14 libclang-rt-14-dev
   python3 python3-matplotlib
   can-utils python3-can python3-canmatrix clang-14 libclang-rt-14-dev
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader

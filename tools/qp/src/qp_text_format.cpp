@@ -1,9 +1,10 @@
-// The "cmpc-qp 1" text format: expansion, recognition, writing and parsing (see the header).
+// The "cmpc-qp 2" text format: expansion, recognition, writing and parsing (see the header).
 #include "cmpc_qp/qp_text_format.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -162,9 +163,147 @@ bool expand(const CondensedDescription& d, SparseQp& out, std::string* error) {
   return true;
 }
 
+// ---- canonical form -------------------------------------------------------------------------------
+//
+// Other modelling tools write the same problem with the equality rows in another order, each row
+// multiplied by a nonzero factor (possibly negative), and P as the full symmetric matrix (the reader
+// folds that into the upper triangle). The canonical form undoes the row part: coupling rows first,
+// in slice order, as U_u[i] - U_l[i] = 0; then the stability row of U_u, then that of U_l, each with
+// positive weights (and, when soft, slack coefficient exactly +1). The U_l row is rescaled onto the
+// U_u row: within kRowRatioTolerance (relative) they must be the same row, and then get its exact
+// values, since both branches share A. Variables keep their order. A row that is none of these is
+// left for recognise() to name.
+
+namespace {
+
+constexpr double kRowRatioTolerance = 1e-12;
+
+struct Row {
+  std::map<int, double> entries;  // column -> nonzero value
+  double rhs = 0.0;
+  void scale(double f) {
+    for (auto& [c, v] : entries) v = v == 0.0 ? v : v * f;
+    rhs *= f;
+  }
+  void divide(double f) {
+    for (auto& [c, v] : entries) v /= f;
+    rhs /= f;
+  }
+};
+
+}  // namespace
+
+bool canonicalise(const SparseQp& in, SparseQp& out, std::string* error) {
+  out = in;
+  const int n = in.n, m = in.m;
+  if (m < 1 || static_cast<int>(in.beq.size()) != m || static_cast<int>(in.lb.size()) != n ||
+      static_cast<int>(in.ub.size()) != n)
+    return true;  // not for this pass: recognise() says what is wrong
+  int ns = 0;
+  while (ns < n && in.lb[sz(n - 1 - ns)] == -std::numeric_limits<double>::infinity() &&
+         in.ub[sz(n - 1 - ns)] == std::numeric_limits<double>::infinity())
+    ++ns;
+  const int B = m == 1 ? 1 : 2;
+  if (m == 2 || (n - ns) % B != 0 || (ns != 0 && ns != B)) return true;
+  const int N = (n - ns) / B, nz = B * N, nc = B == 2 ? m - 2 : 0;
+  if (N < 1) return true;
+
+  std::vector<Row> rows(sz(m));
+  for (const Triplet& e : in.Aeq) {
+    if (e.row < 0 || e.row >= m || e.col < 0 || e.col >= n) return true;
+    if (e.value != 0.0) rows[sz(e.row)].entries[e.col] = e.value;
+  }
+  for (int r = 0; r < m; ++r) rows[sz(r)].rhs = in.beq[sz(r)];
+
+  std::vector<Row> coupling(sz(nc));
+  std::vector<bool> have_coupling(sz(nc), false);
+  std::vector<Row> stability(sz(B));
+  std::vector<bool> have_stability(sz(B), false);
+  for (int r = 0; r < m; ++r) {
+    Row row = rows[sz(r)];
+    const auto& e = row.entries;
+    // Coupling: v at slice i of U_u, -v at slice i of U_l, right-hand side 0.
+    if (B == 2 && e.size() == 2 && row.rhs == 0.0) {
+      const auto a = *e.begin(), b = *std::next(e.begin());
+      const int i = a.first;
+      if (i < nc && b.first == N + i && b.second == -a.second) {
+        if (have_coupling[sz(i)])
+          return fail(error, "equality rows couple slice " + std::to_string(i) + " twice");
+        row.divide(a.second);  // v / v = 1 and -v / v = -1 exactly
+        coupling[sz(i)] = row;
+        have_coupling[sz(i)] = true;
+        continue;
+      }
+    }
+    // Stability: every slice of one branch with weights of one sign, and that branch's slack.
+    int branch = -1;
+    bool one_branch = !e.empty();
+    for (const auto& [c, v] : e) {
+      const int bc = c < nz ? c / N : c - nz;
+      if (branch < 0) branch = bc;
+      if (bc != branch) one_branch = false;
+    }
+    if (!one_branch || branch < 0 || branch >= B) continue;  // recognise() names it
+    int slices = 0, positive = 0;
+    for (const auto& [c, v] : e)
+      if (c < nz) {
+        ++slices;
+        positive += v > 0.0 ? 1 : 0;
+      }
+    if (slices != N || (positive != 0 && positive != N)) continue;
+    if (positive == 0) row.scale(-1.0);  // exact
+    if (ns > 0) {
+      const auto sl = row.entries.find(nz + branch);
+      if (sl == row.entries.end() || !(sl->second > 0.0)) continue;
+      row.divide(sl->second);
+      row.entries[nz + branch] = 1.0;
+    }
+    if (have_stability[sz(branch)])
+      return fail(error, "two equality rows are stability rows of branch " + std::to_string(branch));
+    stability[sz(branch)] = row;
+    have_stability[sz(branch)] = true;
+  }
+  for (int i = 0; i < nc; ++i)
+    if (!have_coupling[sz(i)]) return true;
+  for (int b = 0; b < B; ++b)
+    if (!have_stability[sz(b)]) return true;
+  if (B == 2) {
+    // The U_l row onto the U_u row: one ratio for every slice, then the shared A exactly.
+    Row& lo = stability[1];
+    const Row& up = stability[0];
+    const double ratio = lo.entries.at(N) / up.entries.at(0);
+    bool same = true;
+    for (int i = 0; i < N; ++i) {
+      const double a = up.entries.at(i), b = lo.entries.at(N + i) / ratio;
+      if (!(std::fabs(a - b) <= kRowRatioTolerance * std::fabs(a))) same = false;
+    }
+    // A soft row's scale is fixed by its slack's +1: there the ratio must be 1 (to rounding).
+    if (same && ns > 0 && !(std::fabs(ratio - 1.0) <= kRowRatioTolerance)) same = false;
+    if (same) {
+      if (ns == 0) lo.rhs /= ratio;
+      for (int i = 0; i < N; ++i) lo.entries[N + i] = up.entries.at(i);
+    }
+  }
+  out.Aeq.clear();
+  out.beq.assign(sz(m), 0.0);
+  int r = 0;
+  auto emit = [&](const Row& row) {
+    for (const auto& [c, v] : row.entries) out.Aeq.push_back({r, c, v});
+    out.beq[sz(r)] = row.rhs;
+    ++r;
+  };
+  for (const Row& row : coupling) emit(row);
+  for (const Row& row : stability) emit(row);
+  return true;
+}
+
 // ---- recognition ----------------------------------------------------------------------------------
 
-bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error) {
+namespace {
+
+// Recognition in phases. Sizes and index ranges; returns the number of trailing free variables
+// (slacks) in ns.
+bool check_shape(const SparseQp& qp, int& ns, std::string* error) {
   const int n = qp.n, m = qp.m;
   if (n < 1) return fail(error, "no variables");
   if (static_cast<int>(qp.q.size()) != n || static_cast<int>(qp.lb.size()) != n ||
@@ -178,7 +317,7 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
       return fail(error, entry("Aeq", e.row, e.col) + " is outside the meq x n matrix");
 
   // Slacks: the trailing variables with no bounds; every other variable has a finite box.
-  int ns = 0;
+  ns = 0;
   while (ns < n && qp.lb[sz(n - 1 - ns)] == -std::numeric_limits<double>::infinity() &&
          qp.ub[sz(n - 1 - ns)] == std::numeric_limits<double>::infinity())
     ++ns;
@@ -187,8 +326,12 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
       return fail(error, "variable " + std::to_string(i) + " has the bounds [" + num(qp.lb[sz(i)]) +
                              ", " + num(qp.ub[sz(i)]) +
                              "]: ZMP boxes are finite; only a soft QP's trailing slacks are free");
+  return true;
+}
 
-  CondensedDescription d;
+// C1 or C2, N, n and soft, from the row count and the free variables.
+bool classify(const SparseQp& qp, int ns, CondensedDescription& d, std::string* error) {
+  const int n = qp.n, m = qp.m;
   int N = 0;
   if (m == 1) {
     d.kind = ControllerKind::Regular;
@@ -215,11 +358,12 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
   if (N < 1) return fail(error, "no ZMP variables");
   d.horizon = N;
   d.soft = ns > 0;
-  const int B = d.branches(), nz = B * N, nc = d.kind == ControllerKind::Contingency ? d.coupled : 0;
+  return true;
+}
 
-  if (has_duplicate(qp.P)) return fail(error, "P has a duplicate entry");
-  if (has_duplicate(qp.Aeq)) return fail(error, "Aeq has a duplicate entry");
-  const EntryMap P = to_map(qp.P), Aeq = to_map(qp.Aeq);
+// diff_weight and h0 from P, q0 from q; both branches must cost the same.
+bool recover_cost(const SparseQp& qp, const EntryMap& P, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches();
   // Cost: diff_weight from the first off-diagonal entry, h0 from P(0,0) = diff_weight + h0.
   if (N >= 2) {
     const double off = get(P, 0, 1);
@@ -245,6 +389,12 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
     if (get(P, N, N) != get(P, 0, 0) || get(P, N, N + 1) != get(P, 0, 1) || qp.q[sz(N)] != qp.q[0])
       return fail(error, "the two branches have different costs (P or q at U_l[0] differ from U_u[0])");
   }
+  return true;
+}
+
+// The coupling rows, the shared weights A and the right-hand sides.
+bool recover_rows(const SparseQp& qp, const EntryMap& Aeq, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches(), nc = d.kind == ControllerKind::Contingency ? d.coupled : 0;
   for (int r = 0; r < nc; ++r)
     if (get(Aeq, r, r) != 1.0 || get(Aeq, r, N + r) != -1.0 || qp.beq[sz(r)] != 0.0)
       return fail(error, "row " + std::to_string(r) + " is not the coupling row U_u[" +
@@ -262,6 +412,12 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
                              num(a) + " (both branches share A)");
   }
   for (int b = 0; b < B; ++b) d.rhs[b] = qp.beq[sz(nc + b)];
+  return true;
+}
+
+// One box per slice shared by both branches, and rho of a soft QP.
+bool recover_boxes(const SparseQp& qp, const EntryMap& P, CondensedDescription& d, std::string* error) {
+  const int N = d.horizon, B = d.branches(), nz = B * N;
   d.lb.resize(sz(N));
   d.ub.resize(sz(N));
   for (int i = 0; i < N; ++i) {
@@ -279,7 +435,12 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
     if (!(d.rho > 0.0)) return fail(error, "the slack's P entry must be positive (2 rho)");
   }
 
-  // Everything else must be exactly what the expansion of this candidate writes.
+  return true;
+}
+
+// Everything else must be exactly what the expansion of the candidate writes.
+bool matches_expansion(const SparseQp& qp, const EntryMap& P, const EntryMap& Aeq, const CondensedDescription& d,
+                       std::string* error) {
   SparseQp e;
   if (!expand(d, e, error)) return false;
   if (!same_entries("P", P, to_map(e.P), "P must be diff_weight*C'C + h0*e0e0' per branch", error) ||
@@ -290,13 +451,32 @@ bool recognise(const SparseQp& qp, CondensedDescription& out, std::string* error
       !same_vector("lb", qp.lb, e.lb, "one box for both branches", error) ||
       !same_vector("ub", qp.ub, e.ub, "one box for both branches", error))
     return false;
+  return true;
+}
+
+}  // namespace
+
+bool recognise(const SparseQp& given, CondensedDescription& out, std::string* error) {
+  SparseQp qp;
+  if (!canonicalise(given, qp, error)) return false;
+  int ns = 0;
+  CondensedDescription d;
+  if (!check_shape(qp, ns, error) || !classify(qp, ns, d, error)) return false;
+  if (has_duplicate(qp.P)) return fail(error, "P has a duplicate entry");
+  if (has_duplicate(qp.Aeq)) return fail(error, "Aeq has a duplicate entry");
+  const EntryMap P = to_map(qp.P), Aeq = to_map(qp.Aeq);
+  if (!recover_cost(qp, P, d, error) || !recover_rows(qp, Aeq, d, error) || !recover_boxes(qp, P, d, error) ||
+      !matches_expansion(qp, P, Aeq, d, error))
+    return false;
   out = std::move(d);
   return true;
 }
 
 // ---- writing --------------------------------------------------------------------------------------
 
-void write_header(std::ostream& os) { os << "cmpc-qp 1\n"; }
+void write_header(std::ostream& os) { os << "cmpc-qp " << kFormatVersion << "\n"; }
+
+void write_footer(std::ostream& os, std::int64_t count) { os << "count " << count << "\n"; }
 
 void write_instance(std::ostream& os, const SparseQp& qp) {
   std::string s;
@@ -341,10 +521,13 @@ std::string to_text(const std::vector<SparseQp>& instances) {
   std::ostringstream os;
   write_header(os);
   for (const SparseQp& qp : instances) write_instance(os, qp);
+  write_footer(os, static_cast<std::int64_t>(instances.size()));
   return os.str();
 }
 
 QpFileWriter::QpFileWriter(std::ostream& os) : os_(&os) { write_header(os); }
+
+void QpFileWriter::finish() { write_footer(*os_, written_); }
 
 bool QpFileWriter::write(std::int64_t k, double t_k, const CondensedDescription& d,
                          std::string* error, const std::vector<double>* x, const double* obj) {
@@ -378,10 +561,11 @@ class LineReader {
  public:
   explicit LineReader(std::istream& is) : is_(is) {}
 
-  // Next non-blank line split into whitespace-separated tokens; false at the end of the input.
+  // Next non-blank line split into whitespace-separated tokens; false at the end of the input or
+  // at a line or file beyond the limits (then error() says which).
   bool next() {
     tokens_.clear();
-    while (std::getline(is_, text_)) {
+    while (read_line()) {
       ++line_;
       std::string_view v(text_);
       std::size_t i = 0;
@@ -396,12 +580,38 @@ class LineReader {
     }
     return false;
   }
+  const std::string& limit_error() const { return limit_error_; }
   const std::vector<std::string_view>& tokens() const { return tokens_; }
   int line() const { return line_; }
 
  private:
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+  // getline with the caps: a file without newlines (/dev/zero) must not grow memory without bound.
+  bool read_line() {
+    text_.clear();
+    std::streambuf* sb = is_.rdbuf();
+    if (!sb || !limit_error_.empty()) return false;
+    bool any = false;
+    for (;;) {
+      const int c = sb->sbumpc();
+      if (c == std::char_traits<char>::eof()) return any;
+      any = true;
+      if (++bytes_ > kMaxFileBytes) {
+        limit_error_ = "file longer than " + std::to_string(kMaxFileBytes) + " bytes";
+        return false;
+      }
+      if (c == '\n') return true;
+      if (text_.size() >= kMaxLineBytes) {
+        ++line_;
+        limit_error_ = "line longer than " + std::to_string(kMaxLineBytes) + " bytes";
+        return false;
+      }
+      text_.push_back(static_cast<char>(c));
+    }
+  }
   std::istream& is_;
+  unsigned long long bytes_ = 0;
+  std::string limit_error_;
   std::string text_;
   std::vector<std::string_view> tokens_;
   int line_ = 0;
@@ -425,16 +635,27 @@ class Parser {
  public:
   Parser(std::istream& is, std::string* error) : in_(is), error_(error) {}
 
-  bool run(std::vector<SparseQp>& out) {
-    if (!in_.next()) return err("empty input: expected the header 'cmpc-qp 1'");
+  bool run(std::vector<SparseQp>& out, ReadInfo& info) {
+    if (!next()) return in_.limit_error().empty() ? err("empty input: expected the header 'cmpc-qp 2'") : false;
     const auto& h = in_.tokens();
-    if (h.size() != 2 || h[0] != "cmpc-qp") return err("expected the header 'cmpc-qp 1'");
-    if (h[1] != "1") return err("unsupported format version '" + std::string(h[1]) + "' (this reader knows 1)");
-    while (in_.next()) {
+    if (h.size() != 2 || h[0] != "cmpc-qp") return err("expected the header 'cmpc-qp 2'");
+    if (h[1] == "1") {
+      info.version = 1;
+      info.warning = "format version 1 has no count line: a file cut between instances cannot be detected";
+    } else if (h[1] == "2") {
+      info.version = 2;
+    } else {
+      return err("unsupported format version '" + std::string(h[1]) + "' (this reader knows 1 and 2)");
+    }
+    while (next()) {
+      if (info.version >= 2 && in_.tokens()[0] == "count") return footer(out.size());
       SparseQp qp;
       if (!instance(qp)) return false;
       out.push_back(std::move(qp));
     }
+    if (!in_.limit_error().empty()) return false;
+    if (info.version >= 2)
+      return err("file ends after " + std::to_string(out.size()) + " instances without its 'count' line (cut short?)");
     return true;
   }
 
@@ -442,6 +663,22 @@ class Parser {
   bool err(const std::string& what) {
     if (error_) *error_ = "line " + std::to_string(in_.line()) + ": " + what;
     return false;
+  }
+  // LineReader::next, with a cap hit reported as the error.
+  bool next() {
+    if (in_.next()) return true;
+    if (!in_.limit_error().empty()) err(in_.limit_error());
+    return false;
+  }
+  // "count <K>": K must be the instances read, and nothing may follow.
+  bool footer(std::size_t read) {
+    const auto& t = in_.tokens();
+    unsigned long long k = 0;
+    if (t.size() != 2 || !parse_int(t[1], k)) return err("expected 'count <K>', found '" + found() + "'");
+    if (k != read)
+      return err("the count line says " + std::string(t[1]) + " instances, the file has " + std::to_string(read));
+    if (next()) return err("text after the count line: '" + found() + "'");
+    return in_.limit_error().empty();
   }
   std::string found() const {
     std::string s;
@@ -452,7 +689,8 @@ class Parser {
     return in_.tokens().size() > 4 ? s + " ..." : s;
   }
   bool need_line(const char* what) {
-    if (in_.next()) return true;
+    if (next()) return true;
+    if (!in_.limit_error().empty()) return false;
     return err(std::string("unexpected end of file: expected ") + what);
   }
 
@@ -462,8 +700,10 @@ class Parser {
     if (t.size() != 8 || t[0] != "instance" || t[2] != "n" || t[4] != "meq" || t[6] != "t")
       return err("expected 'instance <k> n <n> meq <m> t <t_k>', found '" + found() + "'");
     if (!parse_int(t[1], qp.index)) return err("instance number '" + std::string(t[1]) + "' is not an integer");
-    if (!parse_int(t[3], qp.n) || qp.n < 1) return err("n must be a positive integer");
-    if (!parse_int(t[5], qp.m) || qp.m < 0) return err("meq must be a non-negative integer");
+    if (!parse_int(t[3], qp.n) || qp.n < 1 || qp.n > kMaxVariables)
+      return err("n must be an integer in 1.." + std::to_string(kMaxVariables));
+    if (!parse_int(t[5], qp.m) || qp.m < 0 || qp.m > qp.n + 2)
+      return err("meq must be an integer in 0..n+2");
     if (!parse_double(t[7], qp.t) || !std::isfinite(qp.t)) return err("t must be a finite number");
     if (!need_line("'P <nnz>'") || !triplets("P", qp.n, qp.n, true, qp.P)) return false;
     if (!need_line("'q'") || !vector("q", qp.n, false, false, qp.q)) return false;
@@ -504,8 +744,7 @@ class Parser {
       if (x.row < 0 || x.row >= rows || x.col < 0 || x.col >= cols)
         return err(entry(name, x.row, x.col) + " is outside the " + std::to_string(rows) + " x " +
                    std::to_string(cols) + " matrix (indices are 0-based)");
-      if (upper && x.row > x.col)
-        return err(entry(name, x.row, x.col) + " is below the diagonal: the format stores the upper triangle");
+
       if (!std::isfinite(x.value)) return err(entry(name, x.row, x.col) + " is not finite");
       const auto ins = seen.emplace(Key{x.row, x.col}, in_.line());
       if (!ins.second)
@@ -513,6 +752,42 @@ class Parser {
                    std::to_string(ins.first->second) + ")");
       out.push_back(x);
     }
+    return !upper || fold_symmetric(name, seen, out);
+  }
+
+  // P as the upper triangle (each off-diagonal entry once), or as the full symmetric matrix (every
+  // off-diagonal entry with its mirror, of the same value): folded into the upper triangle.
+  bool fold_symmetric(const char* name, const std::map<Key, int>& lines, std::vector<Triplet>& t) {
+    std::map<Key, double> value;
+    bool any_lower = false;
+    for (const Triplet& e : t) {
+      value[{e.row, e.col}] = e.value;
+      any_lower = any_lower || e.row > e.col;
+    }
+    if (!any_lower) return true;
+    for (const Triplet& e : t) {
+      if (e.row == e.col) continue;
+      const auto mirror = value.find({e.col, e.row});
+      if (mirror == value.end() || mirror->second != e.value) {
+        const Key lower{std::max(e.row, e.col), std::min(e.row, e.col)};
+        const Key upper{lower.second, lower.first};
+        const auto line = lines.find(mirror == value.end() ? Key{e.row, e.col} : lower);
+        const std::string at = line != lines.end() ? "line " + std::to_string(line->second) + ": " : "";
+        std::string what;
+        if (mirror != value.end())
+          what = entry(name, lower.first, lower.second) + " differs from its mirror " + entry(name, upper.first, upper.second);
+        else if (e.row > e.col)
+          what = entry(name, e.row, e.col) + " is below the diagonal without its mirror " + entry(name, e.col, e.row);
+        else
+          what = entry(name, e.row, e.col) + " has no mirror " + entry(name, e.col, e.row) + " while other entries are below the diagonal";
+        if (error_) *error_ = at + what + ": give the upper triangle or the full symmetric matrix";
+        return false;
+      }
+    }
+    std::vector<Triplet> upper_only;
+    for (const Triplet& e : t)
+      if (e.row <= e.col) upper_only.push_back(e);
+    t = std::move(upper_only);
     return true;
   }
 
@@ -544,16 +819,19 @@ class Parser {
 
 }  // namespace
 
-bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error) {
+bool read_qp_text(std::istream& is, std::vector<SparseQp>& out, std::string* error, ReadInfo* info) {
   Parser p(is, error);
-  return p.run(out);
+  ReadInfo local;
+  return p.run(out, info ? *info : local);
 }
 
-bool read_qp_file(const std::string& path, std::vector<SparseQp>& out, std::string* error) {
-  std::ifstream f(path);
+bool read_qp_file(const std::string& path, std::vector<SparseQp>& out, std::string* error, ReadInfo* info) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return fail(error, "cannot read '" + path + "': it is a directory");
+  std::ifstream f(path, std::ios::binary);
   if (!f) return fail(error, "cannot open '" + path + "'");
   std::string e;
-  if (!read_qp_text(f, out, &e)) return fail(error, path + ":" + e.substr(5));  // "path:<L>: ..."
+  if (!read_qp_text(f, out, &e, info)) return fail(error, path + ":" + e.substr(5));  // "path:<L>: ..."
   return true;
 }
 
