@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Figures of the study from cmpc-sim's CSVs (paper Figs. 4-6 and the margin maps).
 
-Usage: /usr/bin/python3 scripts/plots/make_figures.py --runs DIR [--map margin_map.csv] --out DIR
+Usage: /usr/bin/python3 scripts/plots/make_figures.py --runs DIR [--map margin_map.csv]
+                        [--limits initial_limit.csv] --out DIR
                         [--plan-sine 1.02] [--plan-random 0.8]
 DIR holds <scenario>_<controller>_<axis>.csv and <scenario>_c1_<axis>_plan_<t_k>.csv as written by
 `cmpc-sim run` / `cmpc-sim report`. Everything is in the surface frame S, SI units.
@@ -242,10 +243,18 @@ def fig6(runs, out):
     return path
 
 
-def margin_maps(map_csv, out):
+def read_limits(path):
+    """initial_limit.csv of cmpc-sim report: C1's t = 0 amplitude limit per (axis, tail)."""
+    if not path or not os.path.exists(path):
+        return {}
+    return {(r["axis"], r["tail"]): float(r["limit"]) for r in read_csv(path) if r["limit"]}
+
+
+def margin_maps(map_csv, out, limits_csv=None):
     import numpy as np
 
     rows = read_csv(map_csv)
+    limits = read_limits(limits_csv)
     paths = []
     for tail in ("hold", "truncated"):
         sel = [r for r in rows if r["tail"] == tail]
@@ -274,6 +283,11 @@ def margin_maps(map_csv, out):
                 mesh = ax.pcolormesh(edges_f, edges_a, np.ma.masked_invalid(grid), cmap="magma", vmin=0.0,
                                      vmax=max(float(r["fail_time"] or 0) for r in sel if r["passed"] == "0")
                                      if any(r["passed"] == "0" for r in sel) else 1.0, shading="flat")
+                lim = limits.get((axis, tail))
+                if controller == "c1" and lim is not None and accs[0] <= lim <= accs[-1]:
+                    ax.axhline(lim, color="tab:cyan", lw=1.6, ls="--")
+                    ax.text(fs[-1], lim, f" t = 0 limit A* = {lim:.4f} m/s$^2$ ", color="tab:cyan", ha="right",
+                            va="bottom", fontsize=9, fontweight="bold")
                 name = "C1 (CMPC)" if controller == "c1" else "C2 (regular MPC)"
                 ax.set_title(f"{name}, {axis} axis: {survived}/{total} cells survive", fontsize=10)
                 if i == 1:
@@ -296,6 +310,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", required=True, help="directory of the run CSVs")
     p.add_argument("--map", help="margin_map.csv")
+    p.add_argument("--limits", help="initial_limit.csv (C1's t = 0 limit, drawn on the maps)")
     p.add_argument("--out", required=True, help="directory for the PNGs")
     p.add_argument("--plan-sine", type=float, default=1.02)
     p.add_argument("--plan-random", type=float, default=0.8)
@@ -304,7 +319,7 @@ def main():
     made = [fig4(a.runs, a.out), fig5(a.runs, a.out, "sine", a.plan_sine), fig5(a.runs, a.out, "random", a.plan_random),
             fig6(a.runs, a.out)]
     if a.map and os.path.exists(a.map):
-        made += margin_maps(a.map, a.out)
+        made += margin_maps(a.map, a.out, a.limits)
     for m in made:
         if m:
             print(f"make_figures: wrote {m}")

@@ -16,6 +16,8 @@ cmpc_add_sim_suite(sim_config_errors test_config_errors.cpp)
 target_compile_definitions(sim_config_errors PRIVATE CMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 cmpc_add_sim_suite(sim_undisturbed_walk_feasible test_undisturbed_walk_feasible.cpp)
 cmpc_add_sim_suite(sim_runs_are_deterministic test_runs_are_deterministic.cpp)
+cmpc_add_sim_suite(sim_initial_limit test_initial_limit.cpp)
+cmpc_add_sim_suite(sim_sensitivity test_sensitivity.cpp)
 
 # The command line: a configuration error is one line naming the key, with a non-zero exit.
 if(TARGET cmpc-sim)

@@ -14,6 +14,7 @@ add_library(cmpc_sim_lib STATIC
   src/qp_dump.cpp
   src/report.cpp
   src/scenario_runner.cpp
+  src/sensitivity.cpp
   src/sim_config.cpp
   src/surface_motion.cpp
 )

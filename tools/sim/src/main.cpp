@@ -14,6 +14,7 @@
 #include "cmpc_sim/margins.hpp"
 #include "cmpc_sim/report.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_sim/sensitivity.hpp"
 #include "cmpc_sim/sim_config.hpp"
 
 namespace {
@@ -91,6 +92,21 @@ int main(int argc, char** argv) {
   report->add_option("-j,--workers", workers, "worker threads (default: margins.workers)");
   report->add_flag("-q,--quiet", quiet, "no progress on stderr");
 
+  // sensitivity: Table II over the unstated choices (tools/sim/include/cmpc_sim/sensitivity.hpp).
+  CommonOptions sens_o;
+  CLI::App* sens = app.add_subcommand("sensitivity", "Table II vs T_init, init_region, tail, disturbance phase");
+  add_common(sens, sens_o, "results/sensitivity");
+  SensitivityOptions sens_opt;
+  ReportOptions sens_plot;
+  bool sens_no_plots = false;
+  sens->add_option("--t-init", sens_opt.t_init, "gait.T_init values, s")->capture_default_str();
+  sens->add_option("--offsets", sens_opt.offsets, "scenario.margin_start values, s")->capture_default_str();
+  sens->add_option("--plots-dir", sens_plot.plots_dir, "directory of sensitivity_figure.py (default: the source tree's)");
+  sens->add_option("--python", sens_plot.python, "Python with matplotlib")->capture_default_str();
+  sens->add_flag("--no-plots", sens_no_plots, "skip the figure");
+  sens->add_option("-j,--workers", workers, "worker threads (default: margins.workers)");
+  sens->add_flag("-q,--quiet", quiet, "no progress on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -151,6 +167,13 @@ int main(int argc, char** argv) {
       write_map_csv(map_o.out + "/margin_map.csv", cells);
       std::cout << cells.size() << " runs in " << s << " s; wrote " << map_o.out << "/margin_map.csv\n";
       return 0;
+    }
+    if (sens->parsed()) {
+      SimConfig c = load_config(sens_o.config, sens_o.sets);
+      sens_opt.workers = workers;
+      sens_plot.out_dir = sens_o.out;
+      sens_plot.plots = !sens_no_plots;
+      return write_sensitivity(c, sens_opt, sens_plot, progress);
     }
     if (report->parsed()) {
       SimConfig c = load_config(report_o.config, report_o.sets);

@@ -11,7 +11,11 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <limits>
+#include <memory>
 #include <thread>
+
+#include "cmpc/mpc_formulation.hpp"
 
 namespace cmpc::sim {
 
@@ -21,43 +25,59 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Shows "label: done/total ..." on one line of a terminal (or a line per 10 % elsewhere).
-class Progress {
- public:
-  Progress(std::FILE* out, const char* label, int total)
-      : out_(out), label_(label), total_(total), tty_(out && isatty(fileno(out))), t0_(Clock::now()) {}
-  void advance(int runs) {
-    const int done = ++done_;
-    runs_ += runs;
-    if (!out_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    const int decile = total_ > 0 ? done * 10 / total_ : 10;
-    if (!tty_ && decile == last_decile_ && done != total_) return;
-    last_decile_ = decile;
-    std::fprintf(out_, "%s%s: %d/%d done, %ld runs, %.1f s%s", tty_ ? "\r" : "", label_, done, total_,
-                 static_cast<long>(runs_.load()), seconds_since(t0_), tty_ ? "   " : "\n");
-    if (tty_ && done == total_) std::fputc('\n', out_);
-    std::fflush(out_);
-  }
-
- private:
-  std::FILE* out_;
-  const char* label_;
-  int total_;
-  bool tty_;
-  Clock::time_point t0_;
-  std::atomic<int> done_{0};
-  std::atomic<long> runs_{0};
-  int last_decile_ = -1;
-  std::mutex mutex_;
-};
-
 std::string fmt_value(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
 }
 }  // namespace
+
+Progress::Progress(std::FILE* out, const char* label, int total)
+    : out_(out), label_(label), total_(total), tty_(out && isatty(fileno(out))), t0_(Clock::now()) {}
+
+void Progress::advance(int runs) {
+  const int done = ++done_;
+  runs_ += runs;
+  if (!out_) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const int decile = total_ > 0 ? done * 10 / total_ : 10;
+  if (!tty_ && decile == last_decile_ && done != total_) return;
+  last_decile_ = decile;
+  const double el = seconds_since(t0_);
+  // Remaining time from the mean so far: tasks differ, so it is a rough guide.
+  const double eta = done > 0 ? el * (total_ - done) / done : 0.0;
+  std::fprintf(out_, "%s%s: %d/%d done, %ld runs, %.1f s, ~%.0f s left%s", tty_ ? "\r" : "", label_, done, total_,
+               static_cast<long>(runs_.load()), el, eta, tty_ ? "   " : "\n");
+  if (tty_ && done == total_) std::fputc('\n', out_);
+  std::fflush(out_);
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  // Complete or absent: a temporary next to it, checked after close, then renamed over it.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << text;
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("error writing " + tmp);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  }
+}
+
+double paper_table2(MarginKind kind, Axis axis, ControllerId controller) {
+  // Paper, Table II:           x: C1  x: C2  y: C1  y: C2
+  static const double amp[4] = {0.15, 0.11, 0.46, 0.14};
+  static const double frq[4] = {1.00, 0.80, 1.39, 1.05};
+  const int i = (axis == Axis::X ? 0 : 2) + (controller == ControllerId::C1 ? 0 : 1);
+  return kind == MarginKind::Amplitude ? amp[i] : frq[i];
+}
 
 double MarginGrid::value(int i) const {
   const double v = start + static_cast<double>(i) * step;
@@ -134,6 +154,29 @@ RunOutcome run_margin_case(const SimConfig& cfg, ControllerId controller, Axis a
   return RunOutcome{!r.failed, r.fail_time, r.solver_disagreements};
 }
 
+MarginJobResult run_margin_job(const SimConfig& base, const MarginJob& job) {
+  const auto t0 = Clock::now();
+  const MarginsConfig& m = base.margins;
+  MarginJobResult out;
+  out.job = job;
+  if (job.kind == MarginKind::Amplitude) {
+    out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max);
+    const double w = kTwoPi * m.amplitude_f;
+    out.result = search_margin(out.grid, [&](double acc) {
+      return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, acc / (w * w), m.amplitude_f),
+                             job.controller, job.axis);
+    });
+  } else {
+    out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max);
+    out.result = search_margin(out.grid, [&](double f) {
+      return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, m.frequency_A, f), job.controller,
+                             job.axis);
+    });
+  }
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
 std::vector<MarginJobResult> run_margin_sweep(const SimConfig& base, int workers, std::FILE* progress) {
   std::vector<MarginJob> jobs;
   const std::pair<const char*, int> protocols[] = {{"paper", base.margins.paper_steps},
@@ -145,30 +188,11 @@ std::vector<MarginJobResult> run_margin_sweep(const SimConfig& base, int workers
           for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
             jobs.push_back(MarginJob{protocol, steps, tail, kind, axis, ctrl});
 
-  const MarginsConfig& m = base.margins;
   std::vector<MarginJobResult> results(jobs.size());
   Progress bar(progress, "margins", static_cast<int>(jobs.size()));
   parallel_for(static_cast<int>(jobs.size()), workers, [&](int i) {
-    const auto t0 = Clock::now();
-    const MarginJob& job = jobs[static_cast<std::size_t>(i)];
-    MarginJobResult& out = results[static_cast<std::size_t>(i)];
-    out.job = job;
-    if (job.kind == MarginKind::Amplitude) {
-      out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max);
-      const double w = kTwoPi * m.amplitude_f;
-      out.result = search_margin(out.grid, [&](double acc) {
-        return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, acc / (w * w), m.amplitude_f),
-                               job.controller, job.axis);
-      });
-    } else {
-      out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max);
-      out.result = search_margin(out.grid, [&](double f) {
-        return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, m.frequency_A, f),
-                               job.controller, job.axis);
-      });
-    }
-    out.seconds = seconds_since(t0);
-    bar.advance(out.result.runs);
+    results[static_cast<std::size_t>(i)] = run_margin_job(base, jobs[static_cast<std::size_t>(i)]);
+    bar.advance(results[static_cast<std::size_t>(i)].result.runs);
   });
   return results;
 }
@@ -219,8 +243,7 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
 }
 
 void write_margins_csv(const std::string& path, const std::vector<MarginJobResult>& results) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
+  std::ostringstream f;
   f << "protocol,tail,kind,axis,controller,margin,first_fail,first_fail_time\n";
   for (const auto& r : results) {
     const auto& s = r.result;
@@ -229,7 +252,7 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
       << (s.margin ? fmt_value(*s.margin) : "") << ',' << (s.first_fail ? fmt_value(*s.first_fail) : "") << ','
       << (s.first_fail ? fmt_value(s.first_fail_time) : "") << '\n';
   }
-  if (!f) throw std::runtime_error("error writing " + path);
+  write_text_file(path, f.str());
 }
 
 std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FILE* progress) {
@@ -262,8 +285,7 @@ std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FIL
 }
 
 void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
+  std::ostringstream f;
   f << "tail,axis,controller,f,acc_amplitude,A,passed,fail_time\n";
   char buf[256];
   for (const auto& c : cells) {
@@ -276,7 +298,159 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
     }
     f << '\n';
   }
-  if (!f) throw std::runtime_error("error writing " + path);
+  write_text_file(path, f.str());
+}
+
+namespace {
+
+// Core's tick-0 QP of C1 for the margin scenario with bounds +-acc (a_0 = 0, COM at rest at 0).
+template <int N, int n>
+FeasibilityReport<double> tick0_qp(const SimConfig& c, Axis axis, TailMode tail, double acc,
+                                   CondensedQp<double, N>& qp, double& omega) {
+  auto mpc = std::make_unique<ContingencyMpc<double, N, n>>();
+  AxisControllerParams<double> p;
+  p.model.g = c.g;
+  p.model.l = c.l;
+  p.horizon_time = c.T_c;
+  p.tail = tail;
+  p.w_prev = c.w_prev;
+  p.rho_scale = c.rho_scale;
+  p.bounds.a_min = -acc;
+  p.bounds.a_max = acc;
+  p.bounds.j_min = c.bounds(axis).j_min;
+  p.bounds.j_max = c.bounds(axis).j_max;
+  const Status s = mpc->configure(p, c.gait, axis);
+  if (s != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(s));
+  TickTerms<double> terms;
+  const Status a = mpc->assemble(0, AxisMeasurement<double>{}, mpc->initial_zmp(), qp, terms);
+  if (a != Status::Ok) throw std::runtime_error(std::string("tick-0 assembly failed: ") + to_string(a));
+  omega = mpc->omega();
+  return terms.feasibility;
+}
+
+struct Tick0Sums {
+  double L = 0.0, H = 0.0, W = 0.0, omega = 0.0;
+  FeasibilityReport<double> report{};
+};
+
+template <int N>
+Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double acc) {
+  auto qp = std::make_unique<CondensedQp<double, N>>();
+  Tick0Sums r;
+  switch (c.n) {
+    case 1: r.report = tick0_qp<N, 1>(c, axis, tail, acc, *qp, r.omega); break;
+    case 2: r.report = tick0_qp<N, 2>(c, axis, tail, acc, *qp, r.omega); break;
+    case 3: r.report = tick0_qp<N, 3>(c, axis, tail, acc, *qp, r.omega); break;
+    default: throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
+  }
+  for (int i = 0; i < N; ++i) {
+    r.L += qp->A(i) * qp->lb(i);
+    r.H += qp->A(i) * qp->ub(i);
+    if (i >= c.n) r.W += qp->A(i) * (qp->ub(i) - qp->lb(i));
+  }
+  return r;
+}
+
+Tick0Sums tick0_sums(const SimConfig& c, Axis axis, TailMode tail, double acc) {
+  switch (c.N) {
+    case 20: return tick0_sums_fixed<20>(c, axis, tail, acc);
+    case 50: return tick0_sums_fixed<50>(c, axis, tail, acc);
+    case 100: return tick0_sums_fixed<100>(c, axis, tail, acc);
+    case 200: return tick0_sums_fixed<200>(c, axis, tail, acc);
+    default: break;
+  }
+  throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N));
+}
+
+// b_u and b_l of the tick-0 envelope (a_0 = 0, bounds +-acc) by core's closed form.
+std::pair<double, double> tick0_b(const SimConfig& c, Axis axis, TailMode tail, double omega, double acc) {
+  DisturbanceBounds<double> bd;
+  bd.a_min = -acc;
+  bd.a_max = acc;
+  bd.j_min = c.bounds(axis).j_min;
+  bd.j_max = c.bounds(axis).j_max;
+  const EnvelopeSample<double> e = make_envelope(bd, 0.0);
+  return {envelope_integral(e.upper, omega, c.T_c, tail), envelope_integral(e.lower, omega, c.T_c, tail)};
+}
+
+// Smallest acc in (0, acc_sat] where excess(acc) > 0, for a nondecreasing excess; empty if none.
+std::optional<double> first_excess(const std::function<double(double)>& excess, double acc_sat) {
+  if (excess(0.0) > 0.0) return 0.0;
+  if (!(excess(acc_sat) > 0.0)) return std::nullopt;
+  double lo = 0.0, hi = acc_sat;
+  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (excess(mid) > 0.0 ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+// -(j/w) ln(1 - w^3 c / j): where (j/w^3)(1 - e^{-w a/j}) reaches c; empty beyond its supremum.
+std::optional<double> log_limit(double j, double omega, double c, double T_c) {
+  const double r = omega * omega * omega * c / j;
+  if (r < 0.0) return 0.0;
+  if (r >= -std::expm1(-omega * T_c)) return std::nullopt;
+  return -(j / omega) * std::log1p(-r);
+}
+
+}  // namespace
+
+FeasibilityReport<double> initial_tick_feasibility(const SimConfig& base, Axis axis, TailMode tail, double acc) {
+  return tick0_sums(base, axis, tail, acc).report;
+}
+
+InitialLimit initial_amplitude_limit(const SimConfig& base, Axis axis, TailMode tail) {
+  InitialLimit r;
+  r.axis = axis;
+  r.tail = tail;
+  r.j_max = base.bounds(axis).j_max;
+  r.j_min = base.bounds(axis).j_min;
+  const Tick0Sums s = tick0_sums(base, axis, tail, 0.0);
+  r.omega = s.omega;
+  r.xi0 = 0.0;  // COM at rest at the origin of S (contract section 5)
+  r.L = s.L;
+  r.H = s.H;
+  r.W = s.W;
+  r.c_upper = r.xi0 - r.L;
+  r.c_lower = r.H - r.xi0;
+  r.c_width = r.W;
+  r.feasible_at_zero = s.report.feasible;
+  // Beyond max|j| T_c neither ramp reaches its cap within the horizon: b stops changing.
+  const double acc_sat = std::max(r.j_max, -r.j_min) * base.T_c;
+  const auto b = [&](double acc) { return tick0_b(base, axis, tail, r.omega, acc); };
+  const std::optional<double> lim[3] = {
+      first_excess([&](double a) { return b(a).first - r.c_upper; }, acc_sat),
+      first_excess([&](double a) { return -b(a).second - r.c_lower; }, acc_sat),
+      first_excess([&](double a) { return b(a).first - b(a).second - r.c_width; }, acc_sat)};
+  const char* names[3] = {"upper", "lower", "width"};
+  for (int i = 0; i < 3; ++i)
+    if (lim[i] && (!r.limit || *lim[i] < *r.limit)) {
+      r.limit = lim[i];
+      r.binding = names[i];
+    }
+  if (tail == TailMode::Hold && r.j_min == -r.j_max) {
+    const double j = r.j_max;
+    const std::optional<double> f[3] = {log_limit(j, r.omega, r.c_upper, base.T_c),
+                                        log_limit(j, r.omega, r.c_lower, base.T_c),
+                                        log_limit(j, r.omega, 0.5 * r.c_width, base.T_c)};
+    for (const auto& v : f)
+      if (v && (!r.formula_limit || *v < *r.formula_limit)) r.formula_limit = v;
+  }
+  return r;
+}
+
+void write_initial_limit_csv(const std::string& path, const std::vector<InitialLimit>& limits) {
+  std::ostringstream f;
+  f << "axis,tail,controller,limit,formula_limit,binding,L,H,W,omega,j_min,j_max\n";
+  char buf[512];
+  for (const auto& l : limits) {
+    std::snprintf(buf, sizeof buf, "%s,%s,c1,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
+                  l.tail == TailMode::Hold ? "hold" : "truncated", l.limit ? fmt_value(*l.limit).c_str() : "",
+                  l.formula_limit ? fmt_value(*l.formula_limit).c_str() : "", l.binding, l.L, l.H, l.W, l.omega,
+                  l.j_min, l.j_max);
+    f << buf;
+  }
+  write_text_file(path, f.str());
 }
 
 }  // namespace cmpc::sim

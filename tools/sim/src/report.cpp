@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -22,16 +24,21 @@ std::string default_plots_dir() { return CMPC_SIM_DEFAULT_PLOTS_DIR; }
 
 namespace {
 
+namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 std::string f2(double v, const char* fmt = "%.2f") {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
+std::string g3(double v) { return f2(v, "%.3g"); }
+std::string g4(double v) { return f2(v, "%.4g"); }
 
 const char* tail_name(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
+const char* ctrl_label(ControllerId c) { return c == ControllerId::C1 ? "C1" : "C2"; }
 
 std::string shell_quote(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") ==
@@ -57,52 +64,120 @@ Stats stats_of(std::vector<double> v) {
   return s;
 }
 
+// ---------------------------------------------------------------------------------------------
+// What the study measured; filled phase by phase, then written out section by section.
+
 struct ScenarioSet {
   TailMode tail;
   std::vector<ScenarioRunResult> runs;  // sine, random
 };
 
-std::string outcome_text(const ScenarioRunResult& r, ControllerId id) {
-  for (const auto& o : r.outcomes) {
-    if (o.controller != id) continue;
-    std::string s = summary_line(r, o);
-    return s.substr(s.find(": ") + 2);
-  }
-  return "-";
-}
+// The margin scenario at zero amplitude (bounds [0, 0]): does the walk itself pass?
+struct Undisturbed {
+  std::string protocol;
+  TailMode tail;
+  Axis axis;
+  ControllerId controller;
+  RunOutcome outcome;
+};
 
-std::string axis_detail(const AxisRunResult& a, long ticks_total) {
-  if (!a.failed) return "feasible at all " + std::to_string(ticks_total) + " ticks";
-  std::string s = "first infeasible tick " + std::to_string(a.fail_tick) + " (t = " + f2(a.fail_time) + " s";
-  if (a.fail_tick >= 0 && static_cast<std::size_t>(a.fail_tick) < a.ticks.size())
-    s += ", closed-form margin " + f2(a.ticks[static_cast<std::size_t>(a.fail_tick)].feasibility_margin * 1000.0, "%.3f") +
-         " mm";
-  return s + "), " + std::to_string(a.fallback_ticks) + " fallback ticks of " + std::to_string(ticks_total);
-}
-
-}  // namespace
-
-int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress) {
-  namespace fs = std::filesystem;
-  const auto t_start = Clock::now();
+struct Study {
   std::string load_average = "unknown";
-  {
-    std::ifstream la("/proc/loadavg");
-    std::string one, five, fifteen;
-    if (la >> one >> five >> fifteen) load_average = one + " " + five + " " + fifteen;
-  }
-  const std::string out = o.out_dir;
-  fs::create_directories(out + "/runs");
-  fs::create_directories(out + "/figures");
-  {
-    std::ofstream f(out + "/config_used.toml");
-    f << "# Effective configuration of this report (file + --set), every key.\n" << to_toml(c);
-  }
-
-  // 1. The paper's scenarios, both controllers, both tails; the configured tail feeds the figures.
-  const auto t_scen = Clock::now();
-  const TailMode tails[2] = {c.tail, c.tail == TailMode::Hold ? TailMode::Truncated : TailMode::Hold};
   std::vector<ScenarioSet> sets;
+  std::vector<MarginJobResult> margins;
+  std::vector<MapCell> cells;
+  std::vector<InitialLimit> limits;  // x hold, x truncated, y hold, y truncated
+  std::vector<Undisturbed> undisturbed;
+  std::optional<SensitivityRun> sensitivity;
+  std::string sensitivity_figure;  // relative to the report
+  std::string sensitivity_csv;
+  std::string sensitivity_note;    // why it is absent
+  std::string sensitivity_config_note;  // non-empty: computed with another configuration
+  std::string plot_cmd;
+  int plot_status = -1;
+  double scen_s = 0, marg_s = 0, map_s = 0, check_s = 0, fig_s = 0;
+  Clock::time_point start = Clock::now();
+};
+
+const MarginJobResult* find_margin(const Study& s, const std::string& protocol, TailMode tail, MarginKind kind, Axis axis,
+                                   ControllerId ctrl) {
+  for (const auto& r : s.margins)
+    if (r.job.protocol == protocol && r.job.tail == tail && r.job.kind == kind && r.job.axis == axis &&
+        r.job.controller == ctrl)
+      return &r;
+  return nullptr;
+}
+
+const InitialLimit* find_limit(const Study& s, Axis axis, TailMode tail) {
+  for (const auto& l : s.limits)
+    if (l.axis == axis && l.tail == tail) return &l;
+  return nullptr;
+}
+
+const Undisturbed* find_undisturbed(const Study& s, const std::string& protocol, TailMode tail, Axis axis,
+                                    ControllerId ctrl) {
+  for (const auto& u : s.undisturbed)
+    if (u.protocol == protocol && u.tail == tail && u.axis == axis && u.controller == ctrl) return &u;
+  return nullptr;
+}
+
+const ScenarioRunResult* find_scenario(const Study& s, TailMode tail, const std::string& name) {
+  for (const auto& set : s.sets)
+    if (set.tail == tail)
+      for (const auto& r : set.runs)
+        if (r.scenario == name) return &r;
+  return nullptr;
+}
+
+const ControllerOutcome* find_outcome(const ScenarioRunResult& r, ControllerId id) {
+  for (const auto& o : r.outcomes)
+    if (o.controller == id) return &o;
+  return nullptr;
+}
+
+const AxisRunResult* find_axis_run(const ScenarioRunResult& r, ControllerId id, Axis axis) {
+  for (const auto& a : r.runs)
+    if (a.controller == id && a.axis == axis) return &a;
+  return nullptr;
+}
+
+// "step 3, single stance" for a time of the walk.
+std::string gait_phase_text(const SimConfig& c, double t) {
+  ZmpRegionPlan<double> plan;
+  if (plan.configure(c.gait) != Status::Ok) return "?";
+  const GaitPhase<double> p = plan.phase(t);
+  switch (p.phase) {
+    case StancePhase::InitialDouble: return "initial double stance";
+    case StancePhase::Single: return "step " + std::to_string(p.step) + ", single stance";
+    case StancePhase::Double: return "step " + std::to_string(p.step) + ", double stance";
+    case StancePhase::Final: return "final stance";
+  }
+  return "?";
+}
+
+int gait_step(const SimConfig& c, double t) {
+  ZmpRegionPlan<double> plan;
+  if (plan.configure(c.gait) != Status::Ok) return -1;
+  return plan.phase(t).step;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Phases of the study.
+
+void prepare_output(const SimConfig& c, const ReportOptions& o, Study& s) {
+  std::ifstream la("/proc/loadavg");
+  std::string one, five, fifteen;
+  if (la >> one >> five >> fifteen) s.load_average = one + " " + five + " " + fifteen;
+  fs::create_directories(o.out_dir + "/runs");
+  fs::create_directories(o.out_dir + "/figures");
+  write_text_file(o.out_dir + "/config_used.toml",
+                  "# Effective configuration of this report (file + --set), every key.\n" + to_toml(c));
+}
+
+// 1. The paper's scenarios, both controllers, both tails; the configured tail feeds the figures.
+void run_scenarios(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE* progress) {
+  const auto t0 = Clock::now();
+  const TailMode tails[2] = {c.tail, c.tail == TailMode::Hold ? TailMode::Truncated : TailMode::Hold};
   for (TailMode tail : tails) {
     ScenarioSet set{tail, {}};
     for (ScenarioKind kind : {ScenarioKind::Sine, ScenarioKind::Random}) {
@@ -112,84 +187,486 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
       sc.scenario.kind = kind;
       ScenarioRunOptions ro;
       ro.plan_at = {kind == ScenarioKind::Sine ? c.report.plan_at_sine : c.report.plan_at_random};
-      set.runs.push_back(run_scenario(sc, ro, out + "/runs/" + tail_name(tail)));
-      if (progress) {
+      set.runs.push_back(run_scenario(sc, ro, o.out_dir + "/runs/" + tail_name(tail)));
+      if (progress)
         for (const auto& oc : set.runs.back().outcomes)
           std::fprintf(progress, "report: tail %s: %s\n", tail_name(tail), summary_line(set.runs.back(), oc).c_str());
-      }
     }
-    sets.push_back(std::move(set));
+    s.sets.push_back(std::move(set));
   }
-  const double scen_seconds = seconds_since(t_scen);
+  s.scen_s = seconds_since(t0);
+}
 
-  // 2. Table II.
-  const auto t_marg = Clock::now();
-  const std::vector<MarginJobResult> margins = run_margin_sweep(c, c.margins.workers, progress);
-  const double marg_seconds = seconds_since(t_marg);
-  write_margins_csv(out + "/margins.csv", margins);
-  const std::string margin_md = margin_table_markdown(margins, c.margins);
-  { std::ofstream(out + "/margins.md") << margin_md; }
-  long margin_runs = 0, margin_disagreements = 0;
-  for (const auto& r : margins) {
-    margin_runs += r.result.runs;
-    margin_disagreements += r.result.solver_disagreements;
+// 2. Table II.
+void run_table2(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE* progress) {
+  const auto t0 = Clock::now();
+  s.margins = run_margin_sweep(c, c.margins.workers, progress);
+  s.marg_s = seconds_since(t0);
+  write_margins_csv(o.out_dir + "/margins.csv", s.margins);
+  write_text_file(o.out_dir + "/margins.md", margin_table_markdown(s.margins, c.margins));
+}
+
+// 3. Margin maps.
+void run_maps(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE* progress) {
+  const auto t0 = Clock::now();
+  s.cells = run_margin_map(c, c.margins.workers, progress);
+  s.map_s = seconds_since(t0);
+  write_map_csv(o.out_dir + "/margin_map.csv", s.cells);
+}
+
+// 4. What the explanations rest on: the t = 0 limits and the undisturbed walks.
+void run_checks(const SimConfig& c, const ReportOptions& o, Study& s) {
+  const auto t0 = Clock::now();
+  for (Axis axis : {Axis::X, Axis::Y})
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) s.limits.push_back(initial_amplitude_limit(c, axis, tail));
+  write_initial_limit_csv(o.out_dir + "/initial_limit.csv", s.limits);
+  const std::pair<const char*, int> protocols[] = {{"paper", c.margins.paper_steps},
+                                                   {"sustained", c.margins.sustained_steps}};
+  for (const auto& [protocol, steps] : protocols)
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+      for (Axis axis : {Axis::X, Axis::Y})
+        for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+          s.undisturbed.push_back(
+              {protocol, tail, axis, ctrl,
+               run_margin_case(margin_run_config(c, steps, tail, axis, 0.0, c.margins.amplitude_f), ctrl, axis)});
+  s.check_s = seconds_since(t0);
+}
+
+// 5. The sensitivity study, if `cmpc-sim sensitivity` wrote one.
+void load_sensitivity(const SimConfig& c, const ReportOptions& o, Study& s) {
+  const std::string dir = o.sensitivity_dir.empty() ? o.out_dir + "/sensitivity" : o.sensitivity_dir;
+  s.sensitivity_csv = dir + "/sensitivity.csv";
+  if (!fs::exists(s.sensitivity_csv)) {
+    s.sensitivity_note = "not found: `" + s.sensitivity_csv + "`";
+    return;
   }
+  try {
+    s.sensitivity = read_sensitivity_csv(s.sensitivity_csv, c.margins);
+    // Its config_used.toml against this report's, ignoring the keys the study itself varies.
+    std::ifstream f(dir + "/config_used.toml");
+    std::stringstream text;
+    text << f.rdbuf();
+    std::string theirs = text.str();
+    theirs = theirs.substr(std::min(theirs.size(), theirs.find('\n') + 1));
+    if (!f || theirs != to_toml(c))
+      s.sensitivity_config_note = "its `config_used.toml` differs from this report's configuration";
+    std::error_code ec;
+    const fs::path rel = fs::relative(fs::path(dir) / "sensitivity.png", fs::path(o.out_dir), ec);
+    s.sensitivity_figure = ec ? dir + "/sensitivity.png" : rel.string();
+  } catch (const std::exception& e) {
+    s.sensitivity_note = std::string("unreadable: ") + e.what();
+  }
+}
 
-  // 3. Margin maps.
-  const auto t_map = Clock::now();
-  const std::vector<MapCell> cells = run_margin_map(c, c.margins.workers, progress);
-  const double map_seconds = seconds_since(t_map);
-  write_map_csv(out + "/margin_map.csv", cells);
-
-  // 4. Figures.
-  const auto t_fig = Clock::now();
+// 6. Figures.
+void make_figures(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE* progress) {
+  const auto t0 = Clock::now();
   const std::string plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
-  std::string plot_cmd = shell_quote(o.python) + " " + shell_quote(plots_dir + "/make_figures.py") + " --runs " +
-                         shell_quote(out + "/runs/" + tail_name(c.tail)) + " --map " +
-                         shell_quote(out + "/margin_map.csv") + " --out " + shell_quote(out + "/figures") +
-                         " --plan-sine " + f2(c.report.plan_at_sine, "%.4g") + " --plan-random " +
-                         f2(c.report.plan_at_random, "%.4g");
-  int plot_status = -1;
+  const std::string& out = o.out_dir;
+  s.plot_cmd = shell_quote(o.python) + " " + shell_quote(plots_dir + "/make_figures.py") + " --runs " +
+               shell_quote(out + "/runs/" + tail_name(c.tail)) + " --map " + shell_quote(out + "/margin_map.csv") +
+               " --limits " + shell_quote(out + "/initial_limit.csv") + " --out " + shell_quote(out + "/figures") +
+               " --plan-sine " + g4(c.report.plan_at_sine) + " --plan-random " + g4(c.report.plan_at_random);
   if (o.plots) {
-    if (progress) std::fprintf(progress, "report: figures: %s\n", plot_cmd.c_str());
-    plot_status = std::system(plot_cmd.c_str());
+    if (progress) std::fprintf(progress, "report: figures: %s\n", s.plot_cmd.c_str());
+    s.plot_status = std::system(s.plot_cmd.c_str());
   }
-  const double fig_seconds = seconds_since(t_fig);
+  s.fig_s = seconds_since(t0);
+}
 
-  // 5. The report.
-  std::ostringstream md;
+// ---------------------------------------------------------------------------------------------
+// Sections of report.md.
+
+void section_header(std::ostream& md, const SimConfig& c, const ReportOptions& o) {
   md << "# CMPC (C1) vs intrinsically stable MPC (C2) on a moving surface: simulation study\n\n";
-  md << "Generated by `cmpc-sim report`. Everything below was measured by this run; nothing is tuned.\n\n";
+  md << "Generated by `cmpc-sim report`. Every number below was measured by this run, except the paper's own "
+        "Table II values, which are quoted from `../shared/paper/cmpc-bipedal-moving-surface.tex` (Table II, "
+        "\"Calculated stable walking gait margin\"). Nothing is tuned.\n\n";
   md << "## How it was produced\n\n```sh\n" << o.command_line << "\n```\n\n";
   md << "Config file: `" << (o.config_file.empty() ? "(built-in defaults)" : o.config_file)
      << "`; the effective configuration (file and `--set`, every key) is `config_used.toml`, reproduced at the end. ";
-  md << "Horizon N = " << c.N << ", T_c = " << c.T_c << " s, dt = " << f2(c.dt(), "%.4g") << " s, n = " << c.n
+  md << "Horizon N = " << c.N << ", T_c = " << c.T_c << " s, dt = " << g4(c.dt()) << " s, n = " << c.n
      << ", plant RK4 with " << c.substeps << " sub-steps per tick. Figures use tail `" << tail_name(c.tail)
      << "`; outcomes are given for both tails.\n\n";
   md << "Single scenario runs can be repeated with e.g.\n\n```sh\ncmpc-sim run --config "
-     << (o.config_file.empty() ? "config/paper.toml" : o.config_file)
-     << " --set scenario.kind=sine --set horizon.tail=" << tail_name(c.tail) << " --plan-at "
-     << f2(c.report.plan_at_sine, "%.4g") << " --out out/sine\n```\n\n";
+     << (o.config_file.empty() ? "config/paper.toml" : o.config_file) << " --set scenario.kind=sine --set horizon.tail="
+     << tail_name(c.tail) << " --plan-at " << g4(c.report.plan_at_sine) << " --out out/sine\n```\n\n";
+}
 
+std::string cell_value(const MarginJobResult* r) {
+  if (!r) return "-";
+  const auto& s = r->result;
+  if (s.no_failure_in_grid()) return ">= " + g4(r->grid.value(r->grid.count - 1));
+  const std::string when = "t = " + f2(s.first_fail_time) + " s";
+  if (!s.margin) return "none (" + when + ")";
+  return "**" + g4(*s.margin) + "** (" + when + ")";
+}
+
+// The acceleration amplitude of a margin-scenario value: itself, or A (2 pi f)^2 for a frequency.
+double acc_of(const SimConfig& c, MarginKind kind, double v) {
+  return kind == MarginKind::Amplitude ? v : c.margins.frequency_A * (kTwoPi * v) * (kTwoPi * v);
+}
+// The frequency at which A (2 pi f)^2 reaches acc.
+double freq_of_acc(const SimConfig& c, double acc) { return std::sqrt(acc / c.margins.frequency_A) / kTwoPi; }
+
+// The closest variant of the sensitivity study to the paper's value of one cell.
+std::string closest_variant(const Study& s, MarginKind kind, Axis axis, ControllerId ctrl, double paper) {
+  if (!s.sensitivity) return "";
+  const SensitivityCell* best = nullptr;
+  for (const auto& cell : s.sensitivity->cells) {
+    if (cell.kind != kind || cell.axis != axis || cell.controller != ctrl) continue;
+    if (!best || std::fabs(cell.value() - paper) < std::fabs(best->value() - paper)) best = &cell;
+  }
+  if (!best) return "";
+  const auto& v = best->variant;
+  return " Sensitivity study: the closest of its variants to the paper is " + g3(best->value()) + " (T_init = " +
+         g3(v.T_init) + " s, init_region " + (v.region == InitRegion::Hull ? "hull" : "moving") + ", tail " +
+         tail_name(v.tail) + ", start offset " + g3(v.offset) + " s).";
+}
+
+// One sentence on one reproduced cell vs the paper, from the run's own evidence.
+std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r, double paper) {
+  const MarginJob& j = r.job;
+  const auto& res = r.result;
+  const bool amp = j.kind == MarginKind::Amplitude;
+  const char* unit = amp ? " m/s^2" : " Hz";
+  const int steps = j.steps;
+  const double run_end = c.gait.T_init + steps * (c.gait.T_ss + c.gait.T_ds);
+  std::ostringstream e;
+  e << j.protocol << "/" << tail_name(j.tail) << ": ";
+  if (res.no_failure_in_grid()) {
+    e << "no failure up to the grid's limit " << g4(r.grid.value(r.grid.count - 1)) << unit << ".";
+    return e.str();
+  }
+  const Undisturbed* u = find_undisturbed(s, j.protocol, j.tail, j.axis, j.controller);
+  if (!res.margin && u && !u->outcome.passed) {
+    e << "no margin at all: the undisturbed walk (amplitude 0, bounds [0, 0]) already fails at t = "
+      << f2(u->outcome.fail_time) << " s (" << gait_phase_text(c, u->outcome.fail_time) << ")"
+      << (j.tail == TailMode::Truncated
+              ? ". With the truncated tail sum A_i = 1 - e^{-omega T_c} < 1, so the stability constraint is not "
+                "translation invariant (contract section 4) and its ZMP bias grows with the distance walked "
+                "along x until the box cannot absorb it"
+              : "")
+      << "; the paper's " << g3(paper) << unit << " cannot be compared.";
+    return e.str();
+  }
+  const double margin = res.margin ? *res.margin : 0.0;
+  const double diff = paper > 0 ? (margin - paper) / paper * 100.0 : 0.0;
+  e << g4(margin) << " vs the paper's " << g3(paper) << " (" << (diff >= 0 ? "+" : "") << f2(diff, "%.0f") << " %). ";
+  const InitialLimit* lim = find_limit(s, j.axis, j.tail);
+  if (res.first_fail_time == 0.0 && j.controller == ControllerId::C1 && lim && lim->limit) {
+    const double acc = acc_of(c, j.kind, *res.first_fail);
+    e << "C1 fails at its first tick (t = 0) at " << g4(*res.first_fail) << unit
+      << (amp ? "" : " (acceleration amplitude " + g4(acc) + " m/s^2)") << ": above the t = 0 limit A* = "
+      << g4(*lim->limit) << " m/s^2" << (amp ? "" : " (f* = " + g4(freq_of_acc(c, *lim->limit)) + " Hz at A = " + g3(c.margins.frequency_A * 100) + " cm)")
+      << " set by the hull initial stance and T_init = " << g3(c.gait.T_init)
+      << " s (see below), which no amplitude-independent part of the walk can change";
+    if (paper > margin)
+      e << "; the paper's value lies above that limit, so under the paper's stated parameters and the contract's "
+           "initial stance it is unreachable";
+    e << ".";
+    return e.str();
+  }
+  if (res.first_fail_time == 0.0) {
+    e << "fails at its first tick (t = 0).";
+    return e.str();
+  }
+  const double tf = res.first_fail_time;
+  e << "The first failing value " << g4(*res.first_fail) << unit << " makes the QP infeasible by the closed form "
+    << "(contract section 8) at t = " << f2(tf) << " s (" << gait_phase_text(c, tf) << ")";
+  if (tf > run_end - c.T_c)
+    e << ", within the last T_c of the run, where the horizon already covers steps past the simulated ones "
+         "(the plan continues, contract section 5)";
+  e << "; the contract's failure test is this first infeasible tick, not a fall, so it is the earliest possible "
+       "verdict";
+  if (u && !u->outcome.passed) e << " (the undisturbed walk itself fails at t = " << f2(u->outcome.fail_time) << " s)";
+  e << ".";
+  return e.str();
+}
+
+void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## Table II: the paper beside the reproduction\n\n";
+  md << "Each reproduced cell: margin (time of the first infeasible tick of the first failing value); *none*: the "
+        "grid's first value already fails. Protocols: paper (steps = "
+     << c.margins.paper_steps << ", a run of " << g3(c.gait.T_init + c.margins.paper_steps * (c.gait.T_ss + c.gait.T_ds))
+     << " s) and sustained (steps = " << c.margins.sustained_steps << "). Tail hold is the contract's default, "
+        "truncated the paper's literal eq. 9.\n\n";
+  md << "| cell | paper | paper / hold | paper / truncated | sustained / hold | sustained / truncated |\n"
+        "|---|---|---|---|---|---|\n";
+  for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
+    for (Axis axis : {Axis::X, Axis::Y})
+      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
+        md << "| " << (kind == MarginKind::Amplitude ? "amplitude (m/s^2)" : "frequency (Hz)") << " " << axis_name(axis)
+           << " " << ctrl_label(ctrl) << " | " << g3(paper_table2(kind, axis, ctrl)) << " |";
+        for (const char* protocol : {"paper", "sustained"})
+          for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+            md << " " << cell_value(find_margin(s, protocol, tail, kind, axis, ctrl)) << " |";
+        md << "\n";
+      }
+  md << "\n### Every difference, cell by cell\n\n";
+  for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
+    for (Axis axis : {Axis::X, Axis::Y})
+      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
+        const double paper = paper_table2(kind, axis, ctrl);
+        md << "- **" << to_string(kind) << " " << axis_name(axis) << " " << ctrl_label(ctrl) << "** (paper " << g3(paper)
+           << "):";
+        for (const char* protocol : {"paper", "sustained"})
+          for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+            if (const MarginJobResult* r = find_margin(s, protocol, tail, kind, axis, ctrl))
+              md << "\n  - " << explain(c, s, *r, paper);
+        const std::string cv = closest_variant(s, kind, axis, ctrl, paper);
+        if (!cv.empty()) md << "\n  -" << cv;
+        md << "\n";
+      }
+  md << "\nWhat the paper leaves open and the contract fixes (each moves cells above): the initial double stance "
+        "(hull-shaped box, T_init = "
+     << g3(c.gait.T_init)
+     << " s, contract section 5), the tail of the stability constraint (section 4), a footstep plan that continues "
+        "past the simulated steps (section 5), and the failure test, the closed-form infeasibility of the tick's QP "
+        "(section 8), where the paper says only \"until the robot cannot maintain the stable walking gaits\". The "
+        "sensitivity study below measures how far the first, the second and the disturbance's phase move each cell.\n\n";
+}
+
+void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## The t = 0 feasibility limit of C1\n\n";
+  md << "At t = 0 of the margin scenario the COM rests at the origin of S, so xi_0 = 0, and the measured "
+        "acceleration is a_0 = 0 for every f (x_s = A sin(2 pi f t) starts at rest in acceleration), while the "
+        "controller's bounds are +-A_a with A_a = A (2 pi f)^2. The tick-0 QP therefore depends on A_a alone, and so "
+        "does its feasibility: a horizontal line on the margin map.\n\n";
+  md << "**Derivation.** The envelope of contract section 3 with a_0 = 0 is a_u(tau) = min(j_max tau, A_a), a_l(tau) "
+        "= max(j_min tau, -A_a). With the hold tail its b (section 4, core's `envelope_integral`) is, for A_a <= "
+        "j_max T_c,\n\n"
+        "    b_u = (1/w) int_0^t* e^{-w tau} j_max tau dtau + (A_a/w) int_t*^inf e^{-w tau} dtau = (j_max / w^3) (1 - "
+        "e^{-w A_a / j_max}),   t* = A_a / j_max,\n\n"
+        "and b_l = -(|j_min| / w^3)(1 - e^{-w A_a / |j_min|}). The closed-form feasibility of C1 (section 8, "
+        "`check_feasibility`) with the first n elements shared, L = sum_i A_i lo_i, H = sum_i A_i hi_i and W = "
+        "sum_{i>=n} A_i (hi_i - lo_i) over the tick-0 boxes, is\n\n"
+        "    b_u <= xi_0 - L,    -b_l <= H - xi_0,    b_u - b_l <= W.\n\n"
+        "Each left side grows with A_a, so each condition b <= c gives\n\n"
+        "    A* = -(j / w) ln(1 - w^3 c / j)   (with j = j_max = |j_min| and c = W/2 for the third),\n\n"
+        "or no limit when w^3 c / j >= 1 - e^{-w T_c}, the largest b any amplitude can produce (the ramp then "
+        "never reaches its cap in the horizon). With the truncated tail b_u = (j_max / w^3)(1 - e^{-w A_a/j_max}) - "
+        "A_a e^{-w T_c} / w^2 has no elementary inverse; A* is found by bisection on core's `envelope_integral`. "
+        "C2 has no such limit: its b = a_0 / w^2 = 0 at t = 0.\n\n";
+  md << "Computed with the code's own functions (core's tick-0 assembly for L, H, W; `envelope_integral` for b; "
+        "`initial_amplitude_limit` in `tools/sim/src/margins.cpp`; data `initial_limit.csv`); "
+        "`tests/sim/test_initial_limit.cpp` checks that the logarithm equals the bisection, that core's "
+        "`check_feasibility` of the tick-0 QP flips across A*, and that a closed-loop run fails at t = 0 just above A* "
+        "at several f.\n\n";
+  md << "| axis | tail | w (rad/s) | j_max (m/s^3) | L (mm) | H (mm) | W (mm) | binding | A* bisection (m/s^2) | A* "
+        "logarithm (m/s^2) | A* as f at A = "
+     << g3(c.margins.frequency_A * 100) << " cm (Hz) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& l : s.limits) {
+    md << "| " << axis_name(l.axis) << " | " << tail_name(l.tail) << " | " << g4(l.omega) << " | " << g3(l.j_max) << " | "
+       << f2(l.L * 1000, "%.3f") << " | " << f2(l.H * 1000, "%.3f") << " | " << f2(l.W * 1000, "%.3f") << " | "
+       << (l.limit ? l.binding : "-") << " | " << (l.limit ? f2(*l.limit, "%.6f") : std::string("none")) << " | "
+       << (l.formula_limit ? f2(*l.formula_limit, "%.6f") : std::string(l.tail == TailMode::Hold && l.limit ? "-" : "n/a"))
+       << " | " << (l.limit ? f2(freq_of_acc(c, *l.limit), "%.3f") : std::string("-")) << " |\n";
+  }
+  const InitialLimit* x = find_limit(s, Axis::X, TailMode::Hold);
+  if (x && x->limit) {
+    const double w3 = x->omega * x->omega * x->omega;
+    const double c_bind = std::string(x->binding) == "upper" ? x->c_upper
+                          : std::string(x->binding) == "lower" ? x->c_lower
+                                                               : 0.5 * x->c_width;
+    const double j_free = w3 * c_bind / -std::expm1(-x->omega * c.T_c);
+    md << "\nOn x with the hold tail the binding condition is `" << x->binding << "`: the upper branch plans for the "
+       << "surface accelerating at j_max up to a_max, which pushes the DCM target forward by b_u, and the boxes "
+          "ahead can pull the ZMP back by at most xi_0 - L = "
+       << f2(c_bind * 1000, "%.3f")
+       << " mm of DCM, because the plan walks forward and more than half of the horizon's weight lies on the "
+          "initial box and the first stance foot. Every acceleration amplitude above A* = "
+       << f2(*x->limit, "%.4f") << " m/s^2 is infeasible at t = 0 whatever its frequency (the whole dark band of the "
+          "C1 x map above the dashed line).\n\n";
+    md << "**For a user choosing bounds.** `a_max` is not a harmless safety factor for C1: it is a promise that the "
+          "surface may accelerate that far within the horizon, and C1 must have a plan for it from the first tick. "
+          "Over-estimating it makes C1 infeasible before the robot moves. With this gait (T_init = "
+       << g3(c.gait.T_init) << " s) keep a_max <= A* = " << f2(*x->limit, "%.4f")
+       << " m/s^2 on x, or lower the jerk bound: b_u never exceeds (j_max / w^3)(1 - e^{-w T_c}), so j_max <= w^3 c / (1 - "
+          "e^{-w T_c}) = "
+       << f2(j_free, "%.3f")
+       << " m/s^3 removes the t = 0 limit for every a_max; or lengthen the initial double stance (T_init), which "
+          "moves weight onto the initial box and lowers L (the sensitivity study shows by how much). The limit "
+          "depends on the start state too: it is xi_0 - L, so a robot that starts with its DCM ahead has more room.\n\n";
+  }
+}
+
+void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## The paper's qualitative claims, one by one\n\n";
+  // 1. C1 stabilises larger amplitudes than C2.
+  {
+    int c1_more = 0, equal = 0, c2_more = 0, total = 0;
+    std::ostringstream ev;
+    for (const char* protocol : {"paper", "sustained"})
+      for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+        for (Axis axis : {Axis::X, Axis::Y}) {
+          const auto* a = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerId::C1);
+          const auto* b = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerId::C2);
+          if (!a || !b) continue;
+          const double va = a->result.margin.value_or(0.0), vb = b->result.margin.value_or(0.0);
+          ++total;
+          (va > vb ? c1_more : (va == vb ? equal : c2_more))++;
+          ev << " " << protocol << "/" << tail_name(tail) << " " << axis_name(axis) << ": " << g3(va) << " vs "
+             << g3(vb) << ";";
+        }
+    md << "1. **\"C1 stabilises larger amplitudes than C2\"** (Table II, amplitude row). Verdict: **"
+       << (c1_more == total ? "holds" : (c1_more > 0 ? "holds where both have a margin" : "does not hold"))
+       << "** in Table II: C1 > C2 in " << c1_more << " of " << total << " protocol/tail/axis cells, equal in " << equal
+       << ", smaller in " << c2_more << " (a cell without a margin counts as 0). Evidence (C1 vs C2, m/s^2):"
+       << ev.str() << " The C1 x margin is the t = 0 limit, not a walking failure, so C1's advantage on x is bounded "
+          "by the initial stance, not by the controller.";
+    if (s.sensitivity) {
+      int more = 0, same = 0, less = 0;
+      for (const auto& a : s.sensitivity->cells) {
+        if (a.kind != MarginKind::Amplitude || a.controller != ControllerId::C1) continue;
+        for (const auto& b : s.sensitivity->cells)
+          if (b.kind == a.kind && b.axis == a.axis && b.controller == ControllerId::C2 &&
+              b.variant.T_init == a.variant.T_init && b.variant.region == a.variant.region &&
+              b.variant.tail == a.variant.tail && b.variant.offset == a.variant.offset) {
+            (a.value() > b.value() ? more : (a.value() == b.value() ? same : less))++;
+          }
+      }
+      md << " Over the sensitivity study's variants (both axes): C1 > C2 in " << more << ", equal in " << same
+         << " (mostly both 0), C1 < C2 in " << less << ".";
+    }
+    md << "\n";
+  }
+  // 2. Frequency difference "not significant".
+  {
+    std::ostringstream ev;
+    for (Axis axis : {Axis::X, Axis::Y}) {
+      const double p1 = paper_table2(MarginKind::Frequency, axis, ControllerId::C1),
+                   p2 = paper_table2(MarginKind::Frequency, axis, ControllerId::C2);
+      const double a1 = paper_table2(MarginKind::Amplitude, axis, ControllerId::C1),
+                   a2 = paper_table2(MarginKind::Amplitude, axis, ControllerId::C2);
+      ev << " paper " << axis_name(axis) << ": frequency ratio C1/C2 " << f2(p1 / p2) << " (acceleration ratio "
+         << f2((p1 / p2) * (p1 / p2)) << ") vs amplitude ratio " << f2(a1 / a2) << ";";
+    }
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+      for (Axis axis : {Axis::X, Axis::Y}) {
+        const auto* f1 = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerId::C1);
+        const auto* f2r = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerId::C2);
+        const auto* a1 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerId::C1);
+        const auto* a2 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerId::C2);
+        if (!f1 || !f2r || !a1 || !a2 || !f1->result.margin || !f2r->result.margin || !a1->result.margin ||
+            !a2->result.margin) {
+          ev << " reproduced " << tail_name(tail) << " " << axis_name(axis) << ": no margin to compare;";
+          continue;
+        }
+        const double r = *f1->result.margin / *f2r->result.margin;
+        ev << " reproduced " << tail_name(tail) << " " << axis_name(axis) << ": frequency ratio " << f2(r)
+           << " (acceleration ratio " << f2(r * r) << ") vs amplitude ratio "
+           << f2(*a1->result.margin / *a2->result.margin) << ";";
+      }
+    md << "2. **\"The difference in disturbance frequency was not significant\"**. Verdict: **does not hold as a "
+          "property of the controllers**. At fixed A the acceleration amplitude is A (2 pi f)^2, so a frequency "
+          "margin ratio r is an acceleration ratio r^2: the frequency search measures the same failure on a "
+          "square-root scale, which compresses the difference. Evidence:"
+       << ev.str()
+       << " In the paper's own table C1's frequency margin exceeds C2's by "
+       << f2((paper_table2(MarginKind::Frequency, Axis::X, ControllerId::C1) /
+                  paper_table2(MarginKind::Frequency, Axis::X, ControllerId::C2) - 1.0) * 100.0, "%.0f")
+       << " % (x) and "
+       << f2((paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C1) /
+                  paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C2) - 1.0) * 100.0, "%.0f")
+       << " % (y), hardly insignificant; in acceleration terms the frequency rows show an advantage of the same order as the "
+          "amplitude rows wherever the reproduced margins are walking failures.\n";
+  }
+  // 3. Random disturbance, Figs. 4-6; 4. sine.
+  for (const char* scen : {"random", "sine"}) {
+    std::ostringstream ev;
+    bool c1_all = true, c2_claim = true;
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
+      const ScenarioRunResult* r = find_scenario(s, tail, scen);
+      if (!r) continue;
+      const ControllerOutcome* o1 = find_outcome(*r, ControllerId::C1);
+      const ControllerOutcome* o2 = find_outcome(*r, ControllerId::C2);
+      if (!o1 || !o2) continue;
+      ev << " tail " << tail_name(tail) << ": C1 " << (o1->failed ? "fails at t = " + f2(o1->fail_time) + " s (" + gait_phase_text(c, o1->fail_time) + ")" : "feasible at every tick");
+      c1_all = c1_all && !o1->failed;
+      if (o2->failed) {
+        const int step = gait_step(c, o2->fail_time);
+        std::string axes;
+        for (Axis a : o2->fail_axes) axes += std::string(axes.empty() ? "" : " and ") + axis_name(a);
+        ev << ", C2 fails at t = " << f2(o2->fail_time) << " s (" << gait_phase_text(c, o2->fail_time) << ", axis "
+           << axes << ")";
+        if (std::string(scen) == "random") {
+          c2_claim = c2_claim && step == 3;
+          if (const AxisRunResult* ay = find_axis_run(*r, ControllerId::C2, Axis::Y); ay && !ay->ticks.empty())
+            ev << "; continued on the fallback, C2's y COM ends at " << f2(ay->ticks.back().com * 1000, "%.0f")
+               << " mm (" << (ay->ticks.back().com < 0 ? "right" : "left") << " of the walking line)";
+        }
+      } else {
+        ev << ", C2 feasible at every tick";
+        c2_claim = false;
+      }
+      ev << ";";
+    }
+    if (std::string(scen) == "random")
+      md << "3. **\"Under the random disturbance C1 kept walking while C2 stabilised only the first two steps and then "
+            "fell rightward\"** (Figs. 5-6). Verdict: **"
+         << (c1_all && c2_claim ? "holds" : (c1_all ? "holds for C1; C2's failure is not at step 3" : "does not hold"))
+         << "** (\"after two steps\" read as a first infeasible tick in step 3). Evidence:" << ev.str()
+         << " Figures: Fig. 6 below.\n";
+    else
+      md << "4. **\"Under the sinusoidal disturbance C1 handled the gait while C2 failed\"** (Fig. 6). Verdict: **"
+         << (c1_all && c2_claim ? "holds" : "does not hold as stated") << "**. Evidence:" << ev.str() << "\n";
+  }
+  md << "\n";
+}
+
+void section_sensitivity(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## Sensitivity to the choices the paper does not state\n\n";
+  md << "Run separately (it takes longer than the main job; its cost is printed before it starts):\n\n```sh\n"
+        "scripts/run_sensitivity.sh            # = cmpc-sim sensitivity --config config/paper.toml --out "
+        "results/sensitivity\n```\n\n";
+  if (!s.sensitivity) {
+    md << "**Not included in this report** (" << s.sensitivity_note
+       << "). Run the command above, then `scripts/run_study.sh` again (or `cmpc-sim report`).\n\n";
+    return;
+  }
+  md << "From `" << s.sensitivity_csv << "`"
+     << (s.sensitivity_config_note.empty() ? " (same configuration as this report)"
+                                           : "; **warning: " + s.sensitivity_config_note + "**")
+     << ".\n\n";
+  md << sensitivity_markdown(*s.sensitivity, c.gait.T_init, s.sensitivity_figure);
+}
+
+void section_scenarios(std::ostream& md, const SimConfig& c, const ReportOptions& o, const Study& s) {
   md << "## Scenario outcomes (paper Figs. 4-6)\n\n";
   md << "A controller fails at the first tick whose QP is infeasible (contract section 8); the run then goes on "
         "with the soft fallback so that the trajectories can be plotted.\n\n";
   md << "| scenario | tail | C1 (CMPC) | C2 (regular MPC) |\n|---|---|---|---|\n";
-  for (const auto& set : sets)
+  auto outcome_text = [](const ScenarioRunResult& r, ControllerId id) -> std::string {
+    const ControllerOutcome* oc = find_outcome(r, id);
+    if (!oc) return "-";
+    const std::string line = summary_line(r, *oc);
+    return line.substr(line.find(": ") + 2);
+  };
+  for (const auto& set : s.sets)
     for (const auto& r : set.runs)
       md << "| " << r.scenario << " | " << tail_name(set.tail) << " | " << outcome_text(r, ControllerId::C1) << " | "
          << outcome_text(r, ControllerId::C2) << " |\n";
   md << "\nPer axis:\n\n| scenario | tail | controller | axis | result | bounds [a_min, a_max] (m/s^2) |\n"
         "|---|---|---|---|---|---|\n";
   int disagreements = 0, unsolved = 0;
-  for (const auto& set : sets)
+  for (const auto& set : s.sets)
     for (const auto& r : set.runs)
       for (const auto& a : r.runs) {
         disagreements += a.solver_disagreements;
         unsolved += a.unsolved_ticks;
+        std::string detail;
+        if (!a.failed) {
+          detail = "feasible at all " + std::to_string(a.ticks_run) + " ticks";
+        } else {
+          detail = "first infeasible tick " + std::to_string(a.fail_tick) + " (t = " + f2(a.fail_time) + " s";
+          if (a.fail_tick >= 0 && static_cast<std::size_t>(a.fail_tick) < a.ticks.size())
+            detail += ", closed-form margin " +
+                      f2(a.ticks[static_cast<std::size_t>(a.fail_tick)].feasibility_margin * 1000.0, "%.3f") + " mm";
+          detail += "), " + std::to_string(a.fallback_ticks) + " fallback ticks of " + std::to_string(a.ticks_run);
+        }
         md << "| " << r.scenario << " | " << tail_name(set.tail) << " | " << to_string(a.controller) << " | "
-           << axis_name(a.axis) << " | " << axis_detail(a, static_cast<long>(a.ticks_run)) << " | [" << a.bounds.a_min
-           << ", " << a.bounds.a_max << "] |\n";
+           << axis_name(a.axis) << " | " << detail << " | [" << a.bounds.a_min << ", " << a.bounds.a_max << "] |\n";
       }
   md << "\nSolver vs closed-form feasibility (contract section 8): " << disagreements
      << " ticks where they disagree. " << unsolved
@@ -197,73 +674,88 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
      << (c.max_iterations > 0 ? std::to_string(c.max_iterations) : std::string("0, the solver's default cap"))
      << "); on those the controller holds the centre of the current box (core's axis_controller.hpp), which "
         "affects only the trajectory after a failure.\n\n";
-
-  const bool have_figs = o.plots && plot_status == 0;
-  if (!have_figs)
-    md << "**Figures were not produced** (" << (o.plots ? "plot command failed: `" + plot_cmd + "`" : "--no-plots")
+  if (!(o.plots && s.plot_status == 0))
+    md << "**Figures were not produced** (" << (o.plots ? "plot command failed: `" + s.plot_cmd + "`" : "--no-plots")
        << ").\n\n";
   md << "### Fig. 4: surface accelerations\n\n![Fig. 4](figures/fig4_disturbances.png)\n\n";
   md << "### Fig. 5: C1's predicted ZMP, both branches, with the ZMP boxes\n\n";
-  md << "Sine, t_k = " << f2(c.report.plan_at_sine, "%.4g") << " s:\n\n![Fig. 5 sine](figures/fig5_sine.png)\n\n";
-  md << "Random, t_k = " << f2(c.report.plan_at_random, "%.4g")
-     << " s:\n\n![Fig. 5 random](figures/fig5_random.png)\n\n";
+  md << "Sine, t_k = " << g4(c.report.plan_at_sine) << " s:\n\n![Fig. 5 sine](figures/fig5_sine.png)\n\n";
+  md << "Random, t_k = " << g4(c.report.plan_at_random) << " s:\n\n![Fig. 5 random](figures/fig5_random.png)\n\n";
   md << "### Fig. 6: ZMP and COM under C1 and C2\n\n![Fig. 6](figures/fig6_zmp_com.png)\n\n"
         "![Fig. 6 time series](figures/fig6_time.png)\n\n";
+}
 
-  md << "## Stability margins (paper Table II)\n\n";
+void section_table2_detail(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## Stability margins in detail (paper Table II)\n\n";
   const MarginsConfig& m = c.margins;
-  md << "Margin scenario (contract section 9): x_s = A sin(2 pi f t) from t = 0 on one axis, controller bounds "
-        "+-A (2 pi f)^2, jerk bounds as in the paper. Amplitude search at f = "
-     << m.amplitude_f << " Hz over acceleration amplitudes " << m.amplitude_start << ", " << m.amplitude_start + m.amplitude_step
-     << ", ... up to " << m.amplitude_max << " m/s^2; frequency search at A = " << m.frequency_A << " m over f = "
-     << m.frequency_start << ", " << m.frequency_start + m.frequency_step << ", ... up to " << m.frequency_max
+  md << "Margin scenario (contract section 9): x_s = A sin(2 pi f (t - t0)) from t0 = scenario.margin_start = "
+     << g3(c.scenario.margin.start)
+     << " s on one axis, controller bounds +-A (2 pi f)^2, jerk bounds as in the paper. Amplitude search at f = "
+     << m.amplitude_f << " Hz over acceleration amplitudes " << m.amplitude_start << ", "
+     << m.amplitude_start + m.amplitude_step << ", ... up to " << m.amplitude_max << " m/s^2; frequency search at A = "
+     << m.frequency_A << " m over f = " << m.frequency_start << ", " << m.frequency_start + m.frequency_step
+     << ", ... up to " << m.frequency_max
      << " Hz. The margin is the largest grid value below the first failing one; each search walks the grid upwards "
-        "and stops at the first failure. Protocol paper: steps = "
-     << m.paper_steps << "; sustained: steps = " << m.sustained_steps << ".\n";
-  md << margin_md << "\n";
-  md << "Data: `margins.csv`. " << margin_runs << " closed-loop runs in " << f2(marg_seconds, "%.1f") << " s on "
-     << c.margins.workers << " worker threads; " << margin_disagreements
-     << " ticks where the solver and the closed-form feasibility disagreed.\n\n";
-  md << "Each cell: margin (first failing value, time of its first infeasible tick).\n\n";
+        "and stops at the first failure.\n";
+  md << margin_table_markdown(s.margins, c.margins) << "\n";
+  long runs = 0, dis = 0;
+  for (const auto& r : s.margins) {
+    runs += r.result.runs;
+    dis += r.result.solver_disagreements;
+  }
+  md << "Data: `margins.csv`. " << runs << " closed-loop runs in " << f2(s.marg_s, "%.1f") << " s on "
+     << c.margins.workers << " worker threads; " << dis
+     << " ticks where the solver and the closed-form feasibility disagreed. Each cell: margin (first failing value, "
+        "time of its first infeasible tick).\n\n";
+  md << "Undisturbed walks (margin scenario at amplitude 0, bounds [0, 0]):";
+  for (const auto& u : s.undisturbed)
+    md << " " << u.protocol << "/" << tail_name(u.tail) << " " << axis_name(u.axis) << " " << ctrl_label(u.controller)
+       << ": " << (u.outcome.passed ? "passes" : "fails at t = " + f2(u.outcome.fail_time) + " s") << ";";
+  md << "\n\n";
+}
 
+void section_maps(std::ostream& md, const SimConfig& c, const Study& s) {
   md << "## Margin maps (beyond the paper)\n\n";
   const MapConfig& mp = c.map;
   md << "Pass/fail of one run per cell over f = " << mp.f_min << " .. " << mp.f_max << " Hz (" << mp.f_count
      << " values) x acceleration amplitude " << mp.acc_min << " .. " << mp.acc_max << " m/s^2 (" << mp.acc_count
-     << " values), steps = " << mp.steps << ", both tails. Colour: time of the first infeasible tick; white: survived.\n\n";
-  int map_pass[2][2][2] = {};
-  int map_total[2][2][2] = {};
-  for (const auto& cell : cells) {
+     << " values), steps = " << mp.steps
+     << ", both tails. Colour: time of the first infeasible tick; white: survived. Dashed line on the C1 panels: the "
+        "t = 0 limit A* (section above).\n\n";
+  int pass[2][2][2] = {}, total[2][2][2] = {};
+  long dis = 0;
+  for (const auto& cell : s.cells) {
     const int ti = cell.tail == TailMode::Hold ? 0 : 1, ai = cell.axis == Axis::X ? 0 : 1,
               ci = cell.controller == ControllerId::C1 ? 0 : 1;
-    ++map_total[ti][ai][ci];
-    if (cell.passed) ++map_pass[ti][ai][ci];
+    ++total[ti][ai][ci];
+    if (cell.passed) ++pass[ti][ai][ci];
+    dis += cell.solver_disagreements;
   }
   md << "| tail | axis | C1 cells survived | C2 cells survived |\n|---|---|---|---|\n";
   for (int ti = 0; ti < 2; ++ti)
     for (int ai = 0; ai < 2; ++ai)
-      md << "| " << (ti == 0 ? "hold" : "truncated") << " | " << (ai == 0 ? "x" : "y") << " | " << map_pass[ti][ai][0]
-         << " / " << map_total[ti][ai][0] << " | " << map_pass[ti][ai][1] << " / " << map_total[ti][ai][1] << " |\n";
+      md << "| " << (ti == 0 ? "hold" : "truncated") << " | " << (ai == 0 ? "x" : "y") << " | " << pass[ti][ai][0]
+         << " / " << total[ti][ai][0] << " | " << pass[ti][ai][1] << " / " << total[ti][ai][1] << " |\n";
   md << "\n![margin map hold](figures/margin_map_hold.png)\n\n![margin map truncated](figures/margin_map_truncated.png)\n\n";
-  long map_disagreements = 0;
-  for (const auto& cell : cells) map_disagreements += cell.solver_disagreements;
-  md << "Data: `margin_map.csv`. " << cells.size() << " runs in " << f2(map_seconds, "%.1f") << " s; "
-     << map_disagreements << " ticks where the solver and the closed-form feasibility disagreed.\n\n";
+  md << "Data: `margin_map.csv`. " << s.cells.size() << " runs in " << f2(s.map_s, "%.1f") << " s; " << dis
+     << " ticks where the solver and the closed-form feasibility disagreed.\n\n";
+}
 
+void section_solver_stats(std::ostream& md, const SimConfig& c, const Study& s) {
   md << "## Solver statistics\n\n";
   md << "Over every tick of the sine and random runs with tail `" << tail_name(c.tail)
      << "` (both axes). Iterations are active-set changes; time is the wall time of the whole controller tick "
         "(assembly, closed-form feasibility, solve, and the fallback solve when used), measured with steady_clock "
         "on this machine ("
-     << std::thread::hardware_concurrency() << " hardware threads; load average " << load_average
+     << std::thread::hardware_concurrency() << " hardware threads; load average " << s.load_average
      << " when the report started: other processes share the cores, so the maxima include scheduling "
         "noise), in a single-threaded run.\n\n";
-  md << "| controller | ticks | hard QP solved | fallback ticks | iterations median | iterations max | tick time median (us) | p99 (us) | max (us) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  md << "| controller | ticks | hard QP solved | fallback ticks | iterations median | iterations max | tick time median "
+        "(us) | p99 (us) | max (us) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (ControllerId id : {ControllerId::C1, ControllerId::C2}) {
     std::vector<double> its, us;
     long hard = 0, fb = 0;
-    for (const auto& r : sets[0].runs)
+    for (const auto& r : s.sets[0].runs)
       for (const auto& a : r.runs) {
         if (a.controller != id) continue;
         for (const auto& t : a.ticks) {
@@ -278,23 +770,80 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
        << " | " << f2(si.max, "%.0f") << " | " << f2(su.median, "%.1f") << " | " << f2(su.p99, "%.1f") << " | "
        << f2(su.max, "%.1f") << " |\n";
   }
-  md << "\n## Run times\n\n| phase | seconds |\n|---|---|\n| scenario runs (2 tails x 2 scenarios x 2 controllers x 2 axes) | "
-     << f2(scen_seconds, "%.1f") << " |\n| Table II sweep | " << f2(marg_seconds, "%.1f") << " |\n| margin maps | "
-     << f2(map_seconds, "%.1f") << " |\n| figures (matplotlib) | " << f2(fig_seconds, "%.1f") << " |\n| total | "
-     << f2(seconds_since(t_start), "%.1f") << " |\n\n";
+  md << "\n";
+}
+
+void section_tail(std::ostream& md, const SimConfig& c, const Study& s) {
+  md << "## Run times\n\n| phase | seconds |\n|---|---|\n| scenario runs (2 tails x 2 scenarios x 2 controllers x 2 "
+        "axes) | "
+     << f2(s.scen_s, "%.1f") << " |\n| Table II sweep | " << f2(s.marg_s, "%.1f") << " |\n| margin maps | "
+     << f2(s.map_s, "%.1f") << " |\n| t = 0 limits and undisturbed walks | " << f2(s.check_s, "%.1f")
+     << " |\n| figures (matplotlib) | " << f2(s.fig_s, "%.1f") << " |\n| total | " << f2(seconds_since(s.start), "%.1f")
+     << " |\n\n";
+  if (s.sensitivity)
+    md << "The sensitivity study (separate command) took " << f2(s.sensitivity->seconds, "%.1f") << " s for "
+       << s.sensitivity->runs << " runs.\n\n";
   md << "## Files\n\n- `runs/<tail>/<scenario>_<controller>_<axis>.csv`: per tick t, axis, controller, zmp, com, "
         "com_vel, dcm, surface_acc, feasible, iterations, solve_us, then fallback, closed_form_feasible, status, "
         "feasibility_margin, b_u, b_l, region_lo, region_hi, kkt, bound_violation (frame S, SI units).\n"
         "- `runs/<tail>/<scenario>_<controller>_<axis>_plan_<t_k>.csv`: predicted plans.\n"
-        "- `margins.csv`, `margins.md`, `margin_map.csv`, `figures/*.png`.\n\n";
+        "- `margins.csv`, `margins.md`, `margin_map.csv`, `initial_limit.csv`, `figures/*.png`; "
+        "`sensitivity/` when the sensitivity study was run.\n\n";
   md << "## Effective configuration\n\n```toml\n" << to_toml(c) << "```\n";
-  {
-    std::ofstream f(out + "/report.md");
-    f << md.str();
-    if (!f) throw std::runtime_error("error writing " + out + "/report.md");
-  }
-  if (progress) std::fprintf(progress, "report: %s/report.md (%.1f s)\n", out.c_str(), seconds_since(t_start));
+}
+
+}  // namespace
+
+int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress) {
+  Study s;
+  prepare_output(c, o, s);
+  run_scenarios(c, o, s, progress);
+  run_table2(c, o, s, progress);
+  run_maps(c, o, s, progress);
+  run_checks(c, o, s);
+  load_sensitivity(c, o, s);
+  make_figures(c, o, s, progress);
+
+  std::ostringstream md;
+  section_header(md, c, o);
+  section_table2_vs_paper(md, c, s);
+  section_initial_limit(md, c, s);
+  section_claims(md, c, s);
+  section_sensitivity(md, c, s);
+  section_scenarios(md, c, o, s);
+  section_table2_detail(md, c, s);
+  section_maps(md, c, s);
+  section_solver_stats(md, c, s);
+  section_tail(md, c, s);
+  write_text_file(o.out_dir + "/report.md", md.str());
+  if (progress) std::fprintf(progress, "report: %s/report.md (%.1f s)\n", o.out_dir.c_str(), seconds_since(s.start));
   return 0;
+}
+
+int write_sensitivity(const SimConfig& c, const SensitivityOptions& so, const ReportOptions& o, std::FILE* progress) {
+  fs::create_directories(o.out_dir);
+  write_text_file(o.out_dir + "/config_used.toml",
+                  "# Effective configuration of the sensitivity study (file + --set), every key.\n" + to_toml(c));
+  const SensitivityRun run = run_sensitivity(c, so, progress);
+  write_sensitivity_csv(o.out_dir + "/sensitivity.csv", run);
+  int plot_status = -1;
+  std::string cmd;
+  if (o.plots) {
+    const std::string plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
+    cmd = shell_quote(o.python) + " " + shell_quote(plots_dir + "/sensitivity_figure.py") + " --csv " +
+          shell_quote(o.out_dir + "/sensitivity.csv") + " --baseline-t-init " + g4(c.gait.T_init) + " --out " +
+          shell_quote(o.out_dir + "/sensitivity.png");
+    if (progress) std::fprintf(progress, "sensitivity: figure: %s\n", cmd.c_str());
+    plot_status = std::system(cmd.c_str());
+  }
+  std::string md = "# Sensitivity of Table II to the unstated choices\n\n" +
+                   sensitivity_markdown(run, c.gait.T_init, "sensitivity.png");
+  if (o.plots && plot_status != 0) md += "**The figure was not produced** (`" + cmd + "` failed).\n";
+  write_text_file(o.out_dir + "/sensitivity.md", md);
+  std::printf("sensitivity: %ld runs in %.1f s (estimated %.0f s); wrote %s/sensitivity.csv, sensitivity.md%s\n",
+              run.runs, run.seconds, run.estimated_seconds, o.out_dir.c_str(),
+              o.plots && plot_status == 0 ? ", sensitivity.png" : "");
+  return o.plots && plot_status != 0 ? 1 : 0;
 }
 
 }  // namespace cmpc::sim

@@ -199,6 +199,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"scenario.axis", enum_field<Axis>([](SimConfig& c) -> Axis& { return c.scenario.margin.axis; }, kAxisNames)},
       {"scenario.A", double_field([](SimConfig& c) -> double& { return c.scenario.margin.A; }, non_negative)},
       {"scenario.f", double_field([](SimConfig& c) -> double& { return c.scenario.margin.f; }, non_negative)},
+      {"scenario.margin_start", double_field([](SimConfig& c) -> double& { return c.scenario.margin.start; }, non_negative)},
       {"controller.kind",
        enum_field<ControllerChoice>([](SimConfig& c) -> ControllerChoice& { return c.controller; },
                                     {{"c1", ControllerChoice::C1}, {"c2", ControllerChoice::C2},
@@ -371,7 +372,8 @@ std::string to_toml(const SimConfig& c) {
       << "\nsine_start = " << d(s.sine.start) << "\nsine_x_amp = " << d(s.sine.x_amp)
       << "\nsine_x_omega = " << d(s.sine.x_omega) << "\nsine_y_amp = " << d(s.sine.y_amp)
       << "\nsine_y_omega = " << d(s.sine.y_omega) << "\naxis = \"" << axis_name(s.margin.axis)
-      << "\"\nA = " << d(s.margin.A) << "\nf = " << d(s.margin.f) << "\n\n";
+      << "\"\nA = " << d(s.margin.A) << "\nf = " << d(s.margin.f)
+      << "\nmargin_start = " << d(s.margin.start) << "\n\n";
   out << "[controller]\nkind = \"" << controller << "\"\nrho_scale = " << d(c.rho_scale) << "\n\n";
   out << "[solver]\nmax_iterations = " << c.max_iterations << "\nfeasibility_tol = " << d(c.feasibility_tol)
       << "\n\n";

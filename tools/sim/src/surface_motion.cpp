@@ -50,6 +50,7 @@ SurfaceMotion::SurfaceMotion(const ScenarioConfig& sc, Axis axis, double horizon
       if (sc.margin.axis == axis) {
         amp_ = sc.margin.acc_amplitude();
         omega_ = kTwoPi * sc.margin.f;
+        start_ = sc.margin.start;
         bound_ = amp_;
       }
       break;
@@ -70,8 +71,8 @@ double SurfaceMotion::acceleration(double t) const {
       return knots_[j] + (knots_[j + 1] - knots_[j]) * frac;
     }
     case ScenarioKind::Margin:
-      // x_s = A sin(2 pi f t) from t = 0, so a = -A (2 pi f)^2 sin(2 pi f t).
-      return -amp_ * std::sin(omega_ * t);
+      // x_s = A sin(2 pi f (t - t0)) from t0 (contract: t0 = 0), so a = -A (2 pi f)^2 sin(2 pi f (t - t0)).
+      return t < start_ ? 0.0 : -amp_ * std::sin(omega_ * (t - start_));
   }
   return 0.0;
 }

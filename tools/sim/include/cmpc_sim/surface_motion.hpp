@@ -31,6 +31,7 @@ struct MarginScenario {
   Axis axis = Axis::X;  // the one axis that moves
   double A = 0.005;     // surface position amplitude, m
   double f = 1.25;      // Hz
+  double start = 0.0;   // s; x_s = A sin(2 pi f (t - start)) from `start`, 0 before (phase vs the gait)
   double acc_amplitude() const;  // A (2 pi f)^2
 };
 
