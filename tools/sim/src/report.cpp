@@ -360,7 +360,7 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
       << (amp ? "" : " (acceleration amplitude " + g4(acc) + " m/s^2)") << ": above the t = 0 limit A* = "
       << g4(*lim->limit) << " m/s^2" << (amp ? "" : " (f* = " + g4(freq_of_acc(c, *lim->limit)) + " Hz at A = " + g3(c.margins.frequency_A * 100) + " cm)")
       << " set by the hull initial stance and T_init = " << g3(c.gait.T_init)
-      << " s (see below), which no amplitude-independent part of the walk can change";
+      << " s (see below): nothing later in the walk can undo a failure at the first tick";
     if (paper > margin)
       e << "; the paper's value lies above that limit, so under the paper's stated parameters and the contract's "
            "initial stance it is unreachable";
@@ -463,6 +463,21 @@ void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s)
        << (l.formula_limit ? f2(*l.formula_limit, "%.6f") : std::string(l.tail == TailMode::Hold && l.limit ? "-" : "n/a"))
        << " | " << (l.limit ? f2(freq_of_acc(c, *l.limit), "%.3f") : std::string("-")) << " |\n";
   }
+  // The limit against the initial double stance: no simulation, so cheap for the whole grid.
+  md << "\nThe limit against the initial double stance T_init (x, both tails; *cannot start*: even the undisturbed "
+        "tick 0 is infeasible, L > xi_0, for C1 and C2 alike since C2 needs xi_0 in [L, H]):\n\n"
+        "| T_init (s) | L hold (mm) | A* hold (m/s^2) | A* truncated (m/s^2) |\n|---|---|---|---|\n";
+  for (int i = 1; i <= 10; ++i) {
+    SimConfig ci = c;
+    ci.gait.T_init = 0.1 * i;
+    const InitialLimit h = initial_amplitude_limit(ci, Axis::X, TailMode::Hold);
+    const InitialLimit t = initial_amplitude_limit(ci, Axis::X, TailMode::Truncated);
+    auto text = [](const InitialLimit& l) {
+      if (!l.feasible_at_zero) return std::string("cannot start");
+      return l.limit ? f2(*l.limit, "%.4f") : std::string("none (every amplitude feasible at t = 0)");
+    };
+    md << "| " << g3(ci.gait.T_init) << " | " << f2(h.L * 1000, "%.3f") << " | " << text(h) << " | " << text(t) << " |\n";
+  }
   const InitialLimit* x = find_limit(s, Axis::X, TailMode::Hold);
   if (x && x->limit) {
     const double w3 = x->omega * x->omega * x->omega;
@@ -474,8 +489,8 @@ void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s)
        << "surface accelerating at j_max up to a_max, which pushes the DCM target forward by b_u, and the boxes "
           "ahead can pull the ZMP back by at most xi_0 - L = "
        << f2(c_bind * 1000, "%.3f")
-       << " mm of DCM, because the plan walks forward and more than half of the horizon's weight lies on the "
-          "initial box and the first stance foot. Every acceleration amplitude above A* = "
+       << " mm of DCM: the plan walks forward, so the boxes that weigh most (the first ones) barely reach behind "
+          "the COM. Every acceleration amplitude above A* = "
        << f2(*x->limit, "%.4f") << " m/s^2 is infeasible at t = 0 whatever its frequency (the whole dark band of the "
           "C1 x map above the dashed line).\n\n";
     md << "**For a user choosing bounds.** `a_max` is not a harmless safety factor for C1: it is a promise that the "
@@ -569,48 +584,68 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
        << " % (x) and "
        << f2((paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C1) /
                   paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C2) - 1.0) * 100.0, "%.0f")
-       << " % (y), hardly insignificant; in acceleration terms the frequency rows show an advantage of the same order as the "
-          "amplitude rows wherever the reproduced margins are walking failures.\n";
+       << " % (y), hardly insignificant; compare the acceleration ratios with the amplitude ratios above: the "
+          "frequency rows express the same kind of advantage, compressed by the square root.\n";
   }
-  // 3. Random disturbance, Figs. 4-6; 4. sine.
+  // 3. Random disturbance, Figs. 4-6; 4. sine. Per tail and axis, with the reason of a t = 0 failure.
   for (const char* scen : {"random", "sine"}) {
+    const bool random = std::string(scen) == "random";
     std::ostringstream ev;
-    bool c1_all = true, c2_claim = true;
+    bool c1_all = true, c2_claim = true, c1_t0 = false;
+    int tails_run = 0, c1_walks = 0, c2_as_claimed = 0;
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
       const ScenarioRunResult* r = find_scenario(s, tail, scen);
       if (!r) continue;
       const ControllerOutcome* o1 = find_outcome(*r, ControllerId::C1);
       const ControllerOutcome* o2 = find_outcome(*r, ControllerId::C2);
       if (!o1 || !o2) continue;
-      ev << " tail " << tail_name(tail) << ": C1 " << (o1->failed ? "fails at t = " + f2(o1->fail_time) + " s (" + gait_phase_text(c, o1->fail_time) + ")" : "feasible at every tick");
+      // Random: "stabilised the first two steps, then fell" = first failure in step 3. Sine: C2 fails.
+      const bool c2_ok = o2->failed && (!random || gait_step(c, o2->fail_time) == 3);
       c1_all = c1_all && !o1->failed;
-      if (o2->failed) {
-        const int step = gait_step(c, o2->fail_time);
-        std::string axes;
-        for (Axis a : o2->fail_axes) axes += std::string(axes.empty() ? "" : " and ") + axis_name(a);
-        ev << ", C2 fails at t = " << f2(o2->fail_time) << " s (" << gait_phase_text(c, o2->fail_time) << ", axis "
-           << axes << ")";
-        if (std::string(scen) == "random") {
-          c2_claim = c2_claim && step == 3;
-          if (const AxisRunResult* ay = find_axis_run(*r, ControllerId::C2, Axis::Y); ay && !ay->ticks.empty())
-            ev << "; continued on the fallback, C2's y COM ends at " << f2(ay->ticks.back().com * 1000, "%.0f")
-               << " mm (" << (ay->ticks.back().com < 0 ? "right" : "left") << " of the walking line)";
+      c2_claim = c2_claim && c2_ok;
+      ++tails_run;
+      c1_walks += o1->failed ? 0 : 1;
+      c2_as_claimed += c2_ok ? 1 : 0;
+      ev << " tail " << tail_name(tail) << ":";
+      for (ControllerId id : {ControllerId::C1, ControllerId::C2})
+        for (Axis axis : {Axis::X, Axis::Y}) {
+          const AxisRunResult* a = find_axis_run(*r, id, axis);
+          if (!a) continue;
+          ev << " " << ctrl_label(id) << " " << axis_name(axis) << " ";
+          if (!a->failed) {
+            ev << "feasible at every tick;";
+            continue;
+          }
+          ev << "fails at t = " << f2(a->fail_time) << " s (" << gait_phase_text(c, a->fail_time) << ")";
+          const InitialLimit* lim = find_limit(s, axis, tail);
+          const bool above_limit =
+              id == ControllerId::C1 && a->fail_tick == 0 && lim && lim->limit && a->bounds.a_max > *lim->limit;
+          c1_t0 = c1_t0 || above_limit;
+          if (above_limit)
+            ev << ": its bound a_max = " << g3(a->bounds.a_max) << " m/s^2 is above the t = 0 limit A* = "
+               << f2(*lim->limit, "%.4f") << " m/s^2, so C1 cannot start";
+          if (random && id == ControllerId::C2 && axis == Axis::Y && !a->ticks.empty())
+            ev << "; continued on the fallback its y COM ends at " << f2(a->ticks.back().com * 1000, "%.0f") << " mm ("
+               << (a->ticks.back().com < 0 ? "right" : "left") << " of the walking line)";
+          ev << ";";
         }
-      } else {
-        ev << ", C2 feasible at every tick";
-        c2_claim = false;
-      }
-      ev << ";";
     }
-    if (std::string(scen) == "random")
+    if (random)
       md << "3. **\"Under the random disturbance C1 kept walking while C2 stabilised only the first two steps and then "
             "fell rightward\"** (Figs. 5-6). Verdict: **"
-         << (c1_all && c2_claim ? "holds" : (c1_all ? "holds for C1; C2's failure is not at step 3" : "does not hold"))
-         << "** (\"after two steps\" read as a first infeasible tick in step 3). Evidence:" << ev.str()
+         << (c1_all && c2_claim ? "holds" : "does not hold") << "**: C1 keeps walking in " << c1_walks << " of "
+         << tails_run << " tails, C2 first fails in step 3 (\"after two steps\") in " << c2_as_claimed << " of "
+         << tails_run << ". Evidence:" << ev.str()
+         << (c1_t0 ? " With the paper's random bounds C1 is infeasible from its first tick; the t = 0 section above is "
+                     "why, and it means the paper's random run cannot have used these bounds with this initial stance."
+                   : "")
          << " Figures: Fig. 6 below.\n";
     else
-      md << "4. **\"Under the sinusoidal disturbance C1 handled the gait while C2 failed\"** (Fig. 6). Verdict: **"
-         << (c1_all && c2_claim ? "holds" : "does not hold as stated") << "**. Evidence:" << ev.str() << "\n";
+      md << "4. **\"Under the sinusoidal disturbance C1 handled the gait while C2 failed with a divergent ZMP\"** "
+            "(Fig. 6). Verdict: **"
+         << (c1_all && c2_claim ? "holds" : "does not hold") << "**: C1 keeps walking in " << c1_walks << " of "
+         << tails_run << " tails, C2 fails in " << c2_as_claimed << " of " << tails_run
+         << ". Evidence:" << ev.str() << "\n";
   }
   md << "\n";
 }

@@ -71,11 +71,18 @@ SensitivityRun run_sensitivity(const SimConfig& base, const SensitivityOptions& 
   SensitivityRun run;
   run.steps = base.margins.paper_steps;
   run.workers = o.workers > 0 ? o.workers : base.margins.workers;
+  // The config's own T_init and offset join the grids, so that the baseline and the
+  // one-choice-at-a-time ranges exist.
+  std::vector<double> t_inits = o.t_init, offsets = o.offsets;
+  for (auto [grid, v] : {std::pair{&t_inits, base.gait.T_init}, std::pair{&offsets, base.scenario.margin.start}}) {
+    if (std::none_of(grid->begin(), grid->end(), [&](double g) { return same(g, v); })) grid->push_back(v);
+    std::sort(grid->begin(), grid->end());
+  }
   std::vector<SensitivityVariant> variants;
   for (TailMode tail : o.tails)
     for (InitRegion region : o.regions)
-      for (double t_init : o.t_init)
-        for (double offset : o.offsets) variants.push_back({t_init, region, tail, offset});
+      for (double t_init : t_inits)
+        for (double offset : offsets) variants.push_back({t_init, region, tail, offset});
   run.variants = static_cast<int>(variants.size());
   const int per = static_cast<int>(std::size(kSearches));
   const int total = run.variants * per;
@@ -98,7 +105,7 @@ SensitivityRun run_sensitivity(const SimConfig& base, const SensitivityOptions& 
                  "sensitivity: %d variants (T_init %zu x init_region %zu x tail %zu x start offset %zu) x %d searches "
                  "= %d margin searches, protocol paper (steps = %d), %d workers\n"
                  "sensitivity: estimated cost ~%.0f s (the baseline variant took %.1f s; scaled by run length)\n",
-                 run.variants, o.t_init.size(), o.regions.size(), o.tails.size(), o.offsets.size(), per, total,
+                 run.variants, t_inits.size(), o.regions.size(), o.tails.size(), offsets.size(), per, total,
                  run.steps, run.workers, run.estimated_seconds, ref_seconds);
     std::fflush(progress);
   }
@@ -270,8 +277,41 @@ std::string sensitivity_markdown(const SensitivityRun& run, double baseline_t_in
          << (tail == TailMode::Hold ? (inside ? "yes" : "**no**") : "") << " |\n";
     }
   }
-  md << "\nThe paper's value lies inside the reachable range for " << reachable << " of " << cells
-     << " cells.\n\n![sensitivity](" << figure << ")\n\n";
+  md << "\nThe paper's value lies inside the range for " << reachable << " of " << cells << " cells.\n\n";
+  // Which single choice moves each cell most, from the baseline (hull, offset 0, tail hold).
+  md << "Largest single-choice move of each cell from the baseline (tail hold unless the tail is the choice; "
+        "*non-monotonic* when the margin both rises and falls along the T_init grid):\n\n";
+  for (const auto& s : kSearches) {
+    Range t_only, o_only, tail, region;
+    std::vector<std::pair<double, double>> series;  // (T_init, margin)
+    for (const auto& c : run.cells) {
+      if (c.kind != s.kind || c.axis != s.axis || c.controller != s.controller) continue;
+      const bool hull = c.variant.region == InitRegion::Hull, hold = c.variant.tail == TailMode::Hold;
+      const bool t_base = same(c.variant.T_init, baseline_t_init), o_base = same(c.variant.offset, 0.0);
+      if (hull && hold && o_base) {
+        t_only.add(c.value());
+        series.emplace_back(c.variant.T_init, c.value());
+      }
+      if (hull && hold && t_base) o_only.add(c.value());
+      if (hull && t_base && o_base) tail.add(c.value());
+      if (hold && t_base && o_base) region.add(c.value());
+    }
+    std::sort(series.begin(), series.end());
+    bool up = false, down = false;
+    for (std::size_t i = 1; i < series.size(); ++i) {
+      up = up || series[i].second > series[i - 1].second + 1e-12;
+      down = down || series[i].second < series[i - 1].second - 1e-12;
+    }
+    const std::pair<const char*, const Range*> movers[] = {
+        {"T_init", &t_only}, {"start offset", &o_only}, {"tail", &tail}, {"init_region", &region}};
+    const auto* best = &movers[0];
+    for (const auto& m : movers)
+      if (m.second->count > 0 && m.second->hi - m.second->lo > best->second->hi - best->second->lo) best = &m;
+    md << "- " << to_string(s.kind) << " " << axis_name(s.axis) << " " << to_string(s.controller) << ": "
+       << best->first << " (" << best->second->text() << "); T_init alone " << t_only.text()
+       << (up && down ? ", non-monotonic" : "") << ", offset alone " << o_only.text() << ".\n";
+  }
+  md << "\n![sensitivity](" << figure << ")\n\n";
   return md.str();
 }
 
