@@ -11,3 +11,5 @@ build/host-release/tools/sim/cmpc-sim report --config config/paper.toml --out re
 
 echo "run_study: report at $(pwd)/results/report.md (figures in results/figures/, data in results/*.csv)"
 echo "run_study: total $(( $(date +%s) - start )) s"
+[ -f results/sensitivity/sensitivity.csv ] ||
+  echo "run_study: the sensitivity study is separate: scripts/run_sensitivity.sh (prints its cost before it starts)"
