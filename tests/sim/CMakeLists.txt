@@ -18,6 +18,7 @@ cmpc_add_sim_suite(sim_undisturbed_walk_feasible test_undisturbed_walk_feasible.
 cmpc_add_sim_suite(sim_runs_are_deterministic test_runs_are_deterministic.cpp)
 cmpc_add_sim_suite(sim_initial_limit test_initial_limit.cpp)
 cmpc_add_sim_suite(sim_sensitivity test_sensitivity.cpp)
+cmpc_add_sim_suite(sim_report test_report.cpp)
 
 # The command line: a configuration error is one line naming the key, with a non-zero exit.
 if(TARGET cmpc-sim)

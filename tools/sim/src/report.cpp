@@ -372,14 +372,12 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
     return e.str();
   }
   const double tf = res.first_fail_time;
-  e << "The first failing value " << g4(*res.first_fail) << unit << " makes the QP infeasible by the closed form "
-    << "(contract section 8) at t = " << f2(tf) << " s (" << gait_phase_text(c, tf) << ")";
+  e << "A walking failure: " << g4(*res.first_fail) << unit << " first makes the QP infeasible at t = " << f2(tf)
+    << " s (" << gait_phase_text(c, tf) << ")";
   if (tf > run_end - c.T_c)
-    e << ", within the last T_c of the run, where the horizon already covers steps past the simulated ones "
-         "(the plan continues, contract section 5)";
-  e << "; the contract's failure test is this first infeasible tick, not a fall, so it is the earliest possible "
-       "verdict";
-  if (u && !u->outcome.passed) e << " (the undisturbed walk itself fails at t = " << f2(u->outcome.fail_time) << " s)";
+    e << ", within the last T_c of the run, whose horizon covers steps past the simulated ones (the plan continues, "
+         "contract section 5)";
+  if (u && !u->outcome.passed) e << "; the undisturbed walk itself fails at t = " << f2(u->outcome.fail_time) << " s";
   e << ".";
   return e.str();
 }
@@ -403,7 +401,13 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
             md << " " << cell_value(find_margin(s, protocol, tail, kind, axis, ctrl)) << " |";
         md << "\n";
       }
-  md << "\n### Every difference, cell by cell\n\n";
+  md << "\n### Every difference, cell by cell\n\n"
+        "Common to every walking failure below: the contract's failure test is the first tick whose QP is "
+        "infeasible by the closed form (section 8), the earliest possible verdict; the paper stops \"until the robot "
+        "cannot maintain the stable walking gaits\", which may come later: the test alone can only make a reproduced "
+        "margin lower than the paper's, so one above it (C2 on y) must come from the other unstated choices. The "
+        "timing of that tick within the gait is what the initial stance "
+        "(T_init) and the disturbance's phase change (sensitivity study).\n\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
