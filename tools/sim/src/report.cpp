@@ -88,6 +88,7 @@ struct Study {
   std::vector<MapCell> cells;
   std::vector<InitialLimit> limits;  // x hold, x truncated, y hold, y truncated
   std::vector<Undisturbed> undisturbed;
+  std::vector<MarginJobResult> stop_margins;  // protocol paper, tail hold, gait.plan_end = stop
   std::optional<SensitivityRun> sensitivity;
   std::string sensitivity_figure;  // relative to the report
   std::string sensitivity_csv;
@@ -229,6 +230,18 @@ void run_checks(const SimConfig& c, const ReportOptions& o, Study& s) {
           s.undisturbed.push_back(
               {protocol, tail, axis, ctrl,
                run_margin_case(margin_run_config(c, steps, tail, axis, 0.0, c.margins.amplitude_f), ctrl, axis)});
+  // The plan that stops after the simulated steps (contract section 5's alternative), Table II paper/hold.
+  SimConfig stop = c;
+  stop.gait.plan_end = PlanEnd::Stop;
+  std::vector<MarginJob> jobs;
+  for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
+    for (Axis axis : {Axis::X, Axis::Y})
+      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+        jobs.push_back(MarginJob{"paper", c.margins.paper_steps, TailMode::Hold, kind, axis, ctrl});
+  s.stop_margins.resize(jobs.size());
+  parallel_for(static_cast<int>(jobs.size()), c.margins.workers, [&](int i) {
+    s.stop_margins[static_cast<std::size_t>(i)] = run_margin_job(stop, jobs[static_cast<std::size_t>(i)]);
+  });
   s.check_s = seconds_since(t0);
 }
 
@@ -330,8 +343,6 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
   const auto& res = r.result;
   const bool amp = j.kind == MarginKind::Amplitude;
   const char* unit = amp ? " m/s^2" : " Hz";
-  const int steps = j.steps;
-  const double run_end = c.gait.T_init + steps * (c.gait.T_ss + c.gait.T_ds);
   std::ostringstream e;
   e << j.protocol << "/" << tail_name(j.tail) << ": ";
   if (res.no_failure_in_grid()) {
@@ -374,9 +385,6 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
   const double tf = res.first_fail_time;
   e << "A walking failure: " << g4(*res.first_fail) << unit << " first makes the QP infeasible at t = " << f2(tf)
     << " s (" << gait_phase_text(c, tf) << ")";
-  if (tf > run_end - c.T_c)
-    e << ", within the last T_c of the run, whose horizon covers steps past the simulated ones (the plan continues, "
-         "contract section 5)";
   if (u && !u->outcome.passed) e << "; the undisturbed walk itself fails at t = " << f2(u->outcome.fail_time) << " s";
   e << ".";
   return e.str();
@@ -389,8 +397,8 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
      << c.margins.paper_steps << ", a run of " << g3(c.gait.T_init + c.margins.paper_steps * (c.gait.T_ss + c.gait.T_ds))
      << " s) and sustained (steps = " << c.margins.sustained_steps << "). Tail hold is the contract's default, "
         "truncated the paper's literal eq. 9.\n\n";
-  md << "| cell | paper | paper / hold | paper / truncated | sustained / hold | sustained / truncated |\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| cell | paper | paper / hold | paper / truncated | sustained / hold | sustained / truncated | paper / hold, "
+        "plan stops |\n|---|---|---|---|---|---|---|\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
@@ -399,15 +407,24 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
         for (const char* protocol : {"paper", "sustained"})
           for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
             md << " " << cell_value(find_margin(s, protocol, tail, kind, axis, ctrl)) << " |";
-        md << "\n";
+        const MarginJobResult* stop = nullptr;
+        for (const auto& r : s.stop_margins)
+          if (r.job.kind == kind && r.job.axis == axis && r.job.controller == ctrl) stop = &r;
+        md << " " << cell_value(stop) << " |\n";
       }
+  const double paper_run = c.gait.T_init + c.margins.paper_steps * (c.gait.T_ss + c.gait.T_ds);
   md << "\n### Every difference, cell by cell\n\n"
         "Common to every walking failure below: the contract's failure test is the first tick whose QP is "
         "infeasible by the closed form (section 8), the earliest possible verdict; the paper stops \"until the robot "
         "cannot maintain the stable walking gaits\", which may come later: the test alone can only make a reproduced "
         "margin lower than the paper's, so one above it (C2 on y) must come from the other unstated choices. The "
         "timing of that tick within the gait is what the initial stance "
-        "(T_init) and the disturbance's phase change (sensitivity study).\n\n";
+        "(T_init) and the disturbance's phase change (sensitivity study). The plan that continues (contract section "
+        "5) matters for almost every tick: a run of the paper protocol lasts "
+     << g3(paper_run) << " s, so every tick after t = " << g3(std::max(0.0, paper_run - c.T_c))
+     << " s has a horizon of T_c = " << g3(c.T_c)
+     << " s reaching past the simulated steps. The last column measures the alternative, a plan that stops after "
+        "the simulated steps (`gait.plan_end = stop`, the two final feet's box for ever).\n\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
@@ -418,6 +435,17 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
           for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
             if (const MarginJobResult* r = find_margin(s, protocol, tail, kind, axis, ctrl))
               md << "\n  - " << explain(c, s, *r, paper);
+        for (const auto& r : s.stop_margins)
+          if (r.job.kind == kind && r.job.axis == axis && r.job.controller == ctrl && r.result.margin) {
+            const MarginJobResult* cont = find_margin(s, "paper", TailMode::Hold, kind, axis, ctrl);
+            const double v = *r.result.margin;
+            const double vc = cont && cont->result.margin ? *cont->result.margin : 0.0;
+            md << "\n  - plan that stops (paper/hold, `gait.plan_end = stop`): " << g4(v) << ", "
+               << (std::fabs(v - paper) < std::fabs(vc - paper)
+                       ? "closer to the paper than"
+                       : (std::fabs(v - paper) > std::fabs(vc - paper) ? "further from the paper than" : "as far from the paper as"))
+               << " the continuing plan's " << g4(vc) << ".";
+          }
         const std::string cv = closest_variant(s, kind, axis, ctrl, paper);
         if (!cv.empty()) md << "\n  -" << cv;
         md << "\n";
