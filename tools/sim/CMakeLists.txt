@@ -15,6 +15,7 @@ add_library(cmpc_sim_lib STATIC
   src/report.cpp
   src/run_cost.cpp
   src/scenario_runner.cpp
+  src/sensitivity.cpp
   src/sim_config.cpp
   src/surface_motion.cpp
 )

@@ -20,6 +20,7 @@
 #include "cmpc_sim/report.hpp"
 #include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_sim/sensitivity.hpp"
 #include "cmpc_sim/sim_config.hpp"
 #include "cmpc_tools/atomic_output.hpp"
 #include "cmpc_tools/output_dir.hpp"
@@ -103,7 +104,7 @@ const std::vector<std::string> kReportFiles = {"runs", "figures", "config_used.t
 
 // Every option of the command line, filled by CLI11.
 struct Cli {
-  CommonOptions run, margins, map, report;
+  CommonOptions run, margins, map, report, sens;
   std::vector<double> plan_at;
   std::string dump_qp;
   bool no_timing = false, stop_at_failure = false;
@@ -111,6 +112,9 @@ struct Cli {
   bool quiet = false;
   ReportOptions ro;
   bool no_plots = false;
+  SensitivityOptions sens_opt;
+  ReportOptions sens_plot;
+  bool sens_no_plots = false;
 };
 
 // One function per subcommand: load and check the configuration, claim --out, run, write.
@@ -185,6 +189,17 @@ int cmd_report(Cli& o, std::FILE* progress, int argc, char** argv) {
   return status;
 }
 
+// Prints its own cost estimate up front (sensitivity.cpp times one variant first).
+int cmd_sensitivity(Cli& o, std::FILE* progress) {
+  const SimConfig c = load_config(o.sens.config, o.sens.sets);
+  OutputDirClaim dir(o.sens.out, o.sens.force, {"*.csv", "*.md", "*.png"});
+  o.sens_opt.workers = o.workers;
+  o.sens_plot.out_dir = o.sens.out;
+  o.sens_plot.plots = !o.sens_no_plots;
+  const int status = write_sensitivity(c, o.sens_opt, o.sens_plot, progress);
+  dir.write_manifest();
+  return status;
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-sim: closed-loop simulation of CMPC (C1) and intrinsically stable MPC (C2) on a moving surface"};
@@ -219,6 +234,17 @@ int main(int argc, char** argv) {
   report->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
   report->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
 
+  // sensitivity: Table II over the unstated choices (tools/sim/include/cmpc_sim/sensitivity.hpp).
+  CLI::App* sens = app.add_subcommand("sensitivity", "Table II vs T_init, init_region, tail, disturbance phase");
+  add_common(sens, o.sens, "results/sensitivity");
+  sens->add_option("--t-init", o.sens_opt.t_init, "gait.T_init values, s")->capture_default_str();
+  sens->add_option("--offsets", o.sens_opt.offsets, "scenario.margin_start values, s")->capture_default_str();
+  sens->add_option("--plots-dir", o.sens_plot.plots_dir, "directory of sensitivity_figure.py (default: the source tree's)");
+  sens->add_option("--python", o.sens_plot.python, "Python with matplotlib")->capture_default_str();
+  sens->add_flag("--no-plots", o.sens_no_plots, "skip the figure");
+  sens->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
+  sens->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -230,7 +256,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (app.get_subcommands().empty()) {
-    std::cerr << "cmpc-sim: usage error: a subcommand is required: run, margins, map or report (see cmpc-sim --help)\n";
+    std::cerr << "cmpc-sim: usage error: a subcommand is required: run, margins, map, report or sensitivity (see cmpc-sim --help)\n";
     return 2;
   }
 
@@ -240,6 +266,7 @@ int main(int argc, char** argv) {
     if (margins->parsed()) return cmd_margins(o, progress);
     if (map->parsed()) return cmd_map(o, progress);
     if (report->parsed()) return cmd_report(o, progress, argc, argv);
+    if (sens->parsed()) return cmd_sensitivity(o, progress);
   } catch (const ConfigError& e) {
     std::cerr << "cmpc-sim: config error: " << e.what() << "\n";
     return 2;
