@@ -101,11 +101,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-fw: %s\n", e.what());
     return 2;
   }
-  const auto ids = cmpc::sim::selected_controllers(hc.sim);
-  if (ids.size() != 1) {
-    std::fprintf(stderr, "cmpc-fw: controller.kind: pick one controller (c1 or c2)\n");
-    return 2;
-  }
+  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
   if (!((hc.sim.N == 100 || hc.sim.N == 20) && (hc.sim.n == 1 || ids[0] == cmpc::sim::ControllerId::C2))) {
     std::fprintf(stderr, "cmpc-fw: horizon.N: cmpc-fw is built for N = 20 or 100 with n = 1 (got N = %d, n = %d)\n",
                  hc.sim.N, hc.sim.n);

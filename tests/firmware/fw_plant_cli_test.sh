@@ -19,7 +19,6 @@ for tool in "$fw" "$plant"; do
   extra=()
   [ "$tool" = "$plant" ] && extra=(--out "$dir/p")
   expect 2 "$tool" --config "$cfg" --set controller.kind=c1 "${extra[@]}"                      # no --can
-  expect 2 "$tool" --can cmpcnone0 --config "$cfg" "${extra[@]}"                               # both controllers
   expect 2 "$tool" --can cmpcnone0 --config "$dir/missing.toml" --set controller.kind=c1 "${extra[@]}"
   expect 2 "$tool" --can cmpcnone0 --config "$cfg" --set controller.kind=c1 --set firmware.overrun_limit=-1 "${extra[@]}"
   expect 2 "$tool" --can cmpcnone0 --config "$cfg" --set controller.kind=c1 --frobnicate "${extra[@]}"

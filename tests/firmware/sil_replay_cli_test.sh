@@ -44,7 +44,6 @@ expect2() {
 echo "garbage" > "$dir/bad.log"
 expect2 "$replay" "$dir/bad.log" --config "$cfg" --set controller.kind=c1 --out "$dir/x"
 expect2 "$replay" "$dir/missing.log" --config "$cfg" --set controller.kind=c1 --out "$dir/x"
-expect2 "$replay" "$dir/sil/bus.log" --config "$cfg" --out "$dir/x"
 expect2 "$sil" --config "$cfg" --set firmware.accel_sources=9 --out "$dir/x"
 expect2 "$sil" --config "$cfg" --set firmware.nonsense=1 --out "$dir/x"
 expect2 "$sil" --config "$cfg" --fault explode=5 --out "$dir/x"

@@ -9,13 +9,16 @@
 //   no fresh surface acceleration on an axis -> C1's envelope starts at [a_min, a_max] (core's
 //     surface_acc_unknown), a_k the last good value; kFaultAccelUnknown
 //   no fresh robot state -> the last setpoint is held; kFaultStateStale; after
-//     safe_after_stale_ns without one -> safe mode
-//   infeasible QP -> the formulation's fallback (core); kFaultFallback / kFaultCentreHeld
+//     safe_after_stale_ns without one -> safe mode (armed once the axis's first state arrived)
+//   infeasible QP -> the formulation's fallback (core); kFaultFallbackX/Y, kFaultCentreHeld
 //   deadline overruns -> counted; overrun_limit in a row -> safe mode
 //   bus off / down -> recover() every bus_recovery_every ticks; kFaultBusOff
 //   supervisor Disable -> setpoints stop, status frames go on
 // Safe mode commands the centre of the current support region on both axes and is left only by
 // a supervisor ResetFaults.
+// Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first tick with a robot
+// state on both axes; until then the loop holds the plan's initial ZMP. In a lock-step run the
+// state arrives at tick 0, so the origins coincide.
 #pragma once
 #include <cstdint>
 
@@ -35,8 +38,8 @@ enum FaultFlag : std::uint16_t {
   kFaultAccelExcluded = 1u << 1,    // a source was excluded this tick (stale, E2E, range, band)
   kFaultStateStale = 1u << 2,       // no fresh robot state on an axis: last setpoint held
   kFaultSafeMode = 1u << 3,         // safe mode: region centre commanded until ResetFaults
-  kFaultFallback = 1u << 4,         // an axis used the formulation's fallback
-  kFaultCentreHeld = 1u << 5,       // an axis's fallback failed too: box centre held
+  kFaultFallbackX = 1u << 4,        // the x axis used the formulation's fallback
+  kFaultFallbackY = 1u << 5,        // the y axis used the formulation's fallback
   kFaultOverrun = 1u << 6,          // the previous tick overran or periods were missed
   kFaultBusOff = 1u << 7,           // bus off or down: recovery attempted
   kFaultSendFailed = 1u << 8,       // a frame could not be sent this tick
@@ -45,7 +48,11 @@ enum FaultFlag : std::uint16_t {
   kFaultSafeByOverruns = 1u << 11,  // latched: safe mode entered for overruns
   kFaultNonFinite = 1u << 12,       // core refused a measurement: last setpoint held
   kFaultDisabled = 1u << 13,        // supervisor disabled: no setpoints
+  kFaultCentreHeld = 1u << 14,      // an axis's fallback failed too: box centre held
+  kFaultWaiting = 1u << 15,         // no robot state yet on some axis: the walk has not started
 };
+constexpr std::uint16_t kFaultFallback = kFaultFallbackX | kFaultFallbackY;
+constexpr std::uint16_t fallback_flag(int axis) { return axis == 0 ? kFaultFallbackX : kFaultFallbackY; }
 
 enum class LoopStatus : std::uint8_t {
   Ok = 0,
@@ -110,7 +117,7 @@ struct LoopCounters {
 
 // What the last tick did.
 struct TickReport {
-  std::int64_t k = 0;
+  std::int64_t k = 0;           // the controllers' tick (0 at the first robot state)
   std::int64_t release_ns = 0;
   std::int64_t compute_ns = 0;  // on the timing clock: drain, decode, fuse, both axes, encode, send
   double zmp[2] = {0.0, 0.0};   // commanded (sent when setpoint_sent)
@@ -168,6 +175,7 @@ class ControlLoop {
     safe_ = false;
     latched_ = 0;
     pending_flags_ = 0;
+    origin_ = -1;
     for (int a = 0; a < 2; ++a) {
       ctrl_[a].reset();
       last_cmd_[a] = ctrl_[a].previous_zmp();
@@ -229,6 +237,7 @@ class ControlLoop {
     double com = 0.0, com_vel = 0.0;
     std::int64_t rx_ns = 0;
     bool fresh = false;  // a usable frame since the previous tick
+    bool seen = false;   // a usable frame ever
   };
   struct AccelSlot {
     double value[2] = {0.0, 0.0};
@@ -292,6 +301,7 @@ class ControlLoop {
         s.com_vel = st.com_velocity_mps;
         s.rx_ns = f.rx_time_ns;
         s.fresh = true;
+        s.seen = true;
       } else if (proto::unpack(d, ac)) {
         if (ac.sensor < kMaxAccelSources) {
           AccelSlot& s = accel_[ac.sensor];
@@ -320,7 +330,6 @@ class ControlLoop {
     std::uint16_t flags = pending_flags_;
     pending_flags_ = 0;
     report_ = TickReport{};
-    report_.k = k;
     report_.release_ns = sched_.release_ns(k);
 
     // Bus health first: a bus-off controller gets its recovery attempts whatever else happens.
@@ -338,6 +347,11 @@ class ControlLoop {
 
     drain(now, flags);
 
+    if (origin_ < 0 && state_[0].seen && state_[1].seen) origin_ = k;
+    const bool started = origin_ >= 0;
+    if (!started) flags |= kFaultWaiting;
+    const std::int64_t kc = started ? k - origin_ : 0;  // the controllers' tick
+    report_.k = kc;
     for (int a = 0; a < 2; ++a) {
       // Fusion.
       AccelSample samples[kMaxAccelSources];
@@ -367,20 +381,20 @@ class ControlLoop {
 
       // Robot state and the controller.
       double cmd = last_cmd_[a];
-      if (!state_[a].fresh) {
+      if (!state_[a].fresh || !started) {
         flags |= kFaultStateStale;
         ++counters_.state_stale_ticks;
-        if (now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
+        if (state_[a].seen && now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
       } else if (!safe_) {
         AxisTickOutput<double> out;
-        const Status st = ctrl_[a].tick(k, m, out);
+        const Status st = ctrl_[a].tick(kc, m, out);
         if (st == Status::Ok) {
           out_[a] = out;
           report_.ran[a] = true;
           report_.outcome[a] = out.outcome;
           cmd = out.zmp;
           if (out.fallback()) {
-            flags |= kFaultFallback;
+            flags |= fallback_flag(a);
             ++counters_.fallback_ticks;
           }
           if (out.outcome == TickOutcome::CentreHeld) {
@@ -393,7 +407,7 @@ class ControlLoop {
         }
       }
       state_[a].fresh = false;
-      if (safe_) cmd = ctrl_[a].formulation().region_centre(k);
+      if (safe_) cmd = ctrl_[a].formulation().region_centre(kc);
       last_cmd_[a] = cmd;
       report_.zmp[a] = cmd;
     }
@@ -477,6 +491,7 @@ class ControlLoop {
   TickReport report_{};
   std::int64_t prev_compute_ns_ = 0;
   std::int64_t released_ = 0;
+  std::int64_t origin_ = -1;  // scheduler tick of the controllers' tick 0; -1 before any state
   std::uint64_t bus_off_ticks_ = 0;
   Status controller_status_ = Status::NotConfigured;
   std::uint16_t latched_ = 0;

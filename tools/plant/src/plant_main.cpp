@@ -2,8 +2,10 @@
 // The plant node on SocketCAN: the simulator's plant and scenario in real time (CLOCK_MONOTONIC
 // absolute periods). Each period it publishes the robot state and the accelerometers (plant.*
 // keys: several, noise, bias, dropouts), then takes the latest setpoint at the period's end and
-// integrates with it. Writes <scenario>_<controller>_<axis>.csv as cmpc-sim run does; the columns
-// only the controller knows (dcm from the true state aside) are 0 there.
+// integrates with it. Writes <scenario>_<controller>_<axis>.csv as cmpc-sim run does: zmp as
+// applied, com, com_vel, dcm and surface_acc true; feasible / fallback / outcome / iterations /
+// solve_us from the controller's latest status frame (iterations are the larger axis's, solve_us
+// the firmware's whole previous tick); the columns only the controller knows are 0.
 // Exit codes: 0 done, 1 I/O error, 2 bad option or config, 3 CAN interface missing or unusable.
 #include <CLI/CLI.hpp>
 
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_fw/control_loop.hpp"
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
 #include "cmpc_sil/host_config.hpp"
@@ -49,11 +52,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
     return 2;
   }
-  const auto ids = cmpc::sim::selected_controllers(hc.sim);
-  if (ids.size() != 1) {
-    std::fprintf(stderr, "cmpc-plant: controller.kind: name the controller on the bus (c1 or c2)\n");
-    return 2;
-  }
+  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
   if (!(duration >= 0.0)) {
     std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");
     return 2;
@@ -100,6 +99,17 @@ int main(int argc, char** argv) {
       r.com_vel = measured[a].com_vel;
       r.dcm = measured[a].com + measured[a].com_vel / omega;
       r.surface_acc = plant.surface_acc(a, t);
+      // What the status frame tells: fallback per axis, centre held for either.
+      const std::uint16_t fl = plant.has_status() ? plant.status().fault_flags : 0;
+      r.fallback = !plant.has_status() || (fl & cmpc::fw::fallback_flag(a)) != 0 ||
+                   plant.status().mode == cmpc::proto::ControllerMode::Faulted;
+      r.feasible = !r.fallback;
+      r.closed_form_feasible = r.feasible;
+      r.outcome = (fl & cmpc::fw::kFaultCentreHeld) ? cmpc::TickOutcome::CentreHeld
+                  : r.fallback                      ? cmpc::TickOutcome::InfeasibleFallback
+                                                    : cmpc::TickOutcome::HardSolved;
+      r.iterations = plant.has_status() ? static_cast<int>(plant.status().iterations) : 0;
+      r.solve_us = plant.has_status() ? static_cast<double>(plant.status().solve_time_us) : 0.0;
       runs[static_cast<std::size_t>(a)].ticks.push_back(r);
     }
     plant.advance(k);

@@ -40,11 +40,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
     return 2;
   }
-  const auto ids = cmpc::sim::selected_controllers(hc.sim);
-  if (ids.size() != 1) {
-    std::fprintf(stderr, "cmpc-replay: controller.kind: pick one controller (c1 or c2), the log has one\n");
-    return 2;
-  }
+  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
   try {
     const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log);
     std::filesystem::create_directories(out);

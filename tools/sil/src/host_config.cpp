@@ -37,6 +37,10 @@ double nonneg(const std::string& key, double d) {
 
 }  // namespace
 
+sim::ControllerId firmware_controller(const sim::SimConfig& c) {
+  return c.controller == sim::ControllerChoice::C2 ? sim::ControllerId::C2 : sim::ControllerId::C1;
+}
+
 HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets) {
   std::vector<std::string> sim_sets;
   std::vector<std::pair<std::string, std::string>> own;

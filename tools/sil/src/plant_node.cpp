@@ -79,7 +79,11 @@ bool PlantNode::consume(std::int64_t now_ns) {
       continue;
     }
     proto::ZmpSetpointMsg sp;
-    if (proto::unpack(d, sp)) {
+    proto::ControllerStatusMsg st;
+    if (proto::unpack(d, st)) {
+      status_ = st;
+      has_status_ = true;
+    } else if (proto::unpack(d, sp)) {
       zmp_[0] = sp.x_m;
       zmp_[1] = sp.y_m;
       ++counters_.setpoints;

@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -84,12 +83,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (cmpc::sim::ControllerId id : cmpc::sim::selected_controllers(hc.sim)) {
-      cmpc::sil::SilOptions oi = o;
-      if (cmpc::sim::selected_controllers(hc.sim).size() > 1) oi.out_dir = out;  // names carry the controller
-      const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, oi);
-      if (cmpc::sim::selected_controllers(hc.sim).size() > 1)
-        std::filesystem::rename(out + "/bus.log", out + "/bus_" + cmpc::sim::to_string(id) + ".log");
+    {
+      const cmpc::sim::ControllerId id = cmpc::sil::firmware_controller(hc.sim);
+      const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, o);
       std::uint64_t injected = 0;
       for (std::uint64_t n : r.bus.faults) injected += n;
       std::uint64_t corrupted = 0, repeated = 0, lost = 0, stale = 0;

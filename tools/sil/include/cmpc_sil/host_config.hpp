@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cmpc_fw/control_loop.hpp"
+#include "cmpc_sim/closed_loop.hpp"
 #include "cmpc_sim/sim_config.hpp"
 
 namespace cmpc::sil {
@@ -29,6 +30,10 @@ struct HostConfig {
 // Keys: firmware.accel_sources (1..4), firmware.fusion_band (m/s^2), firmware.accel_limit,
 // firmware.safe_after_stale_ms, firmware.overrun_limit, firmware.budget_us, firmware.base_id,
 // firmware.start_enabled; plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed.
+// The one controller the firmware runs: C2 for controller.kind = "c2", else C1 (the flight
+// controller; "both", the simulator's default, compares the two and means C1 here).
+sim::ControllerId firmware_controller(const sim::SimConfig& c);
+
 HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets);
 std::string host_keys_help();
 

@@ -41,6 +41,9 @@ class PlantNode {
   double applied_zmp(int axis) const { return zmp_[axis & 1]; }
   double dt() const { return dt_; }
   const PlantCounters& counters() const { return counters_; }
+  // The latest ControllerStatus frame (has_status false before the first).
+  bool has_status() const { return has_status_; }
+  const proto::ControllerStatusMsg& status() const { return status_; }
   // Sends one supervisor command (the plant node doubles as the supervisor in host runs).
   bool send_supervisor(proto::SupervisorCommand c);
 
@@ -59,6 +62,8 @@ class PlantNode {
   proto::SenderCounters tx_{};
   proto::ProtocolReceiver rx_;
   PlantCounters counters_{};
+  proto::ControllerStatusMsg status_{};
+  bool has_status_ = false;
 };
 
 }  // namespace cmpc::sil
