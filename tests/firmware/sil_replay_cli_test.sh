@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 "$sil" --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/sil" --no-timing > "$dir/sil.txt" \
   || fail "cmpc-sil exit code $?"
-grep -Eq '^c1: 130 ticks; tick compute median [0-9.]+ us, p99 [0-9.]+ us, max [0-9.]+ us; iteration-cap hits 0$' "$dir/sil.txt" \
+grep -Eq '^c1: 130 ticks; tick compute \(cpu\) median [0-9.]+ us, p99 [0-9.]+ us, max [0-9.]+ us; iteration-cap hits 0$' "$dir/sil.txt" \
   || fail "summary: $(cat "$dir/sil.txt")"
 "$simtool" run --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/sim" --no-timing > /dev/null \
   || fail "cmpc-sim"

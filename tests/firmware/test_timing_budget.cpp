@@ -5,11 +5,10 @@
 // run; even so, a loaded 2-core CI machine showed a single 3.7 ms tick (cache and TLB refills
 // after the other processes ran count as our CPU time), which is why the max gets the period and
 // not the 10 %. Sanitizer builds (no NDEBUG) are 10-30x slower by design: p99 gets the period.
-#include <time.h>
-
 #include <cstdio>
 #include <string>
 
+#include "cmpc_sil/host_clock.hpp"
 #include "fw_test_support.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -17,16 +16,6 @@
 #include <CppUTest/MemoryLeakWarningPlugin.h>
 
 namespace {
-
-class ThreadCpuClock final : public cmpc::hal::MonotonicClock {
- public:
-  std::int64_t now_ns() const override {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-  }
-  bool sleep_until(std::int64_t) override { return true; }
-};
 
 #ifdef NDEBUG
 constexpr double kBudgetFraction = 0.10;  // p99
@@ -38,7 +27,7 @@ constexpr double kMaxFraction = 3.0;
 
 void check_budget(const std::string& scenario, cmpc::sim::ControllerId id) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=" + scenario});
-  ThreadCpuClock cpu;
+  cmpc::sil::ThreadCpuClock cpu;
   cmpc::sil::SilOptions o;
   o.timing_clock = &cpu;
   o.keep_reports = false;

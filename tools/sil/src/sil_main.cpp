@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_sil/host_clock.hpp"
 #include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   std::string config, out;
   std::vector<std::string> sets, faults;
   std::uint64_t seed = 1;
-  bool no_timing = false, help_config = false;
+  bool no_timing = false, help_config = false, wall = false;
   app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
   app.add_option("--set", sets, "section.key=value (also firmware.* and plant.*, see --help-config)");
   app.add_option("--out", out, "output directory: <scenario>_<controller>_<axis>.csv and bus.log");
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
                                     "duplicate, sender_stopped, bus_off), repeatable");
   app.add_option("--fault-seed", seed, "seed of the fault stream");
   app.add_flag("--no-timing", no_timing, "write solve_us as 0");
+  app.add_flag("--wall-time", wall, "measure tick compute on steady_clock (default: the thread's CPU time)");
   app.add_flag("--help-config", help_config, "list the firmware.* and plant.* keys");
   try {
     app.parse(argc, argv);
@@ -74,6 +76,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   o.timing = !no_timing;
+  cmpc::sil::ThreadCpuClock cpu_clock;
+  if (!wall) o.timing_clock = &cpu_clock;
   o.out_dir = out;
   cmpc::sil::HostConfig hc;
   try {
@@ -88,29 +92,43 @@ int main(int argc, char** argv) {
       const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, o);
       std::uint64_t injected = 0;
       for (std::uint64_t n : r.bus.faults) injected += n;
+      // Stale events of the inputs the loop uses (the others are never sent to it).
       std::uint64_t corrupted = 0, repeated = 0, lost = 0, stale = 0;
-      for (const auto& e : r.fw_e2e) {
+      for (std::size_t m = 0; m < cmpc::proto::kMessageCount; ++m) {
+        const auto& e = r.fw_e2e[m];
         corrupted += e.corrupted;
         repeated += e.repeated;
         lost += e.lost;
-        stale += e.stale_events;
+        const bool input = m == cmpc::proto::index(cmpc::proto::Message::RobotStateX) ||
+                           m == cmpc::proto::index(cmpc::proto::Message::RobotStateY) ||
+                           (m >= cmpc::proto::index(cmpc::proto::Message::SurfaceAccel0) &&
+                            m < cmpc::proto::index(cmpc::proto::Message::SurfaceAccel0) + hc.loop.accel_sources);
+        if (input) stale += e.stale_events;
       }
-      std::printf("%s: %lld ticks; tick compute median %.1f us, p99 %.1f us, max %.1f us; iteration-cap hits %llu\n",
-                  cmpc::sim::to_string(id), static_cast<long long>(r.ticks), static_cast<double>(r.compute_median_ns) / 1000.0,
-                  static_cast<double>(r.compute_p99_ns) / 1000.0, static_cast<double>(r.compute_max_ns) / 1000.0,
-                  static_cast<unsigned long long>(r.iteration_cap_hits));
-      std::printf("%s: faults injected %llu (", cmpc::sim::to_string(id), static_cast<unsigned long long>(injected));
-      for (std::size_t k = 0; k < cmpc::hal::kFaultKindCount; ++k)
-        std::printf("%s%s %llu", k ? ", " : "", cmpc::hal::to_string(static_cast<cmpc::hal::FaultKind>(k)),
-                    static_cast<unsigned long long>(r.bus.faults[k]));
-      std::printf("); detected: corrupted %llu, repeated %llu, lost %llu, stale events %llu, stale-state ticks %llu, "
-                  "accel-unknown ticks %llu, bus-off ticks %llu, safe-mode entries %llu\n",
-                  static_cast<unsigned long long>(corrupted), static_cast<unsigned long long>(repeated),
-                  static_cast<unsigned long long>(lost), static_cast<unsigned long long>(stale),
-                  static_cast<unsigned long long>(r.loop.state_stale_ticks),
+      std::printf("%s: %lld ticks; tick compute (%s) median %.1f us, p99 %.1f us, max %.1f us; iteration-cap hits %llu\n",
+                  cmpc::sim::to_string(id), static_cast<long long>(r.ticks), wall ? "wall" : "cpu",
+                  static_cast<double>(r.compute_median_ns) / 1000.0, static_cast<double>(r.compute_p99_ns) / 1000.0,
+                  static_cast<double>(r.compute_max_ns) / 1000.0, static_cast<unsigned long long>(r.iteration_cap_hits));
+      for (int node = 1; node >= 0; --node) {
+        std::printf("%s: faults injected on %s frames:", cmpc::sim::to_string(id), node == 1 ? "plant" : "firmware");
+        for (std::size_t k = 0; k < cmpc::hal::kFaultKindCount; ++k)
+          std::printf("%s %s %llu", k ? "," : "", cmpc::hal::to_string(static_cast<cmpc::hal::FaultKind>(k)),
+                      static_cast<unsigned long long>(r.faults_by_sender[node][k]));
+        std::printf("\n");
+      }
+      std::printf("%s: detected by the firmware: corrupted %llu, repeated %llu, lost %llu, stale events %llu, "
+                  "stale-state ticks %llu, accel-unknown ticks %llu, accel excluded %llu, bus-off ticks %llu, "
+                  "overruns %llu, safe-mode entries %llu; by the plant node: rejected %llu (of %llu injected in all)\n",
+                  cmpc::sim::to_string(id), static_cast<unsigned long long>(corrupted),
+                  static_cast<unsigned long long>(repeated), static_cast<unsigned long long>(lost),
+                  static_cast<unsigned long long>(stale), static_cast<unsigned long long>(r.loop.state_stale_ticks),
                   static_cast<unsigned long long>(r.loop.accel_unknown_ticks),
+                  static_cast<unsigned long long>(r.fusion[0].excluded_band + r.fusion[0].excluded_e2e +
+                                                  r.fusion[0].excluded_stale + r.fusion[0].excluded_range),
                   static_cast<unsigned long long>(r.loop.bus_off_ticks),
-                  static_cast<unsigned long long>(r.loop.safe_mode_entries));
+                  static_cast<unsigned long long>(r.schedule.overruns),
+                  static_cast<unsigned long long>(r.loop.safe_mode_entries),
+                  static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
       for (const auto& a : r.runs)
         std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis),
                     a.failed ? ("first infeasible tick " + std::to_string(a.fail_tick)).c_str() : "feasible at every tick");

@@ -139,6 +139,10 @@ SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& 
   for (std::size_t m = 0; m < proto::kMessageCount; ++m)
     res.fw_e2e[m] = loop->receiver().monitor(static_cast<proto::Message>(m)).counters();
   res.faults_logged = bus->fault_count();
+  for (std::size_t i = 0; i < bus->fault_count(); ++i) {
+    const hal::FaultEvent& e = bus->fault_log()[i];
+    if (e.node < 2) ++res.faults_by_sender[e.node][static_cast<std::size_t>(e.kind)];
+  }
   res.compute_median_ns = loop->compute().quantile_ns(0.5);
   res.compute_p99_ns = loop->compute().quantile_ns(0.99);
   res.compute_max_ns = loop->compute().max_ns();

@@ -49,6 +49,8 @@ struct SilResult {
   hal::CanBusStats fw_bus{}, plant_bus{};
   std::array<proto::E2eCounters, proto::kMessageCount> fw_e2e{};
   std::uint64_t faults_logged = 0;
+  // Injected faults by sender (0 firmware, 1 plant node) and FaultKind, from the bus's fault log.
+  std::uint64_t faults_by_sender[2][hal::kFaultKindCount] = {};
   std::uint16_t flags_seen = 0;  // OR over every tick
   std::int64_t ticks = 0;
   std::int64_t compute_median_ns = 0, compute_p99_ns = 0, compute_max_ns = 0;
