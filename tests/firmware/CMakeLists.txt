@@ -32,3 +32,20 @@ if(TARGET cmpc-fw AND TARGET cmpc-plant)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_plant_cli_test.sh $<TARGET_FILE:cmpc-fw>
                    $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
+
+# The loop core for bare metal, when the cross compiler is installed (scripts/setup.sh lists it).
+find_program(CMPC_ARM_NONE_EABI_GXX arm-none-eabi-g++)
+if(CMPC_ARM_NONE_EABI_GXX)
+  set(fw_bm_flags -std=c++17 -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16 -O2 -fno-exceptions -fno-rtti
+      -DEIGEN_NO_MALLOC -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror
+      -I${PROJECT_SOURCE_DIR}/firmware/include -I${PROJECT_SOURCE_DIR}/core/include -I${PROJECT_SOURCE_DIR}/hal/include
+      -I${PROJECT_SOURCE_DIR}/hal/protocol/include -isystem ${EIGEN3_INCLUDE_DIR})
+  add_test(NAME firmware_loop_compiles_for_cortex_m7
+           COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
+                   ${CMPC_ARM_NONE_EABI_GXX} ${fw_bm_flags} -c ${CMAKE_CURRENT_SOURCE_DIR}/baremetal_instantiation.cpp
+                   -o fw_loop_cortex_m7.o)
+  add_test(NAME firmware_fusion_compiles_for_cortex_m7
+           COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
+                   ${CMPC_ARM_NONE_EABI_GXX} ${fw_bm_flags} -c ${PROJECT_SOURCE_DIR}/firmware/src/fusion.cpp
+                   -o fw_fusion_cortex_m7.o)
+endif()

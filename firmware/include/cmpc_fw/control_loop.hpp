@@ -130,10 +130,54 @@ struct TickReport {
   bool setpoint_sent = false;
 };
 
+namespace detail {
+// The loop's settings are double (the wire and the config are); a float controller (a board with
+// a single-precision FPU) gets them converted once, at configure().
+template <typename T>
+AxisControllerParams<T> cast(const AxisControllerParams<double>& p) {
+  AxisControllerParams<T> q;
+  q.model.g = static_cast<T>(p.model.g);
+  q.model.l = static_cast<T>(p.model.l);
+  q.horizon_time = static_cast<T>(p.horizon_time);
+  q.tail = p.tail;
+  q.w_prev = static_cast<T>(p.w_prev);
+  q.bounds.a_min = static_cast<T>(p.bounds.a_min);
+  q.bounds.a_max = static_cast<T>(p.bounds.a_max);
+  q.bounds.j_min = static_cast<T>(p.bounds.j_min);
+  q.bounds.j_max = static_cast<T>(p.bounds.j_max);
+  q.rho_scale = static_cast<T>(p.rho_scale);
+  return q;
+}
+template <typename T>
+GaitParams<T> cast(const GaitParams<double>& g) {
+  GaitParams<T> h;
+  h.s_x = static_cast<T>(g.s_x);
+  h.s_y = static_cast<T>(g.s_y);
+  h.d_x = static_cast<T>(g.d_x);
+  h.d_y = static_cast<T>(g.d_y);
+  h.steps = g.steps;
+  h.T_ss = static_cast<T>(g.T_ss);
+  h.T_ds = static_cast<T>(g.T_ds);
+  h.T_init = static_cast<T>(g.T_init);
+  h.init_region = g.init_region;
+  h.plan_end = g.plan_end;
+  h.first = g.first;
+  return h;
+}
+template <typename T>
+SolverSettings<T> cast(const SolverSettings<double>& s) {
+  SolverSettings<T> t;
+  t.max_iterations = s.max_iterations;
+  t.feasibility_tol = static_cast<T>(s.feasibility_tol);
+  return t;
+}
+}  // namespace detail
+
 template <typename Controller>
 class ControlLoop {
  public:
   static constexpr int kHorizon = Controller::kHorizon;
+  using Scalar = typename Controller::Scalar;  // the controller's (double or float)
 
   // `clock` schedules the ticks; `timing` measures compute (the same clock on a board; a real
   // clock when `clock` is a fake one in lock-step runs). Both must outlive the loop.
@@ -154,7 +198,10 @@ class ControlLoop {
     const double err = period_ns - static_cast<double>(rounded);
     if (err > 1e-3 || err < -1e-3) return LoopStatus::BadPeriod;
     for (int a = 0; a < 2; ++a) {
-      controller_status_ = ctrl_[a].configure(s.axis[a], s.gait, a == 0 ? Axis::X : Axis::Y, s.solver);
+      // A float controller's feasibility tolerance comes from the settings as given: set it for
+      // float (about 1e-6 m), the double default would ask for what float cannot resolve.
+      controller_status_ = ctrl_[a].configure(detail::cast<Scalar>(s.axis[a]), detail::cast<Scalar>(s.gait),
+                                              a == 0 ? Axis::X : Axis::Y, detail::cast<Scalar>(s.solver));
       if (controller_status_ != Status::Ok) return LoopStatus::ControllerRefused;
     }
     if (!sched_.configure(rounded, s.budget_ns)) return LoopStatus::BadPeriod;
@@ -178,7 +225,7 @@ class ControlLoop {
     origin_ = -1;
     for (int a = 0; a < 2; ++a) {
       ctrl_[a].reset();
-      last_cmd_[a] = ctrl_[a].previous_zmp();
+      last_cmd_[a] = static_cast<double>(ctrl_[a].previous_zmp());
       last_acc_[a] = 0.0;
       state_[a] = StateSlot{};
       state_[a].rx_ns = t0_ns;
@@ -226,7 +273,7 @@ class ControlLoop {
   const ComputeStats& compute() const { return compute_; }
   const proto::ProtocolReceiver& receiver() const { return rx_; }
   const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
-  const AxisTickOutput<double>& output(int axis) const { return out_[axis & 1]; }
+  const AxisTickOutput<Scalar>& output(int axis) const { return out_[axis & 1]; }
   std::int64_t period_ns() const { return sched_.period_ns(); }
   bool safe_mode() const { return safe_; }
   bool enabled() const { return enabled_; }
@@ -386,13 +433,18 @@ class ControlLoop {
         ++counters_.state_stale_ticks;
         if (state_[a].seen && now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
       } else if (!safe_) {
-        AxisTickOutput<double> out;
-        const Status st = ctrl_[a].tick(kc, m, out);
+        AxisTickOutput<Scalar> out;
+        AxisMeasurement<Scalar> ms;
+        ms.com = static_cast<Scalar>(m.com);
+        ms.com_vel = static_cast<Scalar>(m.com_vel);
+        ms.surface_acc = static_cast<Scalar>(m.surface_acc);
+        ms.surface_acc_unknown = m.surface_acc_unknown;
+        const Status st = ctrl_[a].tick(kc, ms, out);
         if (st == Status::Ok) {
           out_[a] = out;
           report_.ran[a] = true;
           report_.outcome[a] = out.outcome;
-          cmd = out.zmp;
+          cmd = static_cast<double>(out.zmp);
           if (out.fallback()) {
             flags |= fallback_flag(a);
             ++counters_.fallback_ticks;
@@ -407,7 +459,7 @@ class ControlLoop {
         }
       }
       state_[a].fresh = false;
-      if (safe_) cmd = ctrl_[a].formulation().region_centre(kc);
+      if (safe_) cmd = static_cast<double>(ctrl_[a].formulation().region_centre(kc));
       last_cmd_[a] = cmd;
       report_.zmp[a] = cmd;
     }
@@ -477,7 +529,7 @@ class ControlLoop {
   const hal::MonotonicClock& timing_;
   LoopSettings settings_{};
   Controller ctrl_[2]{};
-  AxisTickOutput<double> out_[2]{};
+  AxisTickOutput<Scalar> out_[2]{};
   proto::ProtocolReceiver rx_{};
   proto::SenderCounters tx_{};
   FixedRateScheduler sched_{};
