@@ -25,7 +25,7 @@ done
 
 out=$("$replay" "$dir/sil/bus.log" --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/rep") \
   || fail "replay exit code $?: $out"
-echo "$out" | grep -Eq '^130 setpoints replayed, 130 in the log, 130 compared: largest difference 0 m' || fail "replay: $out"
+echo "$out" | grep -Eq '^130 setpoints replayed, 130 in the log, 130 compared, 0 unmatched: largest difference 0 m' || fail "replay: $out"
 [ "$(wc -l < "$dir/rep/setpoints.csv")" = 131 ] || fail "setpoints.csv rows"
 
 # Another controller (w_prev) replays to other setpoints: reported, exit 1.

@@ -1,6 +1,7 @@
 // cmpc-replay of a cmpc-sil log reproduces the loop's setpoints exactly: the log written by the
 // lock-step run, read back and fed through a fresh loop on a fake clock, gives the same setpoint
-// frames bit for bit, in the same order, also with bus faults and supervisor commands in the log.
+// frames bit for bit, also with bus faults (drops, corruptions, duplicates, reorders) and
+// supervisor commands in the log.
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -26,6 +27,8 @@ void check(const std::string& scenario, cmpc::sim::ControllerId id, bool faults)
     o.faults.seed = 3;
     o.faults.rate(cmpc::hal::FaultKind::Drop) = 30000;
     o.faults.rate(cmpc::hal::FaultKind::Corrupt) = 30000;
+    o.faults.rate(cmpc::hal::FaultKind::Duplicate) = 30000;
+    o.faults.rate(cmpc::hal::FaultKind::Reorder) = 30000;
     o.faults.min_gap_frames = 5;
     cmpc::sil::SilEvent e;
     e.k = 50;
@@ -44,19 +47,11 @@ void check(const std::string& scenario, cmpc::sim::ControllerId id, bool faults)
   // Setpoints lost on the bus are missing from the log; without faults every one is there.
   if (!faults) CHECK_EQUAL(sil.loop.setpoints_sent, r.logged.size());
   CHECK_EQUAL(sil.loop.setpoints_sent, r.replayed.size());
-  // The log holds what reached the bus, so compare by tick.
-  std::size_t matched = 0;
-  std::size_t j = 0;
-  for (const auto& l : r.logged) {
-    while (j < r.replayed.size() && r.replayed[j].k < l.k) ++j;
-    if (j == r.replayed.size()) break;
-    LONGS_EQUAL(l.k, r.replayed[j].k);
-    DOUBLES_EQUAL(l.x, r.replayed[j].x, 0.0);
-    DOUBLES_EQUAL(l.y, r.replayed[j].y, 0.0);
-    ++matched;
-  }
-  CHECK_EQUAL(r.logged.size(), matched);
-  if (!faults) DOUBLES_EQUAL(0.0, r.max_difference, 0.0);
+  // Every setpoint in the log (what reached the bus, duplicates and late ones included) is one the
+  // replay sent, to the bit.
+  CHECK_EQUAL(0u, r.unmatched);
+  CHECK_EQUAL(r.logged.size(), r.compared);
+  DOUBLES_EQUAL(0.0, r.max_difference, 0.0);
 }
 
 }  // namespace

@@ -55,11 +55,12 @@ int main(int argc, char** argv) {
                   static_cast<long long>(r.ticks));
       return 0;
     }
-    std::printf("%zu setpoints replayed, %zu in the log, %zu compared: largest difference %.3g m (tolerance %.3g m)\n",
-                r.replayed.size(), r.logged.size(), r.compared, r.max_difference, tolerance);
-    if (r.logged.size() != r.replayed.size() || r.max_difference > tolerance) {
-      std::fprintf(stderr, "cmpc-replay: setpoints differ from the log's (%zu vs %zu setpoints, largest difference %.3g m)\n",
-                   r.replayed.size(), r.logged.size(), r.max_difference);
+    std::printf("%zu setpoints replayed, %zu in the log, %zu compared, %zu unmatched: largest difference %.3g m "
+                "(tolerance %.3g m)\n",
+                r.replayed.size(), r.logged.size(), r.compared, r.unmatched, r.max_difference, tolerance);
+    if (r.unmatched > 0 || r.max_difference > tolerance) {
+      std::fprintf(stderr, "cmpc-replay: setpoints differ from the log's (%zu of %zu unmatched, largest difference %.3g m)\n",
+                   r.unmatched, r.logged.size(), r.max_difference);
       return 1;
     }
   } catch (const std::exception& e) {

@@ -41,12 +41,13 @@ class LogBus final : public hal::CanBus {
   hal::CanBusStats stats_{};
 };
 
-bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, double& x, double& y) {
+bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, ReplaySetpoint& s) {
   proto::DecodedFrame d;
   proto::ZmpSetpointMsg sp;
   if (proto::decode(pc, f, d) != proto::DecodeStatus::Ok || !proto::unpack(d, sp)) return false;
-  x = sp.x_m;
-  y = sp.y_m;
+  s.x = sp.x_m;
+  s.y = sp.y_m;
+  s.counter = d.counter;
   return true;
 }
 
@@ -62,14 +63,16 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
   clock.set(t0);
   loop->start_at(t0);
   ReplayResult r;
+  std::int64_t origin_tick = -1;  // scheduler tick of the controllers' tick 0
   const std::int64_t end = log.back().rx_time_ns;
   for (std::int64_t k = 0; t0 + k * period <= end; ++k) {
     clock.set(t0 + k * period);
     bus.sent().clear();
     const fw::TickReport& rep = loop->step();
+    if (origin_tick < 0 && (rep.flags & fw::kFaultWaiting) == 0) origin_tick = k - rep.k;
     for (const hal::CanFrame& f : bus.sent()) {
       ReplaySetpoint s;
-      if (!decode_setpoint(c.loop.protocol, f, s.x, s.y)) continue;
+      if (!decode_setpoint(c.loop.protocol, f, s)) continue;
       s.k = rep.k;
       s.t = static_cast<double>(rep.release_ns - t0) * 1e-9;
       s.flags = rep.flags;
@@ -77,17 +80,28 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
     }
     ++r.ticks;
   }
+  if (origin_tick < 0) origin_tick = 0;
   for (const hal::TimestampedFrame& f : log) {
     ReplaySetpoint s;
-    if (!decode_setpoint(c.loop.protocol, f.frame, s.x, s.y)) continue;
+    if (!decode_setpoint(c.loop.protocol, f.frame, s)) continue;
     s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
-    s.k = static_cast<std::int64_t>(std::llround(static_cast<double>(f.rx_time_ns - t0) / static_cast<double>(period)));
+    // The scheduler tick the frame was sent in, or after it when the bus delayed it.
+    s.k = (f.rx_time_ns - t0) / period - origin_tick;
     r.logged.push_back(s);
   }
-  r.compared = r.logged.size() < r.replayed.size() ? r.logged.size() : r.replayed.size();
-  for (std::size_t i = 0; i < r.compared; ++i) {
-    r.max_difference = std::fmax(r.max_difference, std::fabs(r.logged[i].x - r.replayed[i].x));
-    r.max_difference = std::fmax(r.max_difference, std::fabs(r.logged[i].y - r.replayed[i].y));
+  std::size_t j = 0;  // replayed entries are in tick order
+  for (const ReplaySetpoint& l : r.logged) {
+    while (j < r.replayed.size() && r.replayed[j].k < l.k - 3) ++j;
+    const ReplaySetpoint* match = nullptr;
+    for (std::size_t i = j; i < r.replayed.size() && r.replayed[i].k <= l.k; ++i)
+      if (r.replayed[i].counter == l.counter) match = &r.replayed[i];
+    if (!match) {
+      ++r.unmatched;
+      continue;
+    }
+    ++r.compared;
+    r.max_difference = std::fmax(r.max_difference, std::fabs(l.x - match->x));
+    r.max_difference = std::fmax(r.max_difference, std::fabs(l.y - match->y));
   }
   return r;
 }

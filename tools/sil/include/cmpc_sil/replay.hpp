@@ -1,6 +1,6 @@
 // Offline replay: a candump log fed through the firmware loop on a FakeClock, tick by tick, as the
 // loop would have received it; the setpoints it sends are collected. When the log holds the
-// controller's own setpoints too, they are compared with the replayed ones in order.
+// controller's own setpoints too, each is compared with the replayed setpoint it must be.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -17,12 +17,16 @@ struct ReplaySetpoint {
   double t = 0.0;  // s from the log's first frame
   double x = 0.0, y = 0.0;
   std::uint16_t flags = 0;
+  std::uint8_t counter = 0;  // the frame's E2E alive counter
 };
 
 struct ReplayResult {
   std::vector<ReplaySetpoint> replayed;
-  std::vector<ReplaySetpoint> logged;  // the log's own ZmpSetpoint frames, in order
+  std::vector<ReplaySetpoint> logged;  // the log's own ZmpSetpoint frames with a good CRC, in order
+  // Each logged setpoint is matched to the replayed one with its alive counter sent at its tick or
+  // up to 3 ticks before (a frame delayed, held back or duplicated on the bus keeps its counter).
   std::size_t compared = 0;
+  std::size_t unmatched = 0;    // logged setpoints with no replayed counterpart
   double max_difference = 0.0;  // m, over both axes of the compared setpoints
   std::int64_t ticks = 0;
 };
