@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 "$sil" --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/sil" --no-timing > "$dir/sil.txt" \
   || fail "cmpc-sil exit code $?"
-grep -Eq '^c1: 130 ticks; tick compute median [0-9.]+ us, p99 [0-9.]+ us, max [0-9.]+ us; iteration-cap hits 0$' "$dir/sil.txt" \
+grep -Eq '^c1: 130 ticks; tick compute \(cpu\) median [0-9.]+ us, p99 [0-9.]+ us, max [0-9.]+ us; iteration-cap hits 0$' "$dir/sil.txt" \
   || fail "summary: $(cat "$dir/sil.txt")"
 "$simtool" run --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/sim" --no-timing > /dev/null \
   || fail "cmpc-sim"
@@ -25,7 +25,7 @@ done
 
 out=$("$replay" "$dir/sil/bus.log" --config "$cfg" --set controller.kind=c1 --set scenario.kind=sine --out "$dir/rep") \
   || fail "replay exit code $?: $out"
-echo "$out" | grep -Eq '^130 setpoints replayed, 130 in the log, 130 compared: largest difference 0 m' || fail "replay: $out"
+echo "$out" | grep -Eq '^130 setpoints replayed, 130 in the log, 130 compared, 0 unmatched: largest difference 0 m' || fail "replay: $out"
 [ "$(wc -l < "$dir/rep/setpoints.csv")" = 131 ] || fail "setpoints.csv rows"
 
 # Another controller (w_prev) replays to other setpoints: reported, exit 1.
@@ -44,7 +44,6 @@ expect2() {
 echo "garbage" > "$dir/bad.log"
 expect2 "$replay" "$dir/bad.log" --config "$cfg" --set controller.kind=c1 --out "$dir/x"
 expect2 "$replay" "$dir/missing.log" --config "$cfg" --set controller.kind=c1 --out "$dir/x"
-expect2 "$replay" "$dir/sil/bus.log" --config "$cfg" --out "$dir/x"
 expect2 "$sil" --config "$cfg" --set firmware.accel_sources=9 --out "$dir/x"
 expect2 "$sil" --config "$cfg" --set firmware.nonsense=1 --out "$dir/x"
 expect2 "$sil" --config "$cfg" --fault explode=5 --out "$dir/x"

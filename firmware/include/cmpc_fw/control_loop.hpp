@@ -9,13 +9,16 @@
 //   no fresh surface acceleration on an axis -> C1's envelope starts at [a_min, a_max] (core's
 //     surface_acc_unknown), a_k the last good value; kFaultAccelUnknown
 //   no fresh robot state -> the last setpoint is held; kFaultStateStale; after
-//     safe_after_stale_ns without one -> safe mode
-//   infeasible QP -> the formulation's fallback (core); kFaultFallback / kFaultCentreHeld
+//     safe_after_stale_ns without one -> safe mode (armed once the axis's first state arrived)
+//   infeasible QP -> the formulation's fallback (core); kFaultFallbackX/Y, kFaultCentreHeld
 //   deadline overruns -> counted; overrun_limit in a row -> safe mode
 //   bus off / down -> recover() every bus_recovery_every ticks; kFaultBusOff
 //   supervisor Disable -> setpoints stop, status frames go on
 // Safe mode commands the centre of the current support region on both axes and is left only by
 // a supervisor ResetFaults.
+// Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first tick with a robot
+// state on both axes; until then the loop holds the plan's initial ZMP. In a lock-step run the
+// state arrives at tick 0, so the origins coincide.
 #pragma once
 #include <cstdint>
 
@@ -35,8 +38,8 @@ enum FaultFlag : std::uint16_t {
   kFaultAccelExcluded = 1u << 1,    // a source was excluded this tick (stale, E2E, range, band)
   kFaultStateStale = 1u << 2,       // no fresh robot state on an axis: last setpoint held
   kFaultSafeMode = 1u << 3,         // safe mode: region centre commanded until ResetFaults
-  kFaultFallback = 1u << 4,         // an axis used the formulation's fallback
-  kFaultCentreHeld = 1u << 5,       // an axis's fallback failed too: box centre held
+  kFaultFallbackX = 1u << 4,        // the x axis used the formulation's fallback
+  kFaultFallbackY = 1u << 5,        // the y axis used the formulation's fallback
   kFaultOverrun = 1u << 6,          // the previous tick overran or periods were missed
   kFaultBusOff = 1u << 7,           // bus off or down: recovery attempted
   kFaultSendFailed = 1u << 8,       // a frame could not be sent this tick
@@ -45,7 +48,11 @@ enum FaultFlag : std::uint16_t {
   kFaultSafeByOverruns = 1u << 11,  // latched: safe mode entered for overruns
   kFaultNonFinite = 1u << 12,       // core refused a measurement: last setpoint held
   kFaultDisabled = 1u << 13,        // supervisor disabled: no setpoints
+  kFaultCentreHeld = 1u << 14,      // an axis's fallback failed too: box centre held
+  kFaultWaiting = 1u << 15,         // no robot state yet on some axis: the walk has not started
 };
+constexpr std::uint16_t kFaultFallback = kFaultFallbackX | kFaultFallbackY;
+constexpr std::uint16_t fallback_flag(int axis) { return axis == 0 ? kFaultFallbackX : kFaultFallbackY; }
 
 enum class LoopStatus : std::uint8_t {
   Ok = 0,
@@ -110,7 +117,7 @@ struct LoopCounters {
 
 // What the last tick did.
 struct TickReport {
-  std::int64_t k = 0;
+  std::int64_t k = 0;           // the controllers' tick (0 at the first robot state)
   std::int64_t release_ns = 0;
   std::int64_t compute_ns = 0;  // on the timing clock: drain, decode, fuse, both axes, encode, send
   double zmp[2] = {0.0, 0.0};   // commanded (sent when setpoint_sent)
@@ -123,10 +130,54 @@ struct TickReport {
   bool setpoint_sent = false;
 };
 
+namespace detail {
+// The loop's settings are double (the wire and the config are); a float controller (a board with
+// a single-precision FPU) gets them converted once, at configure().
+template <typename T>
+AxisControllerParams<T> cast(const AxisControllerParams<double>& p) {
+  AxisControllerParams<T> q;
+  q.model.g = static_cast<T>(p.model.g);
+  q.model.l = static_cast<T>(p.model.l);
+  q.horizon_time = static_cast<T>(p.horizon_time);
+  q.tail = p.tail;
+  q.w_prev = static_cast<T>(p.w_prev);
+  q.bounds.a_min = static_cast<T>(p.bounds.a_min);
+  q.bounds.a_max = static_cast<T>(p.bounds.a_max);
+  q.bounds.j_min = static_cast<T>(p.bounds.j_min);
+  q.bounds.j_max = static_cast<T>(p.bounds.j_max);
+  q.rho_scale = static_cast<T>(p.rho_scale);
+  return q;
+}
+template <typename T>
+GaitParams<T> cast(const GaitParams<double>& g) {
+  GaitParams<T> h;
+  h.s_x = static_cast<T>(g.s_x);
+  h.s_y = static_cast<T>(g.s_y);
+  h.d_x = static_cast<T>(g.d_x);
+  h.d_y = static_cast<T>(g.d_y);
+  h.steps = g.steps;
+  h.T_ss = static_cast<T>(g.T_ss);
+  h.T_ds = static_cast<T>(g.T_ds);
+  h.T_init = static_cast<T>(g.T_init);
+  h.init_region = g.init_region;
+  h.plan_end = g.plan_end;
+  h.first = g.first;
+  return h;
+}
+template <typename T>
+SolverSettings<T> cast(const SolverSettings<double>& s) {
+  SolverSettings<T> t;
+  t.max_iterations = s.max_iterations;
+  t.feasibility_tol = static_cast<T>(s.feasibility_tol);
+  return t;
+}
+}  // namespace detail
+
 template <typename Controller>
 class ControlLoop {
  public:
   static constexpr int kHorizon = Controller::kHorizon;
+  using Scalar = typename Controller::Scalar;  // the controller's (double or float)
 
   // `clock` schedules the ticks; `timing` measures compute (the same clock on a board; a real
   // clock when `clock` is a fake one in lock-step runs). Both must outlive the loop.
@@ -147,7 +198,10 @@ class ControlLoop {
     const double err = period_ns - static_cast<double>(rounded);
     if (err > 1e-3 || err < -1e-3) return LoopStatus::BadPeriod;
     for (int a = 0; a < 2; ++a) {
-      controller_status_ = ctrl_[a].configure(s.axis[a], s.gait, a == 0 ? Axis::X : Axis::Y, s.solver);
+      // A float controller's feasibility tolerance comes from the settings as given: set it for
+      // float (about 1e-6 m), the double default would ask for what float cannot resolve.
+      controller_status_ = ctrl_[a].configure(detail::cast<Scalar>(s.axis[a]), detail::cast<Scalar>(s.gait),
+                                              a == 0 ? Axis::X : Axis::Y, detail::cast<Scalar>(s.solver));
       if (controller_status_ != Status::Ok) return LoopStatus::ControllerRefused;
     }
     if (!sched_.configure(rounded, s.budget_ns)) return LoopStatus::BadPeriod;
@@ -168,9 +222,10 @@ class ControlLoop {
     safe_ = false;
     latched_ = 0;
     pending_flags_ = 0;
+    origin_ = -1;
     for (int a = 0; a < 2; ++a) {
       ctrl_[a].reset();
-      last_cmd_[a] = ctrl_[a].previous_zmp();
+      last_cmd_[a] = static_cast<double>(ctrl_[a].previous_zmp());
       last_acc_[a] = 0.0;
       state_[a] = StateSlot{};
       state_[a].rx_ns = t0_ns;
@@ -218,7 +273,7 @@ class ControlLoop {
   const ComputeStats& compute() const { return compute_; }
   const proto::ProtocolReceiver& receiver() const { return rx_; }
   const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
-  const AxisTickOutput<double>& output(int axis) const { return out_[axis & 1]; }
+  const AxisTickOutput<Scalar>& output(int axis) const { return out_[axis & 1]; }
   std::int64_t period_ns() const { return sched_.period_ns(); }
   bool safe_mode() const { return safe_; }
   bool enabled() const { return enabled_; }
@@ -229,6 +284,7 @@ class ControlLoop {
     double com = 0.0, com_vel = 0.0;
     std::int64_t rx_ns = 0;
     bool fresh = false;  // a usable frame since the previous tick
+    bool seen = false;   // a usable frame ever
   };
   struct AccelSlot {
     double value[2] = {0.0, 0.0};
@@ -292,6 +348,7 @@ class ControlLoop {
         s.com_vel = st.com_velocity_mps;
         s.rx_ns = f.rx_time_ns;
         s.fresh = true;
+        s.seen = true;
       } else if (proto::unpack(d, ac)) {
         if (ac.sensor < kMaxAccelSources) {
           AccelSlot& s = accel_[ac.sensor];
@@ -320,7 +377,6 @@ class ControlLoop {
     std::uint16_t flags = pending_flags_;
     pending_flags_ = 0;
     report_ = TickReport{};
-    report_.k = k;
     report_.release_ns = sched_.release_ns(k);
 
     // Bus health first: a bus-off controller gets its recovery attempts whatever else happens.
@@ -338,6 +394,11 @@ class ControlLoop {
 
     drain(now, flags);
 
+    if (origin_ < 0 && state_[0].seen && state_[1].seen) origin_ = k;
+    const bool started = origin_ >= 0;
+    if (!started) flags |= kFaultWaiting;
+    const std::int64_t kc = started ? k - origin_ : 0;  // the controllers' tick
+    report_.k = kc;
     for (int a = 0; a < 2; ++a) {
       // Fusion.
       AccelSample samples[kMaxAccelSources];
@@ -367,20 +428,25 @@ class ControlLoop {
 
       // Robot state and the controller.
       double cmd = last_cmd_[a];
-      if (!state_[a].fresh) {
+      if (!state_[a].fresh || !started) {
         flags |= kFaultStateStale;
         ++counters_.state_stale_ticks;
-        if (now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
+        if (state_[a].seen && now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
       } else if (!safe_) {
-        AxisTickOutput<double> out;
-        const Status st = ctrl_[a].tick(k, m, out);
+        AxisTickOutput<Scalar> out;
+        AxisMeasurement<Scalar> ms;
+        ms.com = static_cast<Scalar>(m.com);
+        ms.com_vel = static_cast<Scalar>(m.com_vel);
+        ms.surface_acc = static_cast<Scalar>(m.surface_acc);
+        ms.surface_acc_unknown = m.surface_acc_unknown;
+        const Status st = ctrl_[a].tick(kc, ms, out);
         if (st == Status::Ok) {
           out_[a] = out;
           report_.ran[a] = true;
           report_.outcome[a] = out.outcome;
-          cmd = out.zmp;
+          cmd = static_cast<double>(out.zmp);
           if (out.fallback()) {
-            flags |= kFaultFallback;
+            flags |= fallback_flag(a);
             ++counters_.fallback_ticks;
           }
           if (out.outcome == TickOutcome::CentreHeld) {
@@ -393,7 +459,7 @@ class ControlLoop {
         }
       }
       state_[a].fresh = false;
-      if (safe_) cmd = ctrl_[a].formulation().region_centre(k);
+      if (safe_) cmd = static_cast<double>(ctrl_[a].formulation().region_centre(kc));
       last_cmd_[a] = cmd;
       report_.zmp[a] = cmd;
     }
@@ -463,7 +529,7 @@ class ControlLoop {
   const hal::MonotonicClock& timing_;
   LoopSettings settings_{};
   Controller ctrl_[2]{};
-  AxisTickOutput<double> out_[2]{};
+  AxisTickOutput<Scalar> out_[2]{};
   proto::ProtocolReceiver rx_{};
   proto::SenderCounters tx_{};
   FixedRateScheduler sched_{};
@@ -477,6 +543,7 @@ class ControlLoop {
   TickReport report_{};
   std::int64_t prev_compute_ns_ = 0;
   std::int64_t released_ = 0;
+  std::int64_t origin_ = -1;  // scheduler tick of the controllers' tick 0; -1 before any state
   std::uint64_t bus_off_ticks_ = 0;
   Status controller_status_ = Status::NotConfigured;
   std::uint16_t latched_ = 0;

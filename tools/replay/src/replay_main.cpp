@@ -40,11 +40,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
     return 2;
   }
-  const auto ids = cmpc::sim::selected_controllers(hc.sim);
-  if (ids.size() != 1) {
-    std::fprintf(stderr, "cmpc-replay: controller.kind: pick one controller (c1 or c2), the log has one\n");
-    return 2;
-  }
+  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
   try {
     const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log);
     std::filesystem::create_directories(out);
@@ -59,11 +55,12 @@ int main(int argc, char** argv) {
                   static_cast<long long>(r.ticks));
       return 0;
     }
-    std::printf("%zu setpoints replayed, %zu in the log, %zu compared: largest difference %.3g m (tolerance %.3g m)\n",
-                r.replayed.size(), r.logged.size(), r.compared, r.max_difference, tolerance);
-    if (r.logged.size() != r.replayed.size() || r.max_difference > tolerance) {
-      std::fprintf(stderr, "cmpc-replay: setpoints differ from the log's (%zu vs %zu setpoints, largest difference %.3g m)\n",
-                   r.replayed.size(), r.logged.size(), r.max_difference);
+    std::printf("%zu setpoints replayed, %zu in the log, %zu compared, %zu unmatched: largest difference %.3g m "
+                "(tolerance %.3g m)\n",
+                r.replayed.size(), r.logged.size(), r.compared, r.unmatched, r.max_difference, tolerance);
+    if (r.unmatched > 0 || r.max_difference > tolerance) {
+      std::fprintf(stderr, "cmpc-replay: setpoints differ from the log's (%zu of %zu unmatched, largest difference %.3g m)\n",
+                   r.unmatched, r.logged.size(), r.max_difference);
       return 1;
     }
   } catch (const std::exception& e) {
