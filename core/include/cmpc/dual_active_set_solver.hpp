@@ -61,7 +61,17 @@ class DualActiveSetSolver {
   static_assert(kMaxVars <= 32767, "indices are stored in 16 bits");
 
  public:
-  DualActiveSetSolver() { settings_.feasibility_tol = default_tolerance(); }
+  DualActiveSetSolver() = default;
+
+  // The default cap on active-set changes (settings().max_iterations = 0) for a QP of this shape:
+  // 4 V + 8, V = the merged variables (2N - n for C1, N for C2; 199 for the paper's C1 at N = 100,
+  // so 804). A solve costs at most that many iterations of O(V) each (plus at most
+  // kActiveSetRounds + 1 equality solves of O(V) in its start), so a firmware budget can be
+  // computed from N alone.
+  static constexpr int default_iteration_cap(ControllerKind kind, int horizon, int coupled) {
+    const int vars = kind == ControllerKind::Contingency ? 2 * horizon - coupled : horizon;
+    return 4 * vars + 8;
+  }
 
   SolverSettings<T>& settings() { return settings_; }
   const SolverSettings<T>& settings() const { return settings_; }
@@ -71,6 +81,7 @@ class DualActiveSetSolver {
   [[nodiscard]] SolveResult<T> solve(const CondensedQp<T, NMax>& qp, WarmStart warm) {
     SolveResult<T> res;
     solved_ = false;
+    exact_ = false;
     qp_ = &qp;
     if (qp.validate() != Status::Ok || settings_.max_iterations < 0) {
       has_active_set_ = false;
@@ -94,7 +105,9 @@ class DualActiveSetSolver {
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
     count_free();
     changes_ = 0;
-    max_iterations_ = settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultIterationCap;
+    max_iterations_ = settings_.max_iterations > 0
+                          ? settings_.max_iterations
+                          : default_iteration_cap(qp.kind, qp.horizon, coupled_of(qp));
 
     int iterations = 0;
     SolveStatus st = start_dual_feasible(iterations);
@@ -103,13 +116,15 @@ class DualActiveSetSolver {
     res.iterations = iterations;
     if (st == SolveStatus::Optimal || st == SolveStatus::IterationLimit) {
       solved_ = true;
-      compute_kkt(res);
+      compute_kkt(res, exact_);
       // The steps accumulate rounding; when the residuals show it, re-solve the final working set
-      // exactly and measure again. (A start phase cut short by the cap may leave status changes the
+      // exactly and measure again. A point that already is the working set's equality solve (no
+      // step since, no status change since: exact_ and changes_ == 0) would be recomputed bit for
+      // bit, so it is kept. (A start phase cut short by the cap may leave status changes the
       // factor has not seen yet.)
-      if (res.kkt.max() > polish_threshold() && (changes_ == 0 || sync_factor(false)) &&
-          solve_working_set(false))
-        compute_kkt(res);
+      if (res.kkt.max() > polish_threshold() && !(exact_ && changes_ == 0) &&
+          (changes_ == 0 || sync_factor(false)) && solve_working_set(false))
+        compute_kkt(res, true);
       if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * polish_threshold()))
         res.status = SolveStatus::NumericalFailure;  // never call optimal what KKT does not back
       has_active_set_ = res.status == SolveStatus::Optimal;
@@ -149,9 +164,6 @@ class DualActiveSetSolver {
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
   static constexpr int kChangeLog = 16;
-  static constexpr int kDefaultIterationCap = 4 * kMaxVars;  // fixed per build: a known worst case
-
-  static constexpr T default_tolerance() { return sizeof(T) >= 8 ? T(1e-11) : T(5e-6); }
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
   // the largest term in the stationarity rows (weights, multipliers).
   T polish_threshold() const {
@@ -419,6 +431,7 @@ class DualActiveSetSolver {
         --c[block(p)];
         const bool dependent = !rows_independent(c);
         // Direction of (z, lambda, mu) per unit of mu_p: H dz + E' dl - N_W dmu = sign e_p.
+        exact_ = false;
         back_substitute(p, sign);
         T dl[2], null_shift = T(0);
         kkt_multipliers(zero_, sign, dl, null_shift);
@@ -711,21 +724,28 @@ class DualActiveSetSolver {
     back_substitute(-1, T(0));
     T null_shift = T(0);
     kkt_multipliers(e, -g0_, lambda_, null_shift);  // grounded: nothing fixed, so 1'r = -g0
-    for (int i = 0; i < nv_; ++i)
-      if (status_[i] == kFree) z_[i] = x_[i] - y0_[i] * lambda_[0] - y1_[i] * lambda_[1] + null_shift;
-    // mu_q = side_q (H z + g + E' lambda)_q on fixed variables; parents first so that each edge
-    // finds its parent's entry initialised.
-    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    // z on the free variables and, in the same pass, x_ <- H z + g + E' lambda (whose entries on
+    // fixed variables are the multipliers). Parents first: a node's x_ still holds its solution
+    // value when it is visited (only its children, visited later, subtract from it).
+    const T l0 = lambda_[0], l1 = lambda_[1];
+    {
+      const int r = root_;
+      if (status_[r] == kFree) z_[r] = x_[r] - y0_[r] * l0 - y1_[r] * l1 + null_shift;
+      x_[r] = hd_[r] * z_[r] + g(r) + rows_times(r, lambda_);
+    }
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
-      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
-      x_[par] -= edge_w_[i] * z_[i];
+      const T zi = status_[i] == kFree ? x_[i] - y0_[i] * l0 - y1_[i] * l1 + null_shift : z_[i];
+      z_[i] = zi;
+      x_[i] = hd_[i] * zi + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+      x_[par] -= edge_w_[i] * zi;
     }
     T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
     for (int q = 0; q < nv_; ++q) {
       mu_[q] = status_[q] == kLower ? x_[q] : (status_[q] == kUpper ? -x_[q] : T(0));
       check += z_[q] + mu_[q];
     }
+    exact_ = true;
     return is_finite(check);
   }
 
@@ -771,15 +791,19 @@ class DualActiveSetSolver {
   // coordinates, where they are the same numbers: the expanded point repeats each shared value in
   // both branches, and the coupling multipliers (coupling_multiplier) make branch u's rows of a
   // shared value exact, leaving branch l's rows equal to the merged ones.
-  void compute_kkt(SolveResult<T>& res) const {
+  // gradient_current: x_ already holds H z + g + E' lambda of the current (z, lambda), as
+  // solve_working_set leaves it (the same expression, so the same numbers).
+  void compute_kkt(SolveResult<T>& res, bool gradient_current) const {
     KktResiduals<T> k;
     T obj = T(0), grad_sum = T(0);
     // x_ <- H z + g + E' lambda, parents before children (as in solve_working_set).
-    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    if (!gradient_current) x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
-      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
-      x_[par] -= edge_w_[i] * z_[i];
+      if (!gradient_current) {
+        x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+        x_[par] -= edge_w_[i] * z_[i];
+      }
       const T d = z_[par] - z_[i];
       obj += T(0.5) * edge_w_[i] * d * d;
     }
@@ -814,6 +838,7 @@ class DualActiveSetSolver {
   SolverSettings<T> settings_{};
   const CondensedQp<T, NMax>* qp_ = nullptr;
   bool solved_ = false;
+  bool exact_ = false;  // z_, lambda_, mu_ and x_ are solve_working_set's, untouched since
   bool has_active_set_ = false;
   ControllerKind prev_kind_ = ControllerKind::Contingency;
   int prev_horizon_ = -1, prev_coupled_ = -1;

@@ -52,13 +52,22 @@ struct SolveResult {
   KktResiduals<T> kkt{};
 };
 
+// The one source of the default feasibility tolerance per scalar type, used by the bare solver and
+// by AxisControllerT::configure alike (both default-construct SolverSettings<T>). A bound counts as
+// violated above it (absolute, metres). Double resolves ~1e-16 relative on plans of ~0.1 m, so
+// 1e-11 is far above its rounding; float's epsilon is 6e-8 and a plan's rounding reaches ~1e-6
+// (long sums of A_i U_i), so a tolerance below that would chase rounding noise.
+template <typename T>
+constexpr T default_feasibility_tol() {
+  return sizeof(T) >= 8 ? T(1e-11) : T(5e-6);
+}
+
 template <typename T>
 struct SolverSettings {
-  // Cap on active-set changes; 0 means the solver's default, 4 x its variable capacity (800 for
-  // NMax = 100). Campaigns of random narrow-box QPs at N = 100 needed up to 300.
+  // Cap on active-set changes; 0 means the solver's default,
+  // DualActiveSetSolver::default_iteration_cap(kind, N, n) (a function of the run-time horizon).
   int max_iterations = 0;
-  // A bound counts as violated above this (absolute, metres). Defaults suit double; float needs ~1e-6.
-  T feasibility_tol = T(1e-11);
+  T feasibility_tol = default_feasibility_tol<T>();
 };
 
 }  // namespace cmpc
