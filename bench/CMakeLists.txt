@@ -8,12 +8,19 @@ endif()
 add_executable(cmpc-bench-solver bench_solver.cpp)
 target_link_libraries(cmpc-bench-solver PRIVATE cmpc_qp_io benchmark::benchmark)
 
-# Instructions per tick under callgrind (valgrind/callgrind.h comes with Debian's valgrind).
+# The flight tick over recorded runs (callgrind_ticks.cpp): instructions under callgrind and wall
+# times, built against the current core and, beside it, against the baseline solver and controller
+# of bench/baseline/ (copies of the headers before issue 13, found first on the include path), so
+# that scripts/bench.sh shows before and after in one run. Core only: no library that instantiates
+# the solver is linked, so the two definitions never meet in one program.
 include(CheckIncludeFileCXX)
 check_include_file_cxx(valgrind/callgrind.h CMPC_HAVE_CALLGRIND_H)
 if(CMPC_HAVE_CALLGRIND_H)
-  add_executable(cmpc-bench-callgrind callgrind_ticks.cpp)
-  target_link_libraries(cmpc-bench-callgrind PRIVATE cmpc_qp_io)
+  add_executable(cmpc-bench-ticks callgrind_ticks.cpp)
+  target_link_libraries(cmpc-bench-ticks PRIVATE cmpc::core)
+  add_executable(cmpc-bench-ticks-baseline callgrind_ticks.cpp)
+  target_include_directories(cmpc-bench-ticks-baseline BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baseline)
+  target_link_libraries(cmpc-bench-ticks-baseline PRIVATE cmpc::core)
 else()
-  message(STATUS "valgrind/callgrind.h not found: cmpc-bench-callgrind is not built")
+  message(STATUS "valgrind/callgrind.h not found: cmpc-bench-ticks is not built")
 endif()

@@ -68,7 +68,7 @@ TEST(SolverCampaign, RandomInstancesAgreeWithDenseReferenceAndClosedForm) {
   auto qp = std::make_unique<CondensedQp<double, kCap>>();
   auto solver = std::make_unique<cmpc::DualActiveSetSolver<double, kCap>>();
   // The campaign checks answers, so its main solver has a cap no instance reaches; a second one with
-  // the default cap (4 x capacity) must give the same answer on every instance.
+  // the default cap (default_iteration_cap) must give the same answer on every instance.
   solver->settings().max_iterations = 5000;
   auto default_solver = std::make_unique<cmpc::DualActiveSetSolver<double, kCap>>();
   Stats st;

@@ -110,7 +110,10 @@ class AxisControllerT {
     }
     if (o.outcome != TickOutcome::HardSolved) {
       formulation_.make_fallback(qp_);
-      o.solve = solver_.solve(qp_, WarmStart::Cold);
+      // Along a run of infeasible ticks the solver still holds the previous tick's active set (no
+      // hard solve ran since): the fallback starts from it, shifted.
+      const bool hard_ran = terms.feasibility.feasible;
+      o.solve = solver_.solve(qp_, hard_ran ? WarmStart::Cold : warm);
       count_solve(o.solve.status);
       if (o.solve.status != SolveStatus::Optimal) o.outcome = TickOutcome::CentreHeld;
     }
@@ -125,7 +128,7 @@ class AxisControllerT {
     ++counters_.ticks;
     if (terms.bound_violation) ++counters_.bound_violations;
     z_prev_ = o.zmp;
-    have_previous_ = o.outcome == TickOutcome::HardSolved;
+    have_previous_ = o.solve.status == SolveStatus::Optimal;  // hard or fallback: the next warm start
     out = o;
     return Status::Ok;
   }

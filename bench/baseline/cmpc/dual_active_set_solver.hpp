@@ -1,0 +1,863 @@
+// BENCHMARK BASELINE ONLY: the solver as of commit 603b3cf (before issue 13), built beside the
+// current one by bench/CMakeLists.txt so that scripts/bench.sh shows before/after in one run.
+// Never included by the library, the tools or the tests.
+// Dual active-set solver (Goldfarb–Idnani family) for the tick QP of condensed_qp.hpp.
+//
+// What it exploits:
+//  * Bounds only fix variables, so a working set is a set of fixed variables and each iteration
+//    solves the equality-constrained QP on the free ones.
+//  * The contingency coupling U_u[i] = U_l[i] (i < n) is substituted: the n shared values plus the
+//    two tails form a tree (a path for C2, a "Y" for C1) whose Hessian is a weighted graph
+//    Laplacian. Eliminating leaves first factors it with no fill: an LDL' of O(V) (V = 2N - n for
+//    C1, N for C2).
+//  * The remaining equality rows (one stability row per branch, at most 2) go through a Schur
+//    complement of size <= 2.
+//  * The semi-definite case (w_prev = 0, nothing fixed: constant shifts cost nothing) is handled
+//    exactly, without regularisation: the root is grounded and the null direction 1 becomes one more
+//    unknown, fixed by the stability rows (sum of stationarity rows: (E 1)' lambda = 1' r).
+//
+// Complexity: a status change refactors only the changed variable's path to its first fixed
+// ancestor (the divisions, which form a serial chain); each iteration then does one backward
+// sweep for the two rows and the step direction plus a few elementwise passes: O(V) time per
+// iteration, O(V) memory (fourteen vectors of 2 NMax; workspace_bytes()), no dense matrix anywhere.
+// Iterations are bounded by settings().max_iterations. The start (cold or warm from the previous
+// active set, shifted one slice) goes through at most kActiveSetRounds primal-dual active-set rounds
+// (a full refactor first, path updates after when few statuses change), which usually land on the
+// optimum; their result is then made dual feasible for the Goldfarb–Idnani loop, which carries the
+// guarantee.
+//
+// Linear independence of the working set (hard rows) is decided combinatorially: every A_i > 0, so
+// the rows restricted to the free set have full rank iff each row has a free variable and, for C1,
+// the two rows are not equal there (some tail variable free). Adding a bound that breaks this is a
+// dual-only step; if nothing can be dropped, the QP is infeasible (exact, as in Goldfarb–Idnani).
+//
+// No allocation, no exceptions; the same inputs give bit-identical outputs.
+#pragma once
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "cmpc/condensed_qp.hpp"
+#include "cmpc/solver_types.hpp"
+
+namespace cmpc {
+
+// Primal-dual point in the layout of the expanded QP (z = [U_u; U_l] for C1, z = U for C2):
+//   P z + q + Aeq' lambda - mu = 0, with Aeq rows: C1 = n coupling rows (U_u[i] - U_l[i] = 0),
+//   then the stability rows of branch u and l; C2 = the one stability row.
+//   mu_i > 0: lower bound of z_i active; mu_i < 0: upper bound active; 0: free.
+//   slack[j]: the soft fallback's s_j (0 when hard), A' U_j + s_j = rhs[j].
+template <typename T, int NMax>
+struct PrimalDual {
+  Eigen::Matrix<T, 2 * NMax, 1> z;
+  Eigen::Matrix<T, 2 * NMax, 1> mu;
+  Eigen::Matrix<T, NMax + 2, 1> lambda;
+  T slack[2];
+};
+
+template <typename T, int NMax>
+class DualActiveSetSolver {
+  static constexpr int kMaxVars = 2 * NMax;
+  static_assert(kMaxVars <= 32767, "indices are stored in 16 bits");
+
+ public:
+  DualActiveSetSolver() { settings_.feasibility_tol = default_tolerance(); }
+
+  SolverSettings<T>& settings() { return settings_; }
+  const SolverSettings<T>& settings() const { return settings_; }
+
+  // Solves `qp` (any runtime horizon <= NMax). Never allocates, never throws. primal_dual() reads
+  // `qp` again, so keep it alive and unchanged while you query this solve's point.
+  [[nodiscard]] SolveResult<T> solve(const CondensedQp<T, NMax>& qp, WarmStart warm) {
+    SolveResult<T> res;
+    solved_ = false;
+    qp_ = &qp;
+    if (qp.validate() != Status::Ok || settings_.max_iterations < 0) {
+      has_active_set_ = false;
+      res.status = SolveStatus::InvalidProblem;
+      return res;
+    }
+    const bool reuse = warm != WarmStart::Cold && has_active_set_ && prev_kind_ == qp.kind &&
+                       prev_horizon_ == qp.horizon && prev_coupled_ == coupled_of(qp);
+    setup(qp);
+    prev_kind_ = qp.kind;
+    prev_horizon_ = qp.horizon;
+    prev_coupled_ = coupled_of(qp);
+    has_active_set_ = false;
+    // n = N for C1: both rows live on the same variables. Hard: feasible only if they agree.
+    if (collapsed_ && !soft_ && qp.rhs[0] != qp.rhs[1]) {
+      res.status = SolveStatus::Infeasible;
+      return res;
+    }
+    if (reuse && warm == WarmStart::Shifted) shift_active_set();
+    if (!reuse)
+      for (int i = 0; i < nv_; ++i) status_[i] = kFree;
+    count_free();
+    changes_ = 0;
+    max_iterations_ = settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultIterationCap;
+
+    int iterations = 0;
+    SolveStatus st = start_dual_feasible(iterations);
+    if (st == SolveStatus::Optimal) st = iterate(iterations);
+    res.status = st;
+    res.iterations = iterations;
+    if (st == SolveStatus::Optimal || st == SolveStatus::IterationLimit) {
+      solved_ = true;
+      compute_kkt(res);
+      // The steps accumulate rounding; when the residuals show it, re-solve the final working set
+      // exactly and measure again. (A start phase cut short by the cap may leave status changes the
+      // factor has not seen yet.)
+      if (res.kkt.max() > polish_threshold() && (changes_ == 0 || sync_factor(false)) &&
+          solve_working_set(false))
+        compute_kkt(res);
+      if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * polish_threshold()))
+        res.status = SolveStatus::NumericalFailure;  // never call optimal what KKT does not back
+      has_active_set_ = res.status == SolveStatus::Optimal;
+    }
+    return res;
+  }
+
+  // After an Optimal solve: U_j[i] (branch 0 = u, 1 = l; C2 has branch 0 only), and U[0].
+  T plan(int branch, int i) const { return z_[merged_index(branch, i)]; }
+  T zmp_command() const { return plan(0, 0); }
+
+  // The whole primal-dual point of the last solve, in the expanded layout above.
+  void primal_dual(PrimalDual<T, NMax>& out) const {
+    out.z.setZero();
+    out.mu.setZero();
+    out.lambda.setZero();
+    out.slack[0] = out.slack[1] = T(0);
+    if (qp_ == nullptr || !solved_) return;
+    const int N = qp_->horizon;
+    const int branches = qp_->branches();
+    const int n = coupled_of(*qp_);
+    for (int b = 0; b < branches; ++b) {
+      for (int s = 0; s < N; ++s) {
+        out.z(b * N + s) = expanded_z(b, s);
+        out.mu(b * N + s) = expanded_mu(b, s);
+      }
+      out.slack[b] = slack(b);
+      out.lambda(n + b) = stability_multiplier(b);
+    }
+    for (int s = 0; s < n; ++s) out.lambda(s) = coupling_multiplier(s);
+  }
+
+  static constexpr std::size_t workspace_bytes() { return sizeof(DualActiveSetSolver); }
+
+ private:
+  using Index16 = std::int16_t;
+  static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
+  static constexpr int kActiveSetRounds = 12;
+  static constexpr int kChangeLog = 16;
+  static constexpr int kDefaultIterationCap = 4 * kMaxVars;  // fixed per build: a known worst case
+
+  static constexpr T default_tolerance() { return sizeof(T) >= 8 ? T(1e-11) : T(5e-6); }
+  // KKT residual above which the final point is recomputed from the working set: a few ulps of
+  // the largest term in the stationarity rows (weights, multipliers).
+  T polish_threshold() const {
+    T scale = T(1) + qp_->diff_weight + qp_->h0 + std::fabs(g0_) + std::fabs(lambda_[0]) +
+              std::fabs(lambda_[1]);
+    for (int i = 0; i < nv_; ++i)
+      if (mu_[i] > scale) scale = mu_[i];
+    return T(64) * std::numeric_limits<T>::epsilon() * scale;
+  }
+  static int coupled_of(const CondensedQp<T, NMax>& qp) {
+    return qp.kind == ControllerKind::Contingency ? qp.coupled : 0;
+  }
+
+  // ---- problem layout -------------------------------------------------------------------------
+  // Merged variables in elimination order (children before parents), so every sweep runs over
+  // consecutive memory: [tail 0 from U_u[N-1] down to U_u[n] | tail 1 likewise | shared s_0 ..
+  // s_{n-1}]. The root is the last shared value; each tail's last entry hangs from it. C2 and C1
+  // with n = N have no tails. Blocks: 0 = tail 0 (row 0), 1 = tail 1 (row 1), 2 = shared (all rows).
+  void setup(const CondensedQp<T, NMax>& qp) {
+    const int N = qp.horizon;
+    soft_ = qp.soft;
+    const bool c1 = qp.kind == ControllerKind::Contingency;
+    branches_ = c1 ? 2 : 1;
+    collapsed_ = c1 && qp.coupled == N;
+    nsh_ = c1 ? qp.coupled : N;
+    ntail_ = c1 ? N - qp.coupled : 0;
+    rows_ = (c1 && !collapsed_) ? 2 : 1;
+    sh0_ = rows_ * ntail_;
+    nv_ = sh0_ + nsh_;
+    root_ = nv_ - 1;
+    if (collapsed_) {  // two soft rows of weight rho on the same values: one of weight 2 rho
+      rhs_[0] = (qp.rhs[0] + qp.rhs[1]) / T(2);
+      half_inv_rho_ = soft_ ? T(1) / (T(4) * qp.rho) : T(0);
+    } else {
+      rhs_[0] = qp.rhs[0];
+      rhs_[1] = qp.rhs[1];
+      half_inv_rho_ = soft_ ? T(1) / (T(2) * qp.rho) : T(0);
+    }
+    // The tree (parents, weights, diagonal) depends only on the shape and the Hessian's weights,
+    // which stay the same from tick to tick; the rows and bounds are read every solve.
+    const bool same_tree = tree_kind_ == qp.kind && tree_horizon_ == N &&
+                           tree_coupled_ == coupled_of(qp) && tree_diff_weight_ == qp.diff_weight &&
+                           tree_h0_ == qp.h0;
+    tree_kind_ = qp.kind;
+    tree_horizon_ = N;
+    tree_coupled_ = coupled_of(qp);
+    tree_diff_weight_ = qp.diff_weight;
+    tree_h0_ = qp.h0;
+    for (int k = 0; k < ntail_; ++k)
+      for (int b = 0; b < rows_; ++b) place(b * ntail_ + k, N - 1 - k, qp);
+    for (int j = 0; j < nsh_; ++j) place(sh0_ + j, j, qp);
+    if (!same_tree) build_tree(qp);
+    g0_ = T(branches_) * qp.q0;
+    semidefinite_ = !(qp.h0 > T(0));
+    null_row_[0] = null_row_[1] = T(0);
+    for (int i = 0; i < nv_; ++i) {
+      null_row_[0] += e0_[i];
+      null_row_[1] += e1_[i];
+    }
+  }
+  void build_tree(const CondensedQp<T, NMax>& qp) {
+    const T w_tail = qp.diff_weight;
+    const T w_shared = T(branches_) * qp.diff_weight;  // shared differences count in every branch
+    for (int k = 0; k < ntail_; ++k)
+      for (int b = 0; b < rows_; ++b) {
+        const int i = b * ntail_ + k;
+        parent_[i] = static_cast<Index16>(k + 1 < ntail_ ? i + 1 : root_);
+        edge_w_[i] = w_tail;
+      }
+    for (int j = 0; j < nsh_; ++j) {
+      const int i = sh0_ + j;
+      parent_[i] = static_cast<Index16>(j + 1 < nsh_ ? i + 1 : -1);
+      edge_w_[i] = j + 1 < nsh_ ? w_shared : T(0);
+    }
+    for (int i = 0; i < nv_; ++i) hd_[i] = T(0);
+    for (int i = 0; i < nv_; ++i) {
+      const int p = parent_[i];
+      if (p < 0) continue;
+      hd_[i] += edge_w_[i];
+      hd_[p] += edge_w_[i];
+    }
+    hd_[sh0_] += T(branches_) * qp.h0;  // U_j[0] = s_0 in every branch
+  }
+  void place(int i, int slice, const CondensedQp<T, NMax>& qp) {
+    slice_[i] = static_cast<Index16>(slice);
+    const int b = block(i);
+    e0_[i] = b != 1 ? qp.A(slice) : T(0);
+    e1_[i] = rows_ == 2 && b != 0 ? qp.A(slice) : T(0);
+  }
+  T lb(int i) const { return qp_->lb(slice_[i]); }
+  T ub(int i) const { return qp_->ub(slice_[i]); }
+  // E' l at variable i.
+  T rows_times(int i, const T l[2]) const { return e0_[i] * l[0] + e1_[i] * l[1]; }
+
+  int block(int i) const { return i >= sh0_ ? 2 : (i >= ntail_ ? 1 : 0); }
+  T g(int i) const { return i == sh0_ ? g0_ : T(0); }
+
+  int merged_index(int branch, int s) const {
+    if (s < nsh_) return sh0_ + s;
+    const int b = rows_ == 2 ? branch : 0;
+    return b * ntail_ + (qp_->horizon - 1 - s);
+  }
+
+  // ---- working set bookkeeping ----------------------------------------------------------------
+  // Slice s takes the status slice s + 1 had; the last slice of every branch becomes free.
+  void shift_active_set() {
+    std::int8_t old[kMaxVars];
+    for (int i = 0; i < nv_; ++i) old[i] = status_[i];
+    const int N = qp_->horizon;
+    for (int b = 0; b < rows_; ++b)
+      for (int s = nsh_; s < N; ++s)
+        status_[merged_index(b, s)] = s + 1 < N ? old[merged_index(b, s + 1)] : kFree;
+    for (int s = 0; s < nsh_; ++s) {
+      std::int8_t next = kFree;
+      if (s + 1 < nsh_) {
+        next = old[merged_index(0, s + 1)];
+      } else if (s + 1 < N) {  // the last shared slice inherits only what both branches agreed on
+        next = old[merged_index(0, s + 1)];
+        for (int b = 1; b < rows_; ++b)
+          if (old[merged_index(b, s + 1)] != next) next = kFree;
+      }
+      status_[merged_index(0, s)] = next;
+    }
+  }
+
+  void count_free() {
+    free_[0] = free_[1] = free_[2] = 0;
+    for (int i = 0; i < nv_; ++i) {
+      act_[i] = status_[i] == kFree ? 1 : 0;
+      free_[block(i)] += act_[i];
+    }
+  }
+  void set_status(int i, std::int8_t st) {
+    if ((status_[i] == kFree) != (st == kFree)) free_[block(i)] += st == kFree ? 1 : -1;
+    status_[i] = st;
+    act_[i] = st == kFree ? 1 : 0;
+  }
+  // Do the hard rows restricted to the free set (counts per block) have full row rank?
+  bool rows_independent(const int c[3]) const {
+    if (soft_) return true;
+    if (rows_ == 1) return c[0] + c[1] + c[2] > 0;
+    return (c[2] + c[0] > 0) && (c[2] + c[1] > 0) && (c[0] + c[1] > 0);
+  }
+
+  // Frees fixed variables until the hard rows have full rank on the free set (a guessed working
+  // set can fix a whole tail); false if that is impossible.
+  bool repair_rank() {
+    while (!rows_independent(free_)) {
+      int begin = 0, end = nv_;
+      if (rows_ == 2) {  // free a variable of the tail whose row lacks freedom
+        begin = (free_[2] + free_[1] == 0) ? ntail_ : 0;
+        end = begin + ntail_;
+      }
+      int i = end - 1;
+      while (i >= begin && status_[i] == kFree) --i;
+      if (i < begin) return false;
+      log_status(i, kFree);
+    }
+    return true;
+  }
+
+  // Status changes between two solves of the start phase: a few are cheaper to fold into the
+  // factor one path at a time (refresh) than to refactor; many are not.
+  void log_status(int i, std::int8_t st) {
+    set_status(i, st);
+    if (changes_ < kChangeLog) changed_[changes_] = static_cast<Index16>(i);
+    ++changes_;
+  }
+  bool sync_factor(bool full) {
+    const int count = changes_;
+    changes_ = 0;
+    // Path by path, each node is recomputed from children that are either updated or not yet. Below
+    // the root every node has its parent's edge on its diagonal, so any such mix keeps its pivot
+    // positive; the root alone can meet a mix of subtrees that all show "nothing fixed" (singular)
+    // half way, so it is recomputed once more at the end, when all its subtrees are final.
+    const bool grounding_changes =
+        (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
+    if (full || count > kChangeLog || grounding_changes) return full_factor();
+    // Descendants before ancestors (smaller index first), so every path sees final values below.
+    for (int a = 1; a < count; ++a)
+      for (int b = a; b > 0 && changed_[b - 1] > changed_[b]; --b) {
+        const Index16 t = changed_[b];
+        changed_[b] = changed_[b - 1];
+        changed_[b - 1] = t;
+      }
+    lenient_root_ = true;
+    bool ok = true;
+    for (int c = 0; c < count && ok; ++c) ok = refresh(changed_[c]);
+    lenient_root_ = false;
+    return ok && recompute_node(root_);
+  }
+
+  // From the (possibly warm) working set to a dual-feasible start for the Goldfarb–Idnani loop.
+  // First a few primal-dual active-set rounds (fix every violated bound, free every negative
+  // multiplier, re-solve): from a cold start they find most of the final working set in a handful
+  // of equality solves, where adding bounds one by one would take one iteration each. They carry no
+  // guarantee, so they are capped; then bounds with negative multipliers are dropped until none is
+  // left, which is the dual-feasible point the loop needs.
+  SolveStatus start_dual_feasible(int& iterations) {
+    const T tol = settings_.feasibility_tol;
+    bool first = true;  // the statuses came from outside: refactor in full once
+    for (int round = 0; round < kActiveSetRounds; ++round) {
+      if (!repair_rank() || !sync_factor(first) || !solve_working_set(false))
+        return SolveStatus::NumericalFailure;
+      first = false;
+      bool changed = false;
+      for (int i = 0; i < nv_; ++i) {
+        if (status_[i] != kFree) {
+          if (mu_[i] < T(0)) {
+            log_status(i, kFree);
+            changed = true;
+          }
+        } else if (z_[i] < lb(i) - tol) {
+          log_status(i, kLower);
+          changed = true;
+        } else if (z_[i] > ub(i) + tol) {
+          log_status(i, kUpper);
+          changed = true;
+        }
+      }
+      if (!changed) return SolveStatus::Optimal;  // primal and dual feasible: GI confirms at once
+      if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
+    }
+    for (;;) {
+      if (!repair_rank() || !sync_factor(first) || !solve_working_set(false))
+        return SolveStatus::NumericalFailure;
+      first = false;
+      bool dropped = false;
+      for (int i = 0; i < nv_; ++i)
+        if (status_[i] != kFree && mu_[i] < T(0)) {
+          log_status(i, kFree);
+          mu_[i] = T(0);
+          dropped = true;
+        }
+      if (!dropped) return SolveStatus::Optimal;
+      if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
+    }
+  }
+
+  int most_violated() const {
+    int p = -1;
+    T worst = settings_.feasibility_tol;
+    for (int i = 0; i < nv_; ++i) {
+      if (status_[i] != kFree) continue;
+      const T lo = lb(i) - z_[i], hi = z_[i] - ub(i);
+      const T v = lo > hi ? lo : hi;
+      if (v > worst) {
+        worst = v;
+        p = i;
+      }
+    }
+    return p;
+  }
+
+  // ---- the Goldfarb–Idnani loop ---------------------------------------------------------------
+  SolveStatus iterate(int& iterations) {
+    for (int p = most_violated(); p >= 0; p = most_violated()) {
+      const std::int8_t side = z_[p] < lb(p) ? kLower : kUpper;
+      const T target = side == kLower ? lb(p) : ub(p);
+      const T sign = side == kLower ? T(1) : T(-1);
+      T mu_p = T(0);  // multiplier of the bound being added; grows with every step
+      for (;;) {
+        if (iterations >= max_iterations_) return SolveStatus::IterationLimit;
+        int c[3] = {free_[0], free_[1], free_[2]};
+        --c[block(p)];
+        const bool dependent = !rows_independent(c);
+        // Direction of (z, lambda, mu) per unit of mu_p: H dz + E' dl - N_W dmu = sign e_p.
+        back_substitute(p, sign);
+        T dl[2], null_shift = T(0);
+        kkt_multipliers(zero_, sign, dl, null_shift);
+        if (dependent) null_shift = T(0);
+        // dz (0 on fixed variables) and (H dz + E' dl) into x_, parents before children so that
+        // each edge sees both ends' dz; then the multipliers' rates dmu_q = side_q x_q.
+        dz_[root_] = step(root_, dl, null_shift, dependent);
+        x_[root_] = rows_times(root_, dl);
+        for (int i = root_ - 1; i >= 0; --i) {
+          const int par = parent_[i];
+          const T dzi = step(i, dl, null_shift, dependent);
+          dz_[i] = dzi;
+          x_[i] = rows_times(i, dl) - edge_w_[i] * dz_[par];
+          x_[par] -= edge_w_[i] * dzi;
+        }
+        // Dual step: the first active bound whose multiplier reaches zero.
+        T t2 = std::numeric_limits<T>::infinity();
+        int q_block = -1;
+        for (int q = 0; q < nv_; ++q) {
+          const T dmu = status_[q] == kLower ? x_[q] : (status_[q] == kUpper ? -x_[q] : T(0));
+          x_[q] = dmu;
+          if (dmu < T(0) && mu_[q] < t2 * -dmu) {
+            t2 = mu_[q] / -dmu;
+            q_block = q;
+          }
+        }
+        // Primal step: the added bound becomes active.
+        T t1 = std::numeric_limits<T>::infinity();
+        if (!dependent) {
+          const T dzp = dz_[p];
+          if (!(sign * dzp > T(0))) return SolveStatus::NumericalFailure;
+          t1 = (target - z_[p]) / dzp;
+        }
+        if (dependent && q_block < 0) return SolveStatus::Infeasible;
+        const bool full = t1 <= t2;
+        const T t = full ? t1 : t2;
+        // dz_ is 0 on fixed variables and the rates in x_ are 0 on free ones.
+        for (int i = 0; i < nv_; ++i) {
+          z_[i] += t * dz_[i];
+          mu_[i] += t * x_[i];
+        }
+        for (int row = 0; row < rows_; ++row) lambda_[row] += t * dl[row];
+        mu_p += t;
+        ++iterations;
+        if (full) {
+          set_status(p, side);
+          z_[p] = target;
+          mu_[p] = mu_p;
+          if (!refresh(p)) return SolveStatus::NumericalFailure;
+          break;
+        }
+        set_status(q_block, kFree);
+        mu_[q_block] = T(0);
+        if (!refresh(q_block)) return SolveStatus::NumericalFailure;
+      }
+    }
+    return SolveStatus::Optimal;
+  }
+
+  // dz_i of the current direction (0 on fixed variables).
+  T step(int i, const T dl[2], T null_shift, bool dependent) const {
+    if (dependent) return T(0);
+    return x_[i] - y0_[i] * dl[0] - y1_[i] * dl[1] + null_shift;
+  }
+
+  // ---- tree linear algebra --------------------------------------------------------------------
+  // LDL' of H on the active set, eliminating in storage order (children first, no fill). Node j's
+  // pivot d_j and forward values fy_j = (L^{-1} E')_j depend only on its active descendants, so a
+  // status change at p touches p and its ancestors up to the first inactive one: an iteration
+  // updates the factor along that path only, and the serial chain of divisions stays short.
+  // Grounded: nothing fixed and no w_prev term, so H is a pure Laplacian (null vector 1): the root
+  // leaves the factorisation and a constant shift joins the small system (kkt_multipliers).
+  template <typename F>
+  void for_each_child(int j, F&& f) const {
+    if (j > 0 && parent_[j - 1] == j) f(j - 1);
+    if (j == root_ && ntail_ > 0)
+      for (int b = 0; b < rows_; ++b) {
+        const int end = b * ntail_ + ntail_ - 1;
+        if (end != j - 1) f(end);
+      }
+  }
+
+  bool recompute_node(int j) {
+    const int par = parent_[j];
+    if (!act_[j]) {
+      inv_piv_[j] = ratio_[j] = fy0_[j] = fy1_[j] = T(0);
+      return true;
+    }
+    T d = hd_[j], u0 = e0_[j], u1 = e1_[j];
+    for_each_child(j, [&](int c) {
+      d -= edge_w_[c] * ratio_[c];
+      u0 += ratio_[c] * fy0_[c];
+      u1 += ratio_[c] * fy1_[c];
+    });
+    if (!(d > T(0))) {
+      if (!(lenient_root_ && j == root_)) return false;
+      d = T(1);  // placeholder until sync_factor recomputes the root
+    }
+    inv_piv_[j] = T(1) / d;
+    ratio_[j] = par >= 0 && act_[par] ? edge_w_[j] * inv_piv_[j] : T(0);
+    fy0_[j] = u0;
+    fy1_[j] = u1;
+    return true;
+  }
+
+  bool update_grounding() {
+    const bool g = semidefinite_ && free_[0] + free_[1] + free_[2] == nv_;
+    const bool changed = g != grounded_;
+    grounded_ = g;
+    act_[root_] = status_[root_] == kFree && !grounded_ ? 1 : 0;
+    return changed;
+  }
+
+  // The whole factor in one forward sweep; a child's contribution rides in registers to its
+  // parent (the next node), the tails' last entries meet at the root.
+  bool full_factor() {
+    update_grounding();
+    T carry_d = T(0), carry0 = T(0), carry1 = T(0);
+    T junction_d = T(0), junction0 = T(0), junction1 = T(0);
+    for (int i = 0; i < nv_; ++i) {
+      T d = hd_[i] - carry_d, u0 = e0_[i] + carry0, u1 = e1_[i] + carry1;
+      if (i == root_) {
+        d -= junction_d;
+        u0 += junction0;
+        u1 += junction1;
+      }
+      carry_d = carry0 = carry1 = T(0);
+      if (!act_[i]) {
+        inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = T(0);
+        continue;
+      }
+      if (!(d > T(0))) return false;
+      const T inv = T(1) / d;
+      const int par = parent_[i];
+      const T rt = par >= 0 && act_[par] ? edge_w_[i] * inv : T(0);
+      inv_piv_[i] = inv;
+      ratio_[i] = rt;
+      fy0_[i] = u0;
+      fy1_[i] = u1;
+      if (par == i + 1) {
+        carry_d = edge_w_[i] * rt;
+        carry0 = rt * u0;
+        carry1 = rt * u1;
+      } else if (par >= 0) {
+        junction_d += edge_w_[i] * rt;
+        junction0 += rt * u0;
+        junction1 += rt * u1;
+      }
+    }
+    return true;
+  }
+
+  // Node j's activity changed: its children's factors towards it, then j and its active ancestors.
+  bool update_activity(int j) {
+    for_each_child(j, [&](int c) { ratio_[c] = act_[j] ? edge_w_[c] * inv_piv_[c] : T(0); });
+    if (!recompute_node(j)) return false;
+    for (int k = parent_[j]; k >= 0 && act_[k]; k = parent_[k])
+      if (!recompute_node(k)) return false;
+    return true;
+  }
+
+  // After set_status(p, ...).
+  bool refresh(int p) {
+    const bool root_changed = update_grounding();
+    if (!update_activity(p)) return false;
+    return !root_changed || p == root_ || update_activity(root_);
+  }
+
+  // With the factor current: Y_r = H^{-1} E_r', x_ = H^{-1} r for a third right-hand side
+  // (p >= 0: sign e_p; p < 0: x_ as given on free variables), S = E Y + D and E x_. A node's
+  // parent is the next node or, for a tail's last entry, the root, so both ride in registers.
+  void back_substitute(int p, T sign) {
+    if (p >= 0) {
+      for (int i = 0; i < nv_; ++i) x_[i] = T(0);
+      if (act_[p]) {  // forward values of e_p live on p's path to the first inactive ancestor
+        x_[p] = sign;
+        for (int k = p; parent_[k] >= 0 && ratio_[k] != T(0); k = parent_[k])
+          x_[parent_[k]] = ratio_[k] * x_[k];
+      }
+    } else {
+      T carry = T(0), junction = T(0);
+      for (int i = 0; i < nv_; ++i) {
+        T v = x_[i] + carry;
+        if (i == root_) v += junction;
+        v = act_[i] ? v : T(0);
+        x_[i] = v;
+        const T c = ratio_[i] * v;
+        const bool next = parent_[i] == i + 1;
+        carry = next ? c : T(0);
+        junction += next ? T(0) : c;
+      }
+    }
+    const int r = root_;
+    const T r0 = fy0_[r] * inv_piv_[r], r1 = fy1_[r] * inv_piv_[r], r2 = x_[r] * inv_piv_[r];
+    y0_[r] = r0;
+    y1_[r] = r1;
+    x_[r] = r2;
+    T s00 = e0_[r] * r0, s01 = e0_[r] * r1, s11 = e1_[r] * r1;
+    T ex0 = e0_[r] * r2, ex1 = e1_[r] * r2;
+    T b0 = r0, b1 = r1, b2 = r2;  // the values of node i + 1
+    for (int i = r - 1; i >= 0; --i) {
+      const bool next = parent_[i] == i + 1;
+      const T inv = inv_piv_[i], rt = ratio_[i];
+      const T v0 = fy0_[i] * inv + rt * (next ? b0 : r0);
+      const T v1 = fy1_[i] * inv + rt * (next ? b1 : r1);
+      const T v2 = x_[i] * inv + rt * (next ? b2 : r2);
+      y0_[i] = b0 = v0;
+      y1_[i] = b1 = v1;
+      x_[i] = b2 = v2;
+      s00 += e0_[i] * v0;
+      s01 += e0_[i] * v1;
+      s11 += e1_[i] * v1;
+      ex0 += e0_[i] * v2;
+      ex1 += e1_[i] * v2;
+    }
+    schur_[0][0] = s00 + half_inv_rho_;
+    schur_[0][1] = schur_[1][0] = s01;
+    schur_[1][1] = s11 + half_inv_rho_;
+    ex_[0] = ex0;
+    ex_[1] = ex1;
+  }
+
+  // Multipliers of the rows (and the null shift when grounded) for the third right-hand side of
+  // the last sweep: solves S l = E x - e, or when grounded [-S v; v' 0][l; c] = [e - E x; 1'r].
+  void kkt_multipliers(const T e[2], T sum_r, T l[2], T& null_shift) const {
+    T K[3][3], rhs[3], sol[3] = {T(0), T(0), T(0)};
+    const int m = rows_ + (grounded_ ? 1 : 0);
+    for (int r = 0; r < rows_; ++r) {
+      for (int c = 0; c < rows_; ++c) K[r][c] = grounded_ ? -schur_[r][c] : schur_[r][c];
+      rhs[r] = grounded_ ? e[r] - ex_[r] : ex_[r] - e[r];
+      if (grounded_) K[r][rows_] = K[rows_][r] = null_row_[r];
+    }
+    if (grounded_) {
+      K[rows_][rows_] = T(0);
+      rhs[rows_] = sum_r;
+    }
+    small_solve(K, rhs, sol, m);
+    l[0] = sol[0];
+    l[1] = rows_ == 2 ? sol[1] : T(0);
+    null_shift = grounded_ ? sol[rows_] : T(0);
+  }
+
+  // Gaussian elimination with partial pivoting, m <= 3.
+  static void small_solve(T K[3][3], T rhs[3], T sol[3], int m) {
+    int perm[3] = {0, 1, 2};
+    for (int c = 0; c < m; ++c) {
+      int best = c;
+      for (int r = c + 1; r < m; ++r)
+        if (std::fabs(K[perm[r]][c]) > std::fabs(K[perm[best]][c])) best = r;
+      const int tmp = perm[c];
+      perm[c] = perm[best];
+      perm[best] = tmp;
+      const int pr = perm[c];
+      for (int r = c + 1; r < m; ++r) {
+        const int rr = perm[r];
+        const T f = K[rr][c] / K[pr][c];
+        for (int cc = c; cc < m; ++cc) K[rr][cc] -= f * K[pr][cc];
+        rhs[rr] -= f * rhs[pr];
+      }
+    }
+    for (int c = m - 1; c >= 0; --c) {
+      const int pr = perm[c];
+      T s = rhs[pr];
+      for (int cc = c + 1; cc < m; ++cc) s -= K[pr][cc] * sol[cc];
+      sol[c] = s / K[pr][c];
+    }
+  }
+
+  // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
+  bool solve_working_set(bool refactor) {
+    // r = -g - H_FW z_W on free variables; e = rhs - E_W z_W.
+    T e[2] = {rhs_[0], rhs_[1]};
+    for (int i = 0; i < nv_; ++i) {
+      if (status_[i] != kFree) {
+        const T zi = status_[i] == kLower ? lb(i) : ub(i);
+        z_[i] = zi;
+        e[0] -= e0_[i] * zi;
+        e[1] -= e1_[i] * zi;
+        x_[i] = T(0);
+      } else {
+        x_[i] = -g(i);
+      }
+    }
+    for (int i = 0; i < root_; ++i) {  // every non-root node has a parent: its edge
+      const int par = parent_[i];
+      if (status_[i] == kFree && status_[par] != kFree) x_[i] += edge_w_[i] * z_[par];
+      if (status_[par] == kFree && status_[i] != kFree) x_[par] += edge_w_[i] * z_[i];
+    }
+    if (refactor && !full_factor()) return false;
+    back_substitute(-1, T(0));
+    T null_shift = T(0);
+    kkt_multipliers(e, -g0_, lambda_, null_shift);  // grounded: nothing fixed, so 1'r = -g0
+    for (int i = 0; i < nv_; ++i)
+      if (status_[i] == kFree) z_[i] = x_[i] - y0_[i] * lambda_[0] - y1_[i] * lambda_[1] + null_shift;
+    // mu_q = side_q (H z + g + E' lambda)_q on fixed variables; parents first so that each edge
+    // finds its parent's entry initialised.
+    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    for (int i = root_ - 1; i >= 0; --i) {
+      const int par = parent_[i];
+      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+      x_[par] -= edge_w_[i] * z_[i];
+    }
+    T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
+    for (int q = 0; q < nv_; ++q) {
+      mu_[q] = status_[q] == kLower ? x_[q] : (status_[q] == kUpper ? -x_[q] : T(0));
+      check += z_[q] + mu_[q];
+    }
+    return is_finite(check);
+  }
+
+  // ---- the point in the expanded layout --------------------------------------------------------
+  T expanded_z(int b, int s) const { return z_[merged_index(b, s)]; }
+  // A shared variable's bound multiplier goes to branch u; the coupling row absorbs the rest.
+  T expanded_mu(int b, int s) const {
+    const int i = merged_index(b, s);
+    if (status_[i] == kFree || (i >= sh0_ && b != 0)) return T(0);
+    return status_[i] == kLower ? mu_[i] : -mu_[i];
+  }
+  T slack(int b) const {
+    if (!soft_) return T(0);
+    if (collapsed_) return qp_->rhs[b] - expanded_row_dot(b);
+    return -lambda_[b] * half_inv_rho_;
+  }
+  T stability_multiplier(int b) const {
+    if (!collapsed_) return lambda_[b];
+    return soft_ ? T(-2) * qp_->rho * slack(b) : lambda_[0] / T(2);
+  }
+  // Row s of the coupling (+1 on U_u[s], -1 on U_l[s]): branch u's stationarity defines it.
+  T coupling_multiplier(int s) const {
+    return -(expanded_gradient(0, s) + qp_->A(s) * stability_multiplier(0) - expanded_mu(0, s));
+  }
+  T expanded_row_dot(int b) const {
+    T sum = T(0);
+    for (int s = 0; s < qp_->horizon; ++s) sum += qp_->A(s) * expanded_z(b, s);
+    return sum;
+  }
+  // (P z + q) at U_b[s].
+  T expanded_gradient(int b, int s) const {
+    const CondensedQp<T, NMax>& qp = *qp_;
+    const int N = qp.horizon;
+    const T zs = expanded_z(b, s);
+    T gr = T(0);
+    if (s > 0) gr += qp.diff_weight * (zs - expanded_z(b, s - 1));
+    if (s + 1 < N) gr += qp.diff_weight * (zs - expanded_z(b, s + 1));
+    if (s == 0) gr += qp.h0 * zs + qp.q0;
+    return gr;
+  }
+
+  // KKT residuals and objective of the expanded problem. They are evaluated in the merged
+  // coordinates, where they are the same numbers: the expanded point repeats each shared value in
+  // both branches, and the coupling multipliers (coupling_multiplier) make branch u's rows of a
+  // shared value exact, leaving branch l's rows equal to the merged ones.
+  void compute_kkt(SolveResult<T>& res) const {
+    KktResiduals<T> k;
+    T obj = T(0), grad_sum = T(0);
+    // x_ <- H z + g + E' lambda, parents before children (as in solve_working_set).
+    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    for (int i = root_ - 1; i >= 0; --i) {
+      const int par = parent_[i];
+      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+      x_[par] -= edge_w_[i] * z_[i];
+      const T d = z_[par] - z_[i];
+      obj += T(0.5) * edge_w_[i] * d * d;
+    }
+    obj += T(0.5) * T(branches_) * qp_->h0 * z_[sh0_] * z_[sh0_] + g0_ * z_[sh0_];
+    T row[2] = {T(0), T(0)};
+    for (int i = 0; i < nv_; ++i) {
+      const T zi = z_[i], lo = lb(i), hi = ub(i);
+      row[0] += e0_[i] * zi;
+      row[1] += e1_[i] * zi;
+      const T m = status_[i] == kLower ? mu_[i] : (status_[i] == kUpper ? -mu_[i] : T(0));
+      k.stationarity = max_abs(k.stationarity, x_[i] - m);
+      const T viol = zi < lo ? lo - zi : (zi > hi ? zi - hi : T(0));
+      if (viol > k.primal) k.primal = viol;
+      const T gap = m > T(0) ? zi - lo : (m < T(0) ? hi - zi : T(0));
+      k.complementarity = max_abs(k.complementarity, m * gap);
+      if (status_[i] != kFree && -mu_[i] > k.dual_sign) k.dual_sign = -mu_[i];
+      grad_sum += x_[i];
+    }
+    for (int r = 0; r < rows_; ++r) {
+      const T sl = soft_ ? -lambda_[r] * half_inv_rho_ : T(0);
+      k.primal = max_abs(k.primal, row[r] + sl - rhs_[r]);
+    }
+    if (soft_) {
+      for (int b = 0; b < branches_; ++b) obj += qp_->rho * slack(b) * slack(b);
+    }
+    if (!is_finite(grad_sum)) k.stationarity = std::numeric_limits<T>::infinity();
+    res.kkt = k;
+    res.objective = obj;
+  }
+  static T max_abs(T m, T v) { return std::fabs(v) > m ? std::fabs(v) : m; }
+
+  SolverSettings<T> settings_{};
+  const CondensedQp<T, NMax>* qp_ = nullptr;
+  bool solved_ = false;
+  bool has_active_set_ = false;
+  ControllerKind prev_kind_ = ControllerKind::Contingency;
+  int prev_horizon_ = -1, prev_coupled_ = -1;
+  ControllerKind tree_kind_ = ControllerKind::Contingency;
+  int tree_horizon_ = -1, tree_coupled_ = -1;
+  T tree_diff_weight_ = T(0), tree_h0_ = T(0);
+
+  int nv_ = 0, nsh_ = 0, ntail_ = 0, sh0_ = 0, rows_ = 1, branches_ = 1, root_ = 0;
+  int free_[3] = {0, 0, 0};  // free variables per block
+  int max_iterations_ = 0;
+  int changes_ = 0;                // status changes since the factor was last brought up to date
+  bool lenient_root_ = false;       // sync_factor in progress: the root is recomputed at its end
+  Index16 changed_[kChangeLog] = {};
+  bool soft_ = false, collapsed_ = false, semidefinite_ = false, grounded_ = false;
+  T half_inv_rho_ = T(0), g0_ = T(0);
+  T rhs_[2] = {T(0), T(0)};
+  T lambda_[2] = {T(0), T(0)};
+  T schur_[2][2] = {{T(0), T(0)}, {T(0), T(0)}};
+  T ex_[2] = {T(0), T(0)};
+  T null_row_[2] = {T(0), T(0)};
+  static constexpr T zero_[2] = {T(0), T(0)};
+
+  // Per merged variable, in elimination order.
+  T e0_[kMaxVars];       // row 0 of E: the stability weight where the variable is in row 0, else 0
+  T e1_[kMaxVars];       // row 1 of E
+  T hd_[kMaxVars];       // diagonal of H
+  T edge_w_[kMaxVars];   // weight of the edge to the parent (H_{i,parent} = -edge_w)
+  T z_[kMaxVars];
+  T mu_[kMaxVars];       // >= 0 multiplier of the active bound (its side in status_)
+  T inv_piv_[kMaxVars];  // 1 / LDL' pivot
+  T ratio_[kMaxVars];    // edge_w / pivot: the LDL' factor towards the parent, sign flipped
+  mutable T x_[kMaxVars];  // right-hand sides and solutions; compute_kkt's scratch
+  T dz_[kMaxVars];       // on fixed variables: rate of the multiplier in the current direction
+  T fy0_[kMaxVars];      // forward values (L^{-1} E')
+  T fy1_[kMaxVars];
+  T y0_[kMaxVars];       // H^{-1} E'
+  T y1_[kMaxVars];
+  Index16 parent_[kMaxVars];
+  Index16 slice_[kMaxVars];
+  std::int8_t status_[kMaxVars];
+  std::int8_t act_[kMaxVars];  // 1 where the variable is in the factorisation (free, not grounded)
+};
+
+}  // namespace cmpc
