@@ -110,8 +110,9 @@ class DualActiveSetSolver {
                           : default_iteration_cap(qp.kind, qp.horizon, coupled_of(qp));
 
     int iterations = 0;
-    SolveStatus st = start_dual_feasible(iterations);
-    if (st == SolveStatus::Optimal) st = iterate(iterations);
+    bool clean = false;  // the start ended primal and dual feasible: nothing for the loop to add
+    SolveStatus st = start_dual_feasible(iterations, clean);
+    if (st == SolveStatus::Optimal && !clean) st = iterate(iterations);
     res.status = st;
     res.iterations = iterations;
     if (st == SolveStatus::Optimal || st == SolveStatus::IterationLimit) {
@@ -272,21 +273,24 @@ class DualActiveSetSolver {
   void shift_active_set() {
     std::int8_t old[kMaxVars];
     for (int i = 0; i < nv_; ++i) old[i] = status_[i];
-    const int N = qp_->horizon;
-    for (int b = 0; b < rows_; ++b)
-      for (int s = nsh_; s < N; ++s)
-        status_[merged_index(b, s)] = s + 1 < N ? old[merged_index(b, s + 1)] : kFree;
-    for (int s = 0; s < nsh_; ++s) {
-      std::int8_t next = kFree;
-      if (s + 1 < nsh_) {
-        next = old[merged_index(0, s + 1)];
-      } else if (s + 1 < N) {  // the last shared slice inherits only what both branches agreed on
-        next = old[merged_index(0, s + 1)];
-        for (int b = 1; b < rows_; ++b)
-          if (old[merged_index(b, s + 1)] != next) next = kFree;
-      }
-      status_[merged_index(0, s)] = next;
+    // A tail is stored from its last slice down (merged index b ntail + N - 1 - s), so slice s
+    // taking slice s + 1's status moves each tail's statuses one place up; shared slices (stored
+    // in slice order) move one place down.
+    for (int b = 0; b < rows_; ++b) {
+      const int t0 = b * ntail_;
+      for (int k = ntail_ - 1; k > 0; --k) status_[t0 + k] = old[t0 + k - 1];
+      if (ntail_ > 0) status_[t0] = kFree;
     }
+    for (int j = 0; j + 1 < nsh_; ++j) status_[sh0_ + j] = old[sh0_ + j + 1];
+    // The last shared slice inherits slice nsh's status, from every tail only where they agree
+    // (C2 and n = N: no slice after it, so it is freed).
+    std::int8_t next = kFree;
+    if (ntail_ > 0) {
+      next = old[ntail_ - 1];
+      for (int b = 1; b < rows_; ++b)
+        if (old[b * ntail_ + ntail_ - 1] != next) next = kFree;
+    }
+    status_[sh0_ + nsh_ - 1] = next;
   }
 
   void count_free() {
@@ -362,7 +366,7 @@ class DualActiveSetSolver {
   // of equality solves, where adding bounds one by one would take one iteration each. They carry no
   // guarantee, so they are capped; then bounds with negative multipliers are dropped until none is
   // left, which is the dual-feasible point the loop needs.
-  SolveStatus start_dual_feasible(int& iterations) {
+  SolveStatus start_dual_feasible(int& iterations, bool& clean) {
     const T tol = settings_.feasibility_tol;
     bool first = true;  // the statuses came from outside: refactor in full once
     for (int round = 0; round < kActiveSetRounds; ++round) {
@@ -376,15 +380,18 @@ class DualActiveSetSolver {
             log_status(i, kFree);
             changed = true;
           }
-        } else if (z_[i] < lb(i) - tol) {
+        } else if (lb(i) - z_[i] > tol) {  // the test of most_violated(), so `clean` is exact
           log_status(i, kLower);
           changed = true;
-        } else if (z_[i] > ub(i) + tol) {
+        } else if (z_[i] - ub(i) > tol) {
           log_status(i, kUpper);
           changed = true;
         }
       }
-      if (!changed) return SolveStatus::Optimal;  // primal and dual feasible: GI confirms at once
+      if (!changed) {  // primal and dual feasible: the loop would find nothing to add
+        clean = true;
+        return SolveStatus::Optimal;
+      }
       if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
     }
     for (;;) {
@@ -703,23 +710,27 @@ class DualActiveSetSolver {
   // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
   bool solve_working_set(bool refactor) {
     // r = -g - H_FW z_W on free variables; e = rhs - E_W z_W.
-    T e[2] = {rhs_[0], rhs_[1]};
-    for (int i = 0; i < nv_; ++i) {
-      if (status_[i] != kFree) {
-        const T zi = status_[i] == kLower ? lb(i) : ub(i);
+    // One pass, parents first (every parent has a larger index): node i's own entry, then its
+    // edge to the parent, whose entry is already set.
+    T e0 = rhs_[0], e1 = rhs_[1];
+    for (int i = root_; i >= 0; --i) {
+      const std::int8_t st = status_[i];
+      if (st != kFree) {
+        const T zi = st == kLower ? lb(i) : ub(i);
         z_[i] = zi;
-        e[0] -= e0_[i] * zi;
-        e[1] -= e1_[i] * zi;
+        e0 -= e0_[i] * zi;
+        e1 -= e1_[i] * zi;
         x_[i] = T(0);
       } else {
         x_[i] = -g(i);
       }
-    }
-    for (int i = 0; i < root_; ++i) {  // every non-root node has a parent: its edge
+      if (i == root_) continue;
       const int par = parent_[i];
-      if (status_[i] == kFree && status_[par] != kFree) x_[i] += edge_w_[i] * z_[par];
-      if (status_[par] == kFree && status_[i] != kFree) x_[par] += edge_w_[i] * z_[i];
+      const bool par_free = status_[par] == kFree;
+      if (st == kFree && !par_free) x_[i] += edge_w_[i] * z_[par];
+      if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
     }
+    T e[2] = {e0, e1};
     if (refactor && !full_factor()) return false;
     back_substitute(-1, T(0));
     T null_shift = T(0);
@@ -731,13 +742,13 @@ class DualActiveSetSolver {
     {
       const int r = root_;
       if (status_[r] == kFree) z_[r] = x_[r] - y0_[r] * l0 - y1_[r] * l1 + null_shift;
-      x_[r] = hd_[r] * z_[r] + g(r) + rows_times(r, lambda_);
+      x_[r] = hd_[r] * z_[r] + g(r) + (e0_[r] * l0 + e1_[r] * l1);
     }
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
       const T zi = status_[i] == kFree ? x_[i] - y0_[i] * l0 - y1_[i] * l1 + null_shift : z_[i];
       z_[i] = zi;
-      x_[i] = hd_[i] * zi + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+      x_[i] = hd_[i] * zi + g(i) + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[par];
       x_[par] -= edge_w_[i] * zi;
     }
     T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
