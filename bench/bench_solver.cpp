@@ -1,8 +1,9 @@
 // Google Benchmark programs of the tick QP (core's ContingencyMpc assembly + DualActiveSetSolver).
 //
-//   BM_C1Tick<T, warm>   one C1 x-axis tick (assembly + closed-form feasibility + solve, the fallback
-//                        when needed) at N = 100, double and float, warm (Shifted from the previous
-//                        tick) and cold, over the ticks of the paper's sine run; the counter per_tick
+//   BM_C1Tick<T, warm>   one C1 x-axis AxisControllerT::tick (the flight code: assembly + closed-form
+//                        feasibility + solve, the fallback when needed) at N = 100, double and
+//                        float, warm (the controller's own warm start) and cold (reset() before each
+//                        tick), over the ticks of the paper's sine run; the counter per_tick
 //                        is the mean time of one tick, iters the mean active-set changes per tick.
 //   BM_FileSolve<T, warm> the same solves over the QPs of a file (CMPC_BENCH_QP_FILE, e.g. a
 //                        `cmpc-sim --dump-qp` run with N <= 100); solve only, the file has no
@@ -47,32 +48,24 @@ const std::vector<SineTick>& sine_ticks() {
 template <typename T, bool Warm>
 void BM_C1Tick(benchmark::State& state) {
   const std::vector<SineTick>& ticks = sine_ticks();
-  auto mpc = std::make_unique<ContingencyMpc<T, kN, 1>>();
-  auto solver = std::make_unique<DualActiveSetSolver<T, kN>>();
-  auto qp = std::make_unique<CondensedQp<T, kN>>();
-  if (mpc->configure(sine_params<T>(paper_sine(Axis::X)), GaitParams<T>{}, Axis::X) != Status::Ok) {
+  // The flight code path itself: AxisControllerT::tick (assembly, closed-form feasibility, solve,
+  // the fallback when needed), fed the run's recorded measurements.
+  auto ctrl = std::make_unique<ContingencyAxisController<T, kN>>();
+  if (ctrl->configure(sine_params<T>(paper_sine(Axis::X)), GaitParams<T>{}, Axis::X) != Status::Ok) {
     state.SkipWithError("configure failed");
     return;
   }
   long iterations = 0, failures = 0;
   for (auto _ : state) {
-    bool previous_optimal = false;
+    ctrl->reset();  // tick 0 again: the run starts cold
     for (const SineTick& t : ticks) {
       AxisMeasurement<T> m{static_cast<T>(t.m.com), static_cast<T>(t.m.com_vel), static_cast<T>(t.m.surface_acc)};
-      TickTerms<T> terms;
-      if (mpc->assemble(t.k, m, static_cast<T>(t.z_prev), *qp, terms) != Status::Ok) ++failures;
-      SolveResult<T> r{};
-      if (terms.feasibility.feasible)
-        r = solver->solve(*qp, Warm && previous_optimal ? WarmStart::Shifted : WarmStart::Cold);
-      if (r.status != SolveStatus::Optimal) {
-        mpc->make_fallback(*qp);
-        r = solver->solve(*qp, WarmStart::Cold);
-        previous_optimal = false;
-      } else {
-        previous_optimal = true;
-      }
-      iterations += r.iterations;
-      benchmark::DoNotOptimize(solver->zmp_command());
+      // Cold: reset() forgets the warm start; with the paper's w_prev = 0 the QP is unchanged.
+      if (!Warm) ctrl->reset();
+      AxisTickOutput<T> out;
+      if (ctrl->tick(t.k, m, out) != Status::Ok) ++failures;
+      iterations += out.solve.iterations;
+      benchmark::DoNotOptimize(out.zmp);
     }
   }
   const double n = static_cast<double>(ticks.size());
@@ -82,7 +75,7 @@ void BM_C1Tick(benchmark::State& state) {
                                                          benchmark::Counter::kInvert);
   state.counters["iters"] = benchmark::Counter(static_cast<double>(iterations) / n,
                                                benchmark::Counter::kAvgIterations);
-  if (failures) state.SkipWithError("assembly failed");
+  if (failures) state.SkipWithError("a tick failed");
 }
 BENCHMARK_TEMPLATE(BM_C1Tick, double, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_C1Tick, double, false)->Unit(benchmark::kMicrosecond);

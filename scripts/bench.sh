@@ -6,7 +6,11 @@
 #   3. Google Benchmark: C1 ticks (assembly + solve) warm/cold, double/float; scaling over N;
 #      the file's QPs,
 #   4. `cmpc-qp bench` on that file (per-solve median / p99 / max, minimum of repeats),
-#   5. instructions per tick under callgrind (one dump per tick), median and maximum.
+#   5. the flight tick (AxisControllerT::tick) replayed over the paper's sine and random runs (C1 and
+#      C2, both axes, N = 100, double, recorded by `cmpc-sim run`), current solver and, built beside
+#      it, the baseline of bench/baseline/ (the solver and controller before issue 13): wall time
+#      per tick (minimum of 7 repeats) and instructions per tick under callgrind (one dump per tick),
+#      before and after side by side.
 # Usage: scripts/bench.sh [--quick]      (--quick: shorter Google Benchmark runs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,13 +19,13 @@ min_time=0.5
 [ "${1:-}" = "--quick" ] && min_time=0.1
 
 cmake --preset host-release -DCMPC_BUILD_BENCH=ON > /dev/null
-cmake --build --preset host-release
+cmake --build --preset host-release --target cmpc-sim cmpc-qp cmpc-bench-solver cmpc-bench-ticks cmpc-bench-ticks-baseline
 build=build/host-release
 out=results/bench
 mkdir -p "$out"
 qp_tool=$build/tools/qp/cmpc-qp
 sim=$build/tools/sim/cmpc-sim
-for exe in "$qp_tool" "$build/bench/cmpc-bench-solver"; do
+for exe in "$qp_tool" "$sim" "$build/bench/cmpc-bench-solver"; do
   [ -x "$exe" ] || { echo "bench.sh: $exe was not built (CLI11 / Google Benchmark missing?)" >&2; exit 2; }
 done
 
@@ -47,16 +51,32 @@ sizes=$(grep '^sizeof:' "$out/benchmark.err" || true)
 "$qp_tool" bench "$qpfile" --repeats 7 --float > "$out/cmpc_qp_bench_float.txt"
 "$qp_tool" solve "$qpfile" > "$out/cmpc_qp_solve.txt"
 
-# ---- 5. callgrind -------------------------------------------------------------------------------
-cg_dir=$out/callgrind
-rm -rf "$cg_dir"
-mkdir -p "$cg_dir"
-cg_line="callgrind not run (valgrind or cmpc-bench-callgrind missing)"
-if command -v valgrind > /dev/null && [ -x "$build/bench/cmpc-bench-callgrind" ]; then
-  valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file="$cg_dir/cg.%p" \
-    "$build/bench/cmpc-bench-callgrind" > "$cg_dir/driver.log" 2> "$cg_dir/valgrind.log"
-  cg_line=ok
-fi
+# ---- 5. the flight tick over recorded runs, baseline and current ---------------------------------
+runs_dir=$out/runs
+mkdir -p "$runs_dir"
+run_files=()
+for scenario in sine random; do
+  for ctrl in c1 c2; do
+    "$sim" run --config config/paper.toml --set controller.kind=$ctrl --set scenario.kind=$scenario --no-timing \
+      --out "$runs_dir/$scenario-$ctrl" > /dev/null
+    run_files+=("$runs_dir/$scenario-$ctrl/${scenario}_${ctrl}_x.csv" "$runs_dir/$scenario-$ctrl/${scenario}_${ctrl}_y.csv")
+  done
+done
+cg_line="callgrind not run (valgrind or cmpc-bench-ticks missing)"
+for variant in baseline current; do
+  exe=$build/bench/cmpc-bench-ticks
+  [ $variant = baseline ] && exe=$build/bench/cmpc-bench-ticks-baseline
+  [ -x "$exe" ] || continue
+  "$exe" --time 7 "${run_files[@]}" > "$out/ticks_time_$variant.txt"
+  cg_dir=$out/callgrind_$variant
+  rm -rf "$cg_dir"
+  mkdir -p "$cg_dir"
+  if command -v valgrind > /dev/null; then
+    valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file="$cg_dir/cg.%p" \
+      "$exe" "${run_files[@]}" > "$cg_dir/driver.log" 2> "$cg_dir/valgrind.log"
+    cg_line=ok
+  fi
+done
 
 # ---- summary ------------------------------------------------------------------------------------
 /usr/bin/python3 - "$out" "$qpfile" "$instances" "$source_cmd" "$sizes" "$cg_line" <<'PY'
@@ -77,13 +97,29 @@ def us(name, key):
     b = rows.get(name)
     return "n/a" if b is None or key not in b else f"{b[key] * 1e6:.2f}"
 
-ticks = {}
-for f in glob.glob(os.path.join(out, "callgrind", "cg.*")):
-    text = open(f).read()
-    m = re.search(r"^desc: Trigger: Client Request: axis (\w) tick (\d+) iterations (\d+)", text, re.M)
-    t = re.search(r"^totals: (\d+)", text, re.M)
-    if m and t:
-        ticks.setdefault(m.group(1), []).append((int(t.group(1)), int(m.group(2)), int(m.group(3))))
+def callgrind(variant):
+    ticks = {}
+    for f in glob.glob(os.path.join(out, "callgrind_" + variant, "cg.*")):
+        text = open(f).read()
+        m = re.search(r"^desc: Trigger: Client Request: run (\S+) tick (\d+) iterations (\d+)", text, re.M)
+        t = re.search(r"^totals: (\d+)", text, re.M)
+        if m and t:
+            ticks.setdefault(m.group(1), []).append((int(t.group(1)), int(m.group(2)), int(m.group(3))))
+    return ticks
+
+def tick_times(variant):
+    res = {}
+    path = os.path.join(out, f"ticks_time_{variant}.txt")
+    if not os.path.exists(path):
+        return res
+    for l in open(path):
+        if l.startswith("ticks: run "):
+            w = l.split()
+            res[w[2]] = dict(zip(w[3::2], w[4::2]))
+    return res
+
+cg = {v: callgrind(v) for v in ("baseline", "current")}
+tt = {v: tick_times(v) for v in ("baseline", "current")}
 
 d = bench_line(os.path.join(out, "cmpc_qp_bench_double.txt"))
 fl = bench_line(os.path.join(out, "cmpc_qp_bench_float.txt"))
@@ -121,23 +157,57 @@ for n in (25, 50, 100, 200):
 if 25 in per_iter and 200 in per_iter:
     L.append(f"\nCold time per iteration, N = 200 vs N = 25: x{per_iter[200] / per_iter[25]:.2f} for x8 in N "
              "(linear or better).\n")
-L.append("## Instructions per controller tick (callgrind, C1, N = 100, double)\n")
-if ticks:
-    L.append("| axis | ticks | median Ir | max Ir (tick, iterations) |")
-    L.append("|---|---|---|---|")
-    for axis in sorted(ticks):
-        v = ticks[axis]
-        worst = max(v)
-        L.append(f"| {axis} | {len(v)} | {int(statistics.median([x[0] for x in v])):,} | "
-                 f"{worst[0]:,} (tick {worst[1]}, {worst[2]} iterations) |")
-    L.append("\nOne dump per `AxisController::tick()` (assembly, closed-form feasibility, solve, fallback), "
-             "via `valgrind --tool=callgrind --instr-atstart=no` and CALLGRIND_START/STOP_INSTRUMENTATION around "
-             "each tick (`bench/callgrind_ticks.cpp`).\n")
+L.append("## The flight tick, before / after (`AxisControllerT::tick`, N = 100, double, replayed over the runs of `cmpc-sim run`)\n")
+L.append("Before: `cmpc-bench-ticks-baseline` (bench/baseline/: the solver and controller before issue 13); "
+         "after: `cmpc-bench-ticks` (the current core). Same inputs, same run.\n")
+if cg["current"]:
+    L.append("### Instructions per tick (callgrind, one dump per tick)\n")
+    L.append("| run | ticks | median Ir before | after | mean Ir before | after | max Ir before (tick) | after (tick) |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for run in sorted(cg["current"]):
+        a, b = cg["current"][run], cg["baseline"].get(run, [])
+        med = lambda v: f"{int(statistics.median([x[0] for x in v])):,}" if v else "n/a"
+        mean = lambda v: f"{int(statistics.mean([x[0] for x in v])):,}" if v else "n/a"
+        mx = lambda v: (lambda w: f"{w[0]:,} ({w[1]})")(max(v)) if v else "n/a"
+        L.append(f"| {run} | {len(a)} | {med(b)} | {med(a)} | {mean(b)} | {mean(a)} | {mx(b)} | {mx(a)} |")
+    L.append("\nvia `valgrind --tool=callgrind --instr-atstart=no` with CALLGRIND_START/STOP_INSTRUMENTATION around each "
+             "tick (`bench/callgrind_ticks.cpp`).\n")
 else:
     L.append(cg_line + "\n")
+if cg["current"]:
+    L.append("### Against the targets of issue 13 (C1: both axes pooled)\n")
+    L.append("| measure | target | before | after |")
+    L.append("|---|---|---|---|")
+    def pooled(v, prefix):
+        return [x[0] for r, t in cg[v].items() if r.startswith(prefix) for x in t]
+    for label, target, prefix, fn in (
+            ("C1 sine: median Ir per tick", "<= 75,000", "sine_c1", statistics.median),
+            ("C1 sine and random: worst tick Ir (cold tick 0 included)", "<= 200,000", "", None),
+            ("C1 random: mean Ir per tick", "<= 110,000", "random_c1", statistics.mean)):
+        cells = []
+        for v in ("baseline", "current"):
+            if fn is None:
+                vals = [x for r in cg[v] if "_c1_" in r for x in [t[0] for t in cg[v][r]]]
+                cells.append(f"{max(vals):,}" if vals else "n/a")
+            else:
+                vals = pooled(v, prefix)
+                cells.append(f"{int(fn(vals)):,}" if vals else "n/a")
+        L.append(f"| {label} | {target} | {cells[0]} | {cells[1]} |")
+    L.append("")
+if tt["current"]:
+    L.append("### Wall time per tick, us (each tick the minimum of 7 repeats from the same controller state)\n")
+    L.append("| run | warm median before | after | warm p99 before | after | warm max before | after | cold median before | after | cold max before | after |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for run in sorted(tt["current"]):
+        a, b = tt["current"][run], tt["baseline"].get(run, {})
+        cells = []
+        for k in ("warm_median_us", "warm_p99_us", "warm_max_us", "cold_median_us", "cold_max_us"):
+            cells += [b.get(k, "n/a"), a.get(k, "n/a")]
+        L.append(f"| {run} | " + " | ".join(cells) + " |")
+    L.append("")
 L.append("## Memory\n")
 L.append((sizes.replace("sizeof: ", "`sizeof`: ") if sizes else "n/a") + " (`workspace_bytes()` is the solver's sizeof).\n")
-L.append("Raw outputs: `benchmark.txt`/`benchmark.json` (Google Benchmark), `cmpc_qp_bench_*.txt`, `callgrind/`.")
+L.append("Raw outputs: `benchmark.txt`/`benchmark.json` (Google Benchmark), `cmpc_qp_bench_*.txt`, `ticks_time_*.txt`, `callgrind_baseline/`, `callgrind_current/`, `runs/`.")
 open(os.path.join(out, "summary.md"), "w").write("\n".join(L) + "\n")
 print("\n".join(L))
 PY
