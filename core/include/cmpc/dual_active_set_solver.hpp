@@ -720,16 +720,15 @@ class DualActiveSetSolver {
         z_[i] = zi;
         e0 -= e0_[i] * zi;
         e1 -= e1_[i] * zi;
-        x_[i] = T(0);
-      } else {
-        x_[i] = -g(i);
       }
+      x_[i] = T(0);  // -g lives on one node only: added after the pass
       if (i == root_) continue;
       const int par = parent_[i];
       const bool par_free = status_[par] == kFree;
       if (st == kFree && !par_free) x_[i] += edge_w_[i] * z_[par];
       if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
     }
+    if (status_[sh0_] == kFree) x_[sh0_] -= g0_;
     T e[2] = {e0, e1};
     if (refactor && !full_factor()) return false;
     back_substitute(-1, T(0));
@@ -742,15 +741,16 @@ class DualActiveSetSolver {
     {
       const int r = root_;
       if (status_[r] == kFree) z_[r] = x_[r] - y0_[r] * l0 - y1_[r] * l1 + null_shift;
-      x_[r] = hd_[r] * z_[r] + g(r) + (e0_[r] * l0 + e1_[r] * l1);
+      x_[r] = hd_[r] * z_[r] + (e0_[r] * l0 + e1_[r] * l1);
     }
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
       const T zi = status_[i] == kFree ? x_[i] - y0_[i] * l0 - y1_[i] * l1 + null_shift : z_[i];
       z_[i] = zi;
-      x_[i] = hd_[i] * zi + g(i) + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[par];
+      x_[i] = hd_[i] * zi + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[par];
       x_[par] -= edge_w_[i] * zi;
     }
+    x_[sh0_] += g0_;  // g is q0 on U_j[0] = s_0 only
     T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
     for (int q = 0; q < nv_; ++q) {
       mu_[q] = status_[q] == kLower ? x_[q] : (status_[q] == kUpper ? -x_[q] : T(0));
