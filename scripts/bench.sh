@@ -156,7 +156,7 @@ for n in (25, 50, 100, 200):
              f"{w['per_iter']*1e9:.0f} ns | {c['iters']:.2f} / {w['iters']:.2f} |")
 if 25 in per_iter and 200 in per_iter:
     L.append(f"\nCold time per iteration, N = 200 vs N = 25: x{per_iter[200] / per_iter[25]:.2f} for x8 in N "
-             "(linear or better).\n")
+             "(x8 is linear; wall times on a shared machine drift by tens of percent).\n")
 L.append("## The flight tick, before / after (`AxisControllerT::tick`, N = 100, double, replayed over the runs of `cmpc-sim run`)\n")
 L.append("Before: `cmpc-bench-ticks-baseline` (bench/baseline/: the solver and controller before issue 13); "
          "after: `cmpc-bench-ticks` (the current core). Same inputs, same run.\n")

@@ -123,10 +123,13 @@ class DualActiveSetSolver {
       // step since, no status change since: exact_ and changes_ == 0) would be recomputed bit for
       // bit, so it is kept. (A start phase cut short by the cap may leave status changes the
       // factor has not seen yet.)
-      if (res.kkt.max() > polish_threshold() && !(exact_ && changes_ == 0) &&
-          (changes_ == 0 || sync_factor(false)) && solve_working_set(false))
+      T threshold = polish_threshold();
+      if (res.kkt.max() > threshold && !(exact_ && changes_ == 0) &&
+          (changes_ == 0 || sync_factor(false)) && solve_working_set(false)) {
         compute_kkt(res, true);
-      if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * polish_threshold()))
+        threshold = polish_threshold();
+      }
+      if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * threshold))
         res.status = SolveStatus::NumericalFailure;  // never call optimal what KKT does not back
       has_active_set_ = res.status == SolveStatus::Optimal;
     }
@@ -205,17 +208,24 @@ class DualActiveSetSolver {
     }
     // The tree (parents, weights, diagonal) depends only on the shape and the Hessian's weights,
     // which stay the same from tick to tick; the rows and bounds are read every solve.
-    const bool same_tree = tree_kind_ == qp.kind && tree_horizon_ == N &&
-                           tree_coupled_ == coupled_of(qp) && tree_diff_weight_ == qp.diff_weight &&
-                           tree_h0_ == qp.h0;
+    const bool same_shape = tree_kind_ == qp.kind && tree_horizon_ == N && tree_coupled_ == coupled_of(qp);
+    const bool same_tree = same_shape && tree_diff_weight_ == qp.diff_weight && tree_h0_ == qp.h0;
+    // The rows depend on the shape and A only, and A stays the same from tick to tick: compare
+    // (row 0 holds every A_i once; row 1 was written from the same A alongside it) instead of
+    // rewriting both rows.
+    bool same_rows = same_shape;
+    for (int k = 0; k < ntail_ && same_rows; ++k) same_rows = e0_[k] == qp.A(N - 1 - k);
+    for (int j = 0; j < nsh_ && same_rows; ++j) same_rows = e0_[sh0_ + j] == qp.A(j);
     tree_kind_ = qp.kind;
     tree_horizon_ = N;
     tree_coupled_ = coupled_of(qp);
     tree_diff_weight_ = qp.diff_weight;
     tree_h0_ = qp.h0;
-    for (int k = 0; k < ntail_; ++k)
-      for (int b = 0; b < rows_; ++b) place(b * ntail_ + k, N - 1 - k, qp);
-    for (int j = 0; j < nsh_; ++j) place(sh0_ + j, j, qp);
+    if (!same_rows) {
+      for (int k = 0; k < ntail_; ++k)
+        for (int b = 0; b < rows_; ++b) place(b * ntail_ + k, N - 1 - k, qp);
+      for (int j = 0; j < nsh_; ++j) place(sh0_ + j, j, qp);
+    }
     if (!same_tree) build_tree(qp);
     g0_ = T(branches_) * qp.q0;
     semidefinite_ = !(qp.h0 > T(0));
