@@ -57,7 +57,12 @@ if(TARGET cmpc_sim_lib)
   cmpc_add_solver_suite(solver_closed_loop_sequences_warm test_closed_loop_sequences_warm.cpp)
   target_link_libraries(solver_closed_loop_sequences_warm PRIVATE cmpc_sim_lib)
   target_compile_definitions(solver_closed_loop_sequences_warm PRIVATE CMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  set_tests_properties(solver_closed_loop_sequences_warm PROPERTIES ENVIRONMENT "ASAN_OPTIONS=quarantine_size_mb=4")
+  if(CMPC_SANITIZE)  # the full campaign takes ~160 s under ASan/UBSan: dense checks on 1 QP in 10
+    set_tests_properties(solver_closed_loop_sequences_warm PROPERTIES
+      ENVIRONMENT "ASAN_OPTIONS=quarantine_size_mb=4;CMPC_SOLVER_SCALE=0.1")
+  else()
+    set_tests_properties(solver_closed_loop_sequences_warm PROPERTIES ENVIRONMENT "ASAN_OPTIONS=quarantine_size_mb=4")
+  endif()
   cmpc_add_solver_suite(solver_float_controller_paper_runs test_float_controller_paper_runs.cpp)
   target_link_libraries(solver_float_controller_paper_runs PRIVATE cmpc_sim_lib)
   target_compile_definitions(solver_float_controller_paper_runs PRIVATE CMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

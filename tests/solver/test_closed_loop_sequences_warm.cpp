@@ -11,8 +11,10 @@
 // the default cap 4 V + 8 (V = 2N - n for C1, N for C2) that a firmware budget uses. Measured
 // maxima per configuration are printed (at the time of writing: sine N = 100 warm 11 (hold) / 19
 // (truncated) between hard ticks; the most, 131, on the random run at N = 200).
-// Sanitizer builds: CMPC_SOLVER_SCALE < 1 (e.g. 0.25) keeps every run but checks only that fraction
-// of the ticks against the dense reference; the default is every tick.
+// Sanitizer builds: CMPC_SOLVER_SCALE < 1 keeps every run, every solve, the warm/cold comparison and
+// the solver's own KKT report on every QP, but runs the dense reference and the independent dense
+// KKT check on that fraction of the QPs only (tests/solver/CMakeLists.txt sets 0.1 for the
+// sanitizer preset, where the full campaign takes ~160 s); the default is every QP.
 #include <chrono>
 #include <cstdlib>
 #include <memory>
@@ -108,13 +110,18 @@ TEST(ClosedLoopSequences, PaperRunsWarmAlongEachRunAgreeWithColdAndKkt) {
               } else {
                 cr = cold_solver->solve(*qp, WarmStart::Cold);
                 if (cr.status == SolveStatus::Optimal) {
-                  CHECK_TEXT(kkt_ratio(*cold_solver, *qp) <= 1.0, (what + ": cold KKT").c_str());
+                  if (index % stride == 0)
+                    CHECK_TEXT(kkt_ratio(*cold_solver, *qp) <= 1.0, (what + ": cold KKT").c_str());
                   cold_z = point_of(*cold_solver, *qp).z;
                 }
               }
               CHECK_EQUAL_TEXT(static_cast<int>(cr.status), static_cast<int>(w.status), (what + ": warm status").c_str());
               if (w.status == SolveStatus::Optimal) {
-                CHECK_TEXT(kkt_ratio(*warm_solver, *qp) <= 1.0, (what + ": warm KKT").c_str());
+                if (index % stride == 0)
+                  CHECK_TEXT(kkt_ratio(*warm_solver, *qp) <= 1.0, (what + ": warm KKT").c_str());
+                // The solver's own report (its acceptance test), on every QP.
+                CHECK_TEXT(w.kkt.max() <= 1e-9 * std::fmax(1.0, std::fabs(w.objective)) + 1e-9,
+                           (what + ": warm solver's own KKT report").c_str());
                 const double tol = qp->soft ? 1e-9 * std::fmax(1.0, qp->rho / 4e6) : 1e-9;
                 CHECK_TEXT(inf_dist(point_of(*warm_solver, *qp).z, cold_z) <= tol,
                            (what + ": warm and cold points differ").c_str());
@@ -141,6 +148,6 @@ TEST(ClosedLoopSequences, PaperRunsWarmAlongEachRunAgreeWithColdAndKkt) {
                     scenario, tail, N, warm_max, warm_switch_max, cold_max, iteration_bound(N), fallbacks);
       }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("\nclosed loop: %d runs, %d QPs, %d against the dense reference (1 in %d), %.1f s\n", runs, qps,
-              referenced, stride, secs);
+  std::printf("\nclosed loop: %d runs, %d QPs, %d against the dense reference (N <= 50), dense KKT on 1 in %d, "
+              "%.1f s\n", runs, qps, referenced, stride, secs);
 }
