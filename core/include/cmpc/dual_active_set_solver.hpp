@@ -61,7 +61,17 @@ class DualActiveSetSolver {
   static_assert(kMaxVars <= 32767, "indices are stored in 16 bits");
 
  public:
-  DualActiveSetSolver() { settings_.feasibility_tol = default_tolerance(); }
+  DualActiveSetSolver() = default;
+
+  // The default cap on active-set changes (settings().max_iterations = 0) for a QP of this shape:
+  // 4 V + 8, V = the merged variables (2N - n for C1, N for C2; 199 for the paper's C1 at N = 100,
+  // so 804). A solve costs at most that many iterations of O(V) each (plus at most
+  // kActiveSetRounds + 1 equality solves of O(V) in its start), so a firmware budget can be
+  // computed from N alone.
+  static constexpr int default_iteration_cap(ControllerKind kind, int horizon, int coupled) {
+    const int vars = kind == ControllerKind::Contingency ? 2 * horizon - coupled : horizon;
+    return 4 * vars + 8;
+  }
 
   SolverSettings<T>& settings() { return settings_; }
   const SolverSettings<T>& settings() const { return settings_; }
@@ -71,6 +81,7 @@ class DualActiveSetSolver {
   [[nodiscard]] SolveResult<T> solve(const CondensedQp<T, NMax>& qp, WarmStart warm) {
     SolveResult<T> res;
     solved_ = false;
+    exact_ = false;
     qp_ = &qp;
     if (qp.validate() != Status::Ok || settings_.max_iterations < 0) {
       has_active_set_ = false;
@@ -94,23 +105,31 @@ class DualActiveSetSolver {
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
     count_free();
     changes_ = 0;
-    max_iterations_ = settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultIterationCap;
+    max_iterations_ = settings_.max_iterations > 0
+                          ? settings_.max_iterations
+                          : default_iteration_cap(qp.kind, qp.horizon, coupled_of(qp));
 
     int iterations = 0;
-    SolveStatus st = start_dual_feasible(iterations);
-    if (st == SolveStatus::Optimal) st = iterate(iterations);
+    bool clean = false;  // the start ended primal and dual feasible: nothing for the loop to add
+    SolveStatus st = start_dual_feasible(iterations, clean);
+    if (st == SolveStatus::Optimal && !clean) st = iterate(iterations);
     res.status = st;
     res.iterations = iterations;
     if (st == SolveStatus::Optimal || st == SolveStatus::IterationLimit) {
       solved_ = true;
-      compute_kkt(res);
+      compute_kkt(res, exact_);
       // The steps accumulate rounding; when the residuals show it, re-solve the final working set
-      // exactly and measure again. (A start phase cut short by the cap may leave status changes the
+      // exactly and measure again. A point that already is the working set's equality solve (no
+      // step since, no status change since: exact_ and changes_ == 0) would be recomputed bit for
+      // bit, so it is kept. (A start phase cut short by the cap may leave status changes the
       // factor has not seen yet.)
-      if (res.kkt.max() > polish_threshold() && (changes_ == 0 || sync_factor(false)) &&
-          solve_working_set(false))
-        compute_kkt(res);
-      if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * polish_threshold()))
+      T threshold = polish_threshold();
+      if (res.kkt.max() > threshold && !(exact_ && changes_ == 0) &&
+          (changes_ == 0 || sync_factor(false)) && solve_working_set(false)) {
+        compute_kkt(res, true);
+        threshold = polish_threshold();
+      }
+      if (st == SolveStatus::Optimal && !(res.kkt.max() <= T(1e3) * threshold))
         res.status = SolveStatus::NumericalFailure;  // never call optimal what KKT does not back
       has_active_set_ = res.status == SolveStatus::Optimal;
     }
@@ -149,9 +168,6 @@ class DualActiveSetSolver {
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
   static constexpr int kChangeLog = 16;
-  static constexpr int kDefaultIterationCap = 4 * kMaxVars;  // fixed per build: a known worst case
-
-  static constexpr T default_tolerance() { return sizeof(T) >= 8 ? T(1e-11) : T(5e-6); }
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
   // the largest term in the stationarity rows (weights, multipliers).
   T polish_threshold() const {
@@ -192,17 +208,24 @@ class DualActiveSetSolver {
     }
     // The tree (parents, weights, diagonal) depends only on the shape and the Hessian's weights,
     // which stay the same from tick to tick; the rows and bounds are read every solve.
-    const bool same_tree = tree_kind_ == qp.kind && tree_horizon_ == N &&
-                           tree_coupled_ == coupled_of(qp) && tree_diff_weight_ == qp.diff_weight &&
-                           tree_h0_ == qp.h0;
+    const bool same_shape = tree_kind_ == qp.kind && tree_horizon_ == N && tree_coupled_ == coupled_of(qp);
+    const bool same_tree = same_shape && tree_diff_weight_ == qp.diff_weight && tree_h0_ == qp.h0;
+    // The rows depend on the shape and A only, and A stays the same from tick to tick: compare
+    // (row 0 holds every A_i once; row 1 was written from the same A alongside it) instead of
+    // rewriting both rows.
+    bool same_rows = same_shape;
+    for (int k = 0; k < ntail_ && same_rows; ++k) same_rows = e0_[k] == qp.A(N - 1 - k);
+    for (int j = 0; j < nsh_ && same_rows; ++j) same_rows = e0_[sh0_ + j] == qp.A(j);
     tree_kind_ = qp.kind;
     tree_horizon_ = N;
     tree_coupled_ = coupled_of(qp);
     tree_diff_weight_ = qp.diff_weight;
     tree_h0_ = qp.h0;
-    for (int k = 0; k < ntail_; ++k)
-      for (int b = 0; b < rows_; ++b) place(b * ntail_ + k, N - 1 - k, qp);
-    for (int j = 0; j < nsh_; ++j) place(sh0_ + j, j, qp);
+    if (!same_rows) {
+      for (int k = 0; k < ntail_; ++k)
+        for (int b = 0; b < rows_; ++b) place(b * ntail_ + k, N - 1 - k, qp);
+      for (int j = 0; j < nsh_; ++j) place(sh0_ + j, j, qp);
+    }
     if (!same_tree) build_tree(qp);
     g0_ = T(branches_) * qp.q0;
     semidefinite_ = !(qp.h0 > T(0));
@@ -260,21 +283,24 @@ class DualActiveSetSolver {
   void shift_active_set() {
     std::int8_t old[kMaxVars];
     for (int i = 0; i < nv_; ++i) old[i] = status_[i];
-    const int N = qp_->horizon;
-    for (int b = 0; b < rows_; ++b)
-      for (int s = nsh_; s < N; ++s)
-        status_[merged_index(b, s)] = s + 1 < N ? old[merged_index(b, s + 1)] : kFree;
-    for (int s = 0; s < nsh_; ++s) {
-      std::int8_t next = kFree;
-      if (s + 1 < nsh_) {
-        next = old[merged_index(0, s + 1)];
-      } else if (s + 1 < N) {  // the last shared slice inherits only what both branches agreed on
-        next = old[merged_index(0, s + 1)];
-        for (int b = 1; b < rows_; ++b)
-          if (old[merged_index(b, s + 1)] != next) next = kFree;
-      }
-      status_[merged_index(0, s)] = next;
+    // A tail is stored from its last slice down (merged index b ntail + N - 1 - s), so slice s
+    // taking slice s + 1's status moves each tail's statuses one place up; shared slices (stored
+    // in slice order) move one place down.
+    for (int b = 0; b < rows_; ++b) {
+      const int t0 = b * ntail_;
+      for (int k = ntail_ - 1; k > 0; --k) status_[t0 + k] = old[t0 + k - 1];
+      if (ntail_ > 0) status_[t0] = kFree;
     }
+    for (int j = 0; j + 1 < nsh_; ++j) status_[sh0_ + j] = old[sh0_ + j + 1];
+    // The last shared slice inherits slice nsh's status, from every tail only where they agree
+    // (C2 and n = N: no slice after it, so it is freed).
+    std::int8_t next = kFree;
+    if (ntail_ > 0) {
+      next = old[ntail_ - 1];
+      for (int b = 1; b < rows_; ++b)
+        if (old[b * ntail_ + ntail_ - 1] != next) next = kFree;
+    }
+    status_[sh0_ + nsh_ - 1] = next;
   }
 
   void count_free() {
@@ -350,7 +376,7 @@ class DualActiveSetSolver {
   // of equality solves, where adding bounds one by one would take one iteration each. They carry no
   // guarantee, so they are capped; then bounds with negative multipliers are dropped until none is
   // left, which is the dual-feasible point the loop needs.
-  SolveStatus start_dual_feasible(int& iterations) {
+  SolveStatus start_dual_feasible(int& iterations, bool& clean) {
     const T tol = settings_.feasibility_tol;
     bool first = true;  // the statuses came from outside: refactor in full once
     for (int round = 0; round < kActiveSetRounds; ++round) {
@@ -364,15 +390,18 @@ class DualActiveSetSolver {
             log_status(i, kFree);
             changed = true;
           }
-        } else if (z_[i] < lb(i) - tol) {
+        } else if (lb(i) - z_[i] > tol) {  // the test of most_violated(), so `clean` is exact
           log_status(i, kLower);
           changed = true;
-        } else if (z_[i] > ub(i) + tol) {
+        } else if (z_[i] - ub(i) > tol) {
           log_status(i, kUpper);
           changed = true;
         }
       }
-      if (!changed) return SolveStatus::Optimal;  // primal and dual feasible: GI confirms at once
+      if (!changed) {  // primal and dual feasible: the loop would find nothing to add
+        clean = true;
+        return SolveStatus::Optimal;
+      }
       if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
     }
     for (;;) {
@@ -419,6 +448,7 @@ class DualActiveSetSolver {
         --c[block(p)];
         const bool dependent = !rows_independent(c);
         // Direction of (z, lambda, mu) per unit of mu_p: H dz + E' dl - N_W dmu = sign e_p.
+        exact_ = false;
         back_substitute(p, sign);
         T dl[2], null_shift = T(0);
         kkt_multipliers(zero_, sign, dl, null_shift);
@@ -690,42 +720,53 @@ class DualActiveSetSolver {
   // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
   bool solve_working_set(bool refactor) {
     // r = -g - H_FW z_W on free variables; e = rhs - E_W z_W.
-    T e[2] = {rhs_[0], rhs_[1]};
-    for (int i = 0; i < nv_; ++i) {
-      if (status_[i] != kFree) {
-        const T zi = status_[i] == kLower ? lb(i) : ub(i);
+    // One pass, parents first (every parent has a larger index): node i's own entry, then its
+    // edge to the parent, whose entry is already set.
+    T e0 = rhs_[0], e1 = rhs_[1];
+    for (int i = root_; i >= 0; --i) {
+      const std::int8_t st = status_[i];
+      if (st != kFree) {
+        const T zi = st == kLower ? lb(i) : ub(i);
         z_[i] = zi;
-        e[0] -= e0_[i] * zi;
-        e[1] -= e1_[i] * zi;
-        x_[i] = T(0);
-      } else {
-        x_[i] = -g(i);
+        e0 -= e0_[i] * zi;
+        e1 -= e1_[i] * zi;
       }
-    }
-    for (int i = 0; i < root_; ++i) {  // every non-root node has a parent: its edge
+      x_[i] = T(0);  // -g lives on one node only: added after the pass
+      if (i == root_) continue;
       const int par = parent_[i];
-      if (status_[i] == kFree && status_[par] != kFree) x_[i] += edge_w_[i] * z_[par];
-      if (status_[par] == kFree && status_[i] != kFree) x_[par] += edge_w_[i] * z_[i];
+      const bool par_free = status_[par] == kFree;
+      if (st == kFree && !par_free) x_[i] += edge_w_[i] * z_[par];
+      if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
     }
+    if (status_[sh0_] == kFree) x_[sh0_] -= g0_;
+    T e[2] = {e0, e1};
     if (refactor && !full_factor()) return false;
     back_substitute(-1, T(0));
     T null_shift = T(0);
     kkt_multipliers(e, -g0_, lambda_, null_shift);  // grounded: nothing fixed, so 1'r = -g0
-    for (int i = 0; i < nv_; ++i)
-      if (status_[i] == kFree) z_[i] = x_[i] - y0_[i] * lambda_[0] - y1_[i] * lambda_[1] + null_shift;
-    // mu_q = side_q (H z + g + E' lambda)_q on fixed variables; parents first so that each edge
-    // finds its parent's entry initialised.
-    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    // z on the free variables and, in the same pass, x_ <- H z + g + E' lambda (whose entries on
+    // fixed variables are the multipliers). Parents first: a node's x_ still holds its solution
+    // value when it is visited (only its children, visited later, subtract from it).
+    const T l0 = lambda_[0], l1 = lambda_[1];
+    {
+      const int r = root_;
+      if (status_[r] == kFree) z_[r] = x_[r] - y0_[r] * l0 - y1_[r] * l1 + null_shift;
+      x_[r] = hd_[r] * z_[r] + (e0_[r] * l0 + e1_[r] * l1);
+    }
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
-      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
-      x_[par] -= edge_w_[i] * z_[i];
+      const T zi = status_[i] == kFree ? x_[i] - y0_[i] * l0 - y1_[i] * l1 + null_shift : z_[i];
+      z_[i] = zi;
+      x_[i] = hd_[i] * zi + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[par];
+      x_[par] -= edge_w_[i] * zi;
     }
+    x_[sh0_] += g0_;  // g is q0 on U_j[0] = s_0 only
     T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
     for (int q = 0; q < nv_; ++q) {
       mu_[q] = status_[q] == kLower ? x_[q] : (status_[q] == kUpper ? -x_[q] : T(0));
       check += z_[q] + mu_[q];
     }
+    exact_ = true;
     return is_finite(check);
   }
 
@@ -771,15 +812,19 @@ class DualActiveSetSolver {
   // coordinates, where they are the same numbers: the expanded point repeats each shared value in
   // both branches, and the coupling multipliers (coupling_multiplier) make branch u's rows of a
   // shared value exact, leaving branch l's rows equal to the merged ones.
-  void compute_kkt(SolveResult<T>& res) const {
+  // gradient_current: x_ already holds H z + g + E' lambda of the current (z, lambda), as
+  // solve_working_set leaves it (the same expression, so the same numbers).
+  void compute_kkt(SolveResult<T>& res, bool gradient_current) const {
     KktResiduals<T> k;
     T obj = T(0), grad_sum = T(0);
     // x_ <- H z + g + E' lambda, parents before children (as in solve_working_set).
-    x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
+    if (!gradient_current) x_[root_] = hd_[root_] * z_[root_] + g(root_) + rows_times(root_, lambda_);
     for (int i = root_ - 1; i >= 0; --i) {
       const int par = parent_[i];
-      x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
-      x_[par] -= edge_w_[i] * z_[i];
+      if (!gradient_current) {
+        x_[i] = hd_[i] * z_[i] + g(i) + rows_times(i, lambda_) - edge_w_[i] * z_[par];
+        x_[par] -= edge_w_[i] * z_[i];
+      }
       const T d = z_[par] - z_[i];
       obj += T(0.5) * edge_w_[i] * d * d;
     }
@@ -814,6 +859,7 @@ class DualActiveSetSolver {
   SolverSettings<T> settings_{};
   const CondensedQp<T, NMax>* qp_ = nullptr;
   bool solved_ = false;
+  bool exact_ = false;  // z_, lambda_, mu_ and x_ are solve_working_set's, untouched since
   bool has_active_set_ = false;
   ControllerKind prev_kind_ = ControllerKind::Contingency;
   int prev_horizon_ = -1, prev_coupled_ = -1;
