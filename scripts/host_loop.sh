@@ -3,17 +3,21 @@
 # processes on one interface, candump recording the bus, then the run's figures.
 #
 # Usage: scripts/host_loop.sh [--can IFACE] [--build DIR] [--out DIR] [--config FILE]
-#                             [--duration S] [--set section.key=value ...]
+#                             [--duration S] [--lockstep] [--set section.key=value ...]
 # --duration caps the firmware's run (default 60 s); it normally stops when the plant is done.
+# --lockstep: the plant steps on the firmware's status frames and the firmware ticks on the plant's
+#   frames (both count the same ticks on a slow or loaded machine; the run then matches cmpc-sil's
+#   and cmpc-replay --lockstep reproduces it). Without it both run free on their own clocks.
 # Defaults: --can vcan0, --build build/host-release, --out results/host_loop,
 #           --config config/paper.toml, scenario.kind=sine, controller.kind=c1 (override with --set,
 #           e.g. --set scenario.kind=random --set controller.kind=c2).
 # Set up vcan once (root):  modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
 # Watch it meanwhile:       candump -t d vcan0    or    cansniffer -c vcan0
+# Decode the log:          tests/vm/decode_log_canmatrix.py --dbc hal/protocol/cmpc.dbc --log OUT/bus.log --csv OUT/bus.csv
 # Exit status: 0 run done; 1 a process failed; 2 bad usage or missing binary; 3 no CAN here.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-can=vcan0 build=build/host-release out=results/host_loop config=config/paper.toml duration=60
+can=vcan0 build=build/host-release out=results/host_loop config=config/paper.toml duration=60 lockstep=()
 sets=(scenario.kind=sine controller.kind=c1)
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -23,7 +27,8 @@ while [ $# -gt 0 ]; do
     --config) config=$2; shift 2 ;;
     --duration) duration=$2; shift 2 ;;
     --set) sets+=("$2"); shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --lockstep) lockstep=(--lockstep); shift ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "host_loop: unknown argument '$1' (see --help)"; exit 2 ;;
   esac
 done
@@ -54,11 +59,13 @@ rm -rf "$out" && mkdir -p "$out/plant" || { echo "host_loop: cannot create '$out
 candump -L "$can" >"$out/bus.log" &
 cpid=$!
 sleep 0.5
-# The plant first (its first period starts the scenario), the firmware right after; the firmware
-# stops (SIGINT, then its summary line) once the plant has run the scenario.
-"$plant" --can "$can" --config "$config" "${set_args[@]}" --out "$out/plant" >"$out/plant.txt" 2>&1 &
+# The plant first (its first period starts the scenario; in lock-step it waits for the firmware's
+# first status frame), the firmware right after; the firmware stops (SIGINT, then its summary
+# line) once the plant has run the scenario.
+"$plant" --can "$can" --config "$config" "${set_args[@]}" --out "$out/plant" "${lockstep[@]+"${lockstep[@]}"}" >"$out/plant.txt" 2>&1 &
 ppid=$!
-"$fw" --can "$can" --config "$config" "${set_args[@]}" --duration "$duration" >"$out/fw.txt" 2>&1 &
+[ ${#lockstep[@]} -eq 0 ] || sleep 0.5
+"$fw" --can "$can" --config "$config" "${set_args[@]}" --duration "$duration" "${lockstep[@]+"${lockstep[@]}"}" >"$out/fw.txt" 2>&1 &
 fpid=$!
 wait "$ppid"
 prc=$?
@@ -69,7 +76,9 @@ sleep 0.2
 kill -INT "$cpid" 2>/dev/null
 wait "$cpid" 2>/dev/null
 echo "host_loop: firmware: $(tail -n 1 "$out/fw.txt")"
-echo "host_loop: bus log $out/bus.log ($(wc -l <"$out/bus.log") frames; replay: canplayer -I $out/bus.log)"
+echo "host_loop: plant: $(tail -n 1 "$out/plant.txt")"
+echo "host_loop: bus log $out/bus.log ($(wc -l <"$out/bus.log") frames; onto the bus again: canplayer -I $out/bus.log;"\
+     "through the controller offline: cmpc-replay $out/bus.log ${lockstep[*]+${lockstep[*]}} --config $config ${set_args[*]} --out $out/replay)"
 [ "$prc" -eq 0 ] || { echo "host_loop: cmpc-plant failed (exit $prc): $(tail -n 1 "$out/plant.txt")"; exit 1; }
 [ "$frc" -eq 0 ] || { echo "host_loop: cmpc-fw failed (exit $frc): $(tail -n 1 "$out/fw.txt")"; exit 1; }
 if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then

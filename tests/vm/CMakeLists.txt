@@ -3,16 +3,17 @@
 # under qemu-system-x86_64 with an initramfs holding the suite. The suite is linked statically so
 # the initramfs needs no libraries; a static binary cannot carry ASan/UBSan, so this directory
 # builds without them (the same sources are sanitised in the hal_linux library's other users).
+# The VM boots Debian's amd64 kernel around x86-64 test binaries, and the host suite below is this
+# machine's SocketCAN without CAN: a cross tree registers nothing from here.
+if(CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  message(STATUS "tests/vm: cross or non-x86-64 build: no vcan VM test and no hal_socketcan_host")
+  return()
+endif()
+
 # The backend's edges that need no CAN (failed opens, a closed bus, filters, the clock): an ordinary
 # sanitised suite on this machine, defined before the sanitiser flags leave this directory.
 cmpc_add_suite(hal_socketcan_host test_socketcan_host.cpp)
 target_link_libraries(hal_socketcan_host PRIVATE cmpc::hal_linux)
-
-# The VM boots Debian's amd64 kernel around x86-64 test binaries: nothing more to do in a cross build.
-if(CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  message(STATUS "tests/vm: cross or non-x86-64 build: the vcan VM tests are not registered")
-  return()
-endif()
 
 get_property(vm_compile_options DIRECTORY PROPERTY COMPILE_OPTIONS)
 list(FILTER vm_compile_options EXCLUDE REGEX "sanitize")

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The host-side loop on vcan, run by run_vm_test.sh inside the VM (BusyBox sh) or natively:
 # cmpc-plant and cmpc-fw as two processes on $CMPC_VCAN_IF, candump recording the bus.
-# Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, the config (config.toml) and host_loop.args (one
+# $CMPC_EMULATED is 1 in the VM. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, the config (config.toml) and host_loop.args (one
 # --set per line, shared by both processes), host_loop.duration (the firmware's upper limit, s). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
 # bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
 # log holds frames.
@@ -12,18 +12,27 @@ duration=$(cat "$d/host_loop.duration")
 sets=""
 while IFS= read -r kv; do [ -n "$kv" ] && sets="$sets --set $kv"; done <"$d/host_loop.args"
 mkdir -p "$out/plant"
-echo "host-loop: timing figures under emulation (TCG) are not performance figures"
+if [ "${CMPC_EMULATED:-0}" = 1 ]; then
+  echo "host-loop: under emulation (QEMU TCG, one vCPU): the timing figures below are not performance figures"
+else
+  echo "host-loop: native run: timing figures of this machine as loaded now, without --rt"
+fi
 
 candump -L -r 4194304 "$ifc" >"$out/bus.log" 2>"$out/candump.err" &
 cpid=$!
 sleep 1
-# The plant first (its period starts the scenario), the firmware right after; the firmware runs
-# until the plant has finished its scenario (SIGINT), then prints its summary.
+# Lock-step over the real bus (cmpc-plant --lockstep, cmpc-fw --lockstep): the plant starts tick 0
+# once the firmware's first status frame is on the bus, publishes each period at 100 Hz and steps
+# on the firmware's status for it; the firmware releases each tick on the plant's burst. Both count
+# the same ticks however long a tick takes under emulation. The plant first, so that it is
+# listening when the firmware's first status comes; the firmware is stopped (SIGINT) once the
+# plant has run its scenario, and prints its summary.
 # shellcheck disable=SC2086
-"$d/cmpc-plant" --can "$ifc" --config "$d/config.toml" $sets --out "$out/plant" >"$out/plant.txt" 2>&1 &
+"$d/cmpc-plant" --can "$ifc" --config "$d/config.toml" $sets --out "$out/plant" --lockstep >"$out/plant.txt" 2>&1 &
 ppid=$!
+sleep 0.5
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can "$ifc" --config "$d/config.toml" $sets --duration "$duration" >"$out/fw.txt" 2>&1 &
+"$d/cmpc-fw" --can "$ifc" --config "$d/config.toml" $sets --duration "$duration" --lockstep >"$out/fw.txt" 2>&1 &
 fpid=$!
 wait $ppid
 prc=$?

@@ -5,18 +5,21 @@
 # the project's DBC through python3-canmatrix, and replayed through cmpc-replay.
 #
 # Usage: run_host_loop_test.sh --fw BIN --plant BIN --sil BIN --replay BIN --config FILE --dbc FILE
-#          --cache DIR --work DIR --artifacts DIR [--timeout S] [--zmp-tol M] [--set k=v ...] [--strict]
+#          --cache DIR --work DIR --artifacts DIR [--timeout S] [--zmp-tol M] [--set k=v ...]
 # The artifacts directory keeps the run: bus.log, plant/, sil/, replay/, bus_decoded.csv, fw.txt.
-# Pass/fail: both processes exit 0, the bus was recorded, the log decodes with the DBC through
-# canmatrix, and every ZMP the plant applied is a setpoint of the log. The plant-vs-cmpc-sil and
-# replay comparisons are printed with their figures; they fail the test only with --strict, because
-# cmpc-fw and cmpc-plant do not yet share a tick origin and cmpc-replay assumes one tick every
-# period from the log's start, which a real-time run with missed periods breaks (see tests/vm notes).
+# Pass/fail: both processes exit 0 in lock-step (cmpc-plant --lockstep, cmpc-fw --lockstep: the
+# plant starts on the firmware's first status frame and steps on its status for each period, the
+# firmware releases each tick on the plant's frames, so both count the same ticks from the same
+# origin however slow a tick is under emulation); the bus was recorded; the log decodes with the
+# DBC through canmatrix; every ZMP the plant applied is a setpoint of the log; the plant's CSVs
+# match cmpc-sil's (same ticks, ZMP within --zmp-tol, same first infeasible tick); cmpc-replay
+# --lockstep of the log reproduces every logged setpoint (tolerance 0, bit for bit).
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-fw="" plant="" sil="" replay="" config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol="" strict=0
+fw="" plant="" sil="" replay="" config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol=""
 # The paper's sine scenario with C1. Under emulation a tick can take tens of ms: overruns must not
-# end the run in the safe mode (overrun_limit 0 only counts them), nor a late state (1 s, not 50 ms).
+# end the run in the safe mode (overrun_limit 0 only counts them), nor a late state (1 s, not 50 ms);
+# in lock-step both are on the tick's nominal time and stay unused, set for a run without it.
 sets=(scenario.kind=sine controller.kind=c1 firmware.overrun_limit=0 firmware.safe_after_stale_ms=1000)
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -32,7 +35,6 @@ while [ $# -gt 0 ]; do
     --timeout) timeout_s=$2; shift 2 ;;
     --zmp-tol) zmp_tol=$2; shift 2 ;;
     --set) sets+=("$2"); shift 2 ;;
-    --strict) strict=1; shift ;;
     *) echo "host-loop: FAIL: unknown argument '$1'"; exit 1 ;;
   esac
 done
@@ -40,8 +42,13 @@ fail() { echo "host-loop: FAIL: $*"; exit 1; }
 for v in fw plant sil replay; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable (build it first)"; done
 for v in config dbc; do [ -f "${!v}" ] || fail "--$v '${!v}' missing"; done
 [ -n "$cache" ] && [ -n "$work" ] && [ -n "$art" ] || fail "--cache, --work and --artifacts are required"
-# The protocol's ZMP resolution (hal protocol table) bounds the plant-vs-SIL difference; both runs
-# pass the same quantised frames, so the default is one resolution step.
+# The tolerance on ZMP. In lock-step both runs feed the same quantised frames at the same ticks
+# through the same code, so they agree bit for bit (measured: 0 m). The one difference allowed is
+# one step of the setpoint's own quantisation (1e-6 m, hal/protocol/messages.md): a last-ulp
+# difference of the guest's libm (QEMU's CPU model lacks the host's FMA/AVX2, so glibc may pick
+# other sin/cos variants for the scenario) rounding one setpoint to the neighbouring step. A
+# difference in a state or acceleration frame's rounding moves the controller's output by more
+# and fails the test, as it should: the runs would then no longer be the same experiment.
 [ -n "$zmp_tol" ] || zmp_tol=1e-6
 
 mkdir -p "$work/stage" || fail "cannot create '$work/stage'"
@@ -53,14 +60,19 @@ printf '%s\n' "${sets[@]}" >"$stage/host_loop.args"
 echo 10 >"$stage/host_loop.duration"
 
 # 512 MiB: a sanitised (host-debug) cmpc-fw and cmpc-plant with libasan do not fit in 256.
+t_start=${EPOCHREALTIME}
 bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" --memory 512 \
   --hook "$here/host_loop_guest.sh" --artifacts "$art" \
   --hook-file "$stage/cmpc-fw" --hook-file "$stage/cmpc-plant" --hook-file "$stage/config.toml" \
-  --hook-file "$stage/host_loop.args" --hook-file "$stage/host_loop.duration" ||
-  fail "the loop on vcan0 failed (output above)"
+  --hook-file "$stage/host_loop.args" --hook-file "$stage/host_loop.duration" | tee "$work/vm.txt"
+[ "${PIPESTATUS[0]}" -eq 0 ] || fail "the loop on vcan0 failed (output above)"
+where="native"
+grep '^vm-test: path: QEMU VM' "$work/vm.txt" >/dev/null && where="under emulation: not performance figures"
 [ -s "$art/bus.log" ] || fail "no candump log came back from the run"
 ls "$art"/plant/*.csv >/dev/null 2>&1 || fail "the plant wrote no CSVs"
-grep -h . "$art/fw.txt" | tail -n 1 | sed 's/^/host-loop: firmware summary: /'
+grep -h . "$art/fw.txt" | tail -n 1 | sed "s/^/host-loop: firmware summary ($where): /"
+grep -h . "$art/plant.txt" | tail -n 1 | sed "s/^/host-loop: plant summary ($where): /"
+grep -h '^vm-test: boot' "$work/vm.txt" | sed 's/^vm-test: /host-loop: VM /'
 
 set_args=()
 for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
@@ -69,21 +81,14 @@ for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
 /usr/bin/python3 "$here/check_plant_vs_log.py" "$art/bus_decoded.csv" "$art/plant" ||
   fail "the plant applied ZMP values that are not the firmware's setpoints on the bus"
 
-gaps=0
 "$sil" --config "$config" "${set_args[@]}" --out "$art/sil" --no-timing >"$art/sil.txt" 2>&1 ||
   fail "cmpc-sil failed: $(tail -n 1 "$art/sil.txt")"
-if ! /usr/bin/python3 "$here/compare_runs.py" "$art/sil" "$art/plant" --zmp-tol "$zmp_tol"; then
-  echo "host-loop: KNOWN GAP: the plant on vcan does not match cmpc-sil (no shared tick origin between cmpc-fw and cmpc-plant)"
-  gaps=$((gaps + 1))
-fi
-if "$replay" "$art/bus.log" --config "$config" "${set_args[@]}" --out "$art/replay" >"$art/replay.txt" 2>&1; then
+/usr/bin/python3 "$here/compare_runs.py" "$art/sil" "$art/plant" --zmp-tol "$zmp_tol" ||
+  fail "the plant on vcan does not match cmpc-sil (ZMP tolerance $zmp_tol m, same first infeasible tick)"
+if "$replay" "$art/bus.log" --lockstep --config "$config" "${set_args[@]}" --out "$art/replay" >"$art/replay.txt" 2>&1; then
   tail -n 1 "$art/replay.txt" | sed 's/^/host-loop: replay: /'
 else
   sed 's/^/host-loop: replay: /' "$art/replay.txt"
-  echo "host-loop: KNOWN GAP: cmpc-replay does not reproduce a real-time log (it assumes no missed periods)"
-  gaps=$((gaps + 1))
+  fail "cmpc-replay --lockstep does not reproduce the recorded setpoints"
 fi
-[ $gaps -eq 0 ] || [ $strict -eq 0 ] || fail "$gaps comparisons failed (--strict)"
-note=""
-[ $gaps -eq 0 ] || note="; $gaps known gaps above"
-echo "host-loop: PASS (artifacts in $art$note)"
+echo "host-loop: PASS (whole test $(awk -v a="$t_start" -v b="${EPOCHREALTIME}" 'BEGIN { printf "%.1f", b - a }') s; artifacts in $art)"

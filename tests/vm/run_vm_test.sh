@@ -216,7 +216,7 @@ for t in /tests/*; do
 done
 if [ -f /hook/hook.sh ]; then
   echo "CMPC-VM: running the hook"
-  CMPC_VCAN_IF=vcan0 CMPC_OUT=/out CMPC_HOOK_DIR=/hook sh /hook/hook.sh
+  CMPC_EMULATED=1 CMPC_VCAN_IF=vcan0 CMPC_OUT=/out CMPC_HOOK_DIR=/hook sh /hook/hook.sh
   r=$?
   echo "CMPC-VM: hook exit status $r"
   [ $r -eq 0 ] || rc=1

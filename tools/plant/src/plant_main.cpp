@@ -6,7 +6,15 @@
 // applied, com, com_vel, dcm and surface_acc true; feasible / fallback / outcome / iterations /
 // solve_us from the controller's latest status frame (iterations are the larger axis's, solve_us
 // the firmware's whole previous tick); the columns only the controller knows are 0.
-// Exit codes: 0 done, 1 I/O error, 2 bad option or config, 3 CAN interface missing or unusable.
+// --lockstep (with cmpc-fw --lockstep): waits for the firmware's first status frame before tick 0
+// (the start handshake), sends each period's accelerometers before its robot state, and steps only
+// once the firmware's status for that period arrived (or --lockstep-timeout-ms passed, counted
+// as a period without a setpoint); periods start on absolute 100 Hz deadlines, late ones at once.
+// Then both processes count the same ticks whatever a tick costs (emulation, a loaded host).
+// Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config, 3 CAN
+// interface missing or unusable.
+#include <poll.h>
+
 #include <CLI/CLI.hpp>
 
 #include <csignal>
@@ -26,6 +34,20 @@
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+
+// Lock-step: drains the bus until a status frame more than `statuses` has come, or the deadline
+// passes. True when one came; *got tells whether a setpoint came with it.
+bool wait_status(cmpc::sil::PlantNode& plant, int fd, const cmpc::hal::LinuxMonotonicClock& clock,
+                 std::uint64_t statuses, std::int64_t deadline_ns, bool* got) {
+  for (;;) {
+    if (plant.receive_pending(clock.now_ns())) *got = true;
+    if (plant.counters().statuses > statuses) return true;
+    const std::int64_t left = deadline_ns - clock.now_ns();
+    if (left <= 0 || g_stop) return false;
+    pollfd p{fd, POLLIN, 0};
+    (void)poll(&p, 1, static_cast<int>(left / 1000000 + 1));
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -33,11 +55,16 @@ int main(int argc, char** argv) {
   std::string iface, config, out;
   std::vector<std::string> sets;
   double duration = 0.0;
+  bool lockstep = false;
+  int lockstep_timeout_ms = 2000;
   app.add_option("--can", iface, "CAN interface, e.g. vcan0")->required();
   app.add_option("--config", config, "simulator TOML file")->required();
   app.add_option("--set", sets, "section.key=value (also plant.*), repeatable");
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--duration", duration, "seconds (default: the scenario's run duration)");
+  app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw --lockstep)");
+  app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for a status frame, ms")
+      ->check(CLI::Range(1, 60000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -80,17 +107,39 @@ int main(int argc, char** argv) {
     runs[static_cast<std::size_t>(a)].axis = a == 0 ? cmpc::Axis::X : cmpc::Axis::Y;
   }
   const double omega = std::sqrt(hc.sim.g / hc.sim.l);
+  const int fd = opened.bus.native_handle();
+  const std::int64_t timeout_ns = static_cast<std::int64_t>(lockstep_timeout_ms) * 1000000;
+  std::uint64_t status_timeouts = 0;
+  if (lockstep) {
+    // The start handshake: the firmware is listening once its first (waiting) status is on the bus.
+    bool got = false;
+    if (!wait_status(plant, fd, clock, plant.counters().statuses, clock.now_ns() + 30 * timeout_ns, &got)) {
+      std::fprintf(stderr, "cmpc-plant: --lockstep: no status frame from the firmware on %s within %d ms\n",
+                   iface.c_str(), 30 * lockstep_timeout_ms);
+      return 1;
+    }
+  }
   const std::int64_t t0 = clock.now_ns();
+  std::int64_t late_ns = 0;  // lock-step: how far the periods have slipped behind t0 + k dt
   std::int64_t k = 0;
   for (; k < ticks && !g_stop; ++k) {
-    while (!clock.sleep_until(t0 + k * period) && !g_stop) {
+    const std::int64_t release = t0 + late_ns + k * period;
+    while (!clock.sleep_until(release) && !g_stop) {
     }
+    if (lockstep && clock.now_ns() - release > 0) late_ns += clock.now_ns() - release;
     const double t = static_cast<double>(k) * dt;
     cmpc::sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
-    plant.publish(k);
-    while (!clock.sleep_until(t0 + (k + 1) * period - period / 10) && !g_stop) {
+    const std::uint64_t statuses = plant.counters().statuses;
+    plant.publish(k, lockstep);
+    if (lockstep) {
+      bool got = false;
+      if (!wait_status(plant, fd, clock, statuses, clock.now_ns() + timeout_ns, &got) && !g_stop) ++status_timeouts;
+      plant.end_period(got);
+    } else {
+      while (!clock.sleep_until(t0 + (k + 1) * period - period / 10) && !g_stop) {
+      }
+      plant.consume(clock.now_ns());
     }
-    plant.consume(clock.now_ns());
     for (int a = 0; a < 2; ++a) {
       cmpc::sim::TickRecord r;
       r.t = t;
@@ -126,10 +175,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& c = plant.counters();
-  std::printf("cmpc-plant: %lld periods, frames sent %llu (send failures %llu), setpoints %llu, periods without one "
-              "%llu, rejected %llu\n",
-              static_cast<long long>(k), static_cast<unsigned long long>(c.frames_sent),
+  std::printf("cmpc-plant: %lld periods%s, frames sent %llu (send failures %llu), setpoints %llu, periods without one "
+              "%llu, rejected %llu, status timeouts %llu, wall %.3f s for %.3f s of scenario\n",
+              static_cast<long long>(k), lockstep ? " (lock-step)" : "", static_cast<unsigned long long>(c.frames_sent),
               static_cast<unsigned long long>(c.send_failures), static_cast<unsigned long long>(c.setpoints),
-              static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected));
+              static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected),
+              static_cast<unsigned long long>(status_timeouts), static_cast<double>(clock.now_ns() - t0) * 1e-9,
+              static_cast<double>(k) * dt);
   return 0;
 }

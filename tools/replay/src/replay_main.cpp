@@ -1,6 +1,8 @@
 // cmpc-replay LOG --config FILE [--set ...] --out DIR: feeds a candump log through the controller
 // offline and writes the setpoints it would have sent (DIR/setpoints.csv). With the controller's
 // own setpoints in the log it prints the largest difference and fails above --tolerance.
+// --lockstep: the log of a cmpc-fw --lockstep run (ticks released by the plant's RobotStateY
+// frames, not by the clock; see cmpc_sil/replay.hpp).
 // Exit codes: 0 reproduced (or nothing to compare), 1 difference above the tolerance or a run
 // error, 2 bad option, config or log.
 #include <CLI/CLI.hpp>
@@ -19,10 +21,12 @@ int main(int argc, char** argv) {
   std::string log_path, config, out;
   std::vector<std::string> sets;
   double tolerance = 0.0;
+  bool lockstep = false;
   app.add_option("LOG", log_path, "candump -L log (e.g. cmpc-sil's bus.log)")->required();
   app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
   app.add_option("--set", sets, "section.key=value (also firmware.*), repeatable");
   app.add_option("--out", out, "output directory for setpoints.csv")->required();
+  app.add_flag("--lockstep", lockstep, "the log of a cmpc-fw --lockstep run: ticks on the plant's RobotStateY frames");
   app.add_option("--tolerance", tolerance, "largest accepted setpoint difference, m (default 0: bit for bit)");
   try {
     app.parse(argc, argv);
@@ -42,7 +46,7 @@ int main(int argc, char** argv) {
   }
   const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
   try {
-    const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log);
+    const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log, lockstep);
     std::filesystem::create_directories(out);
     cmpc::sil::write_setpoints_csv(out + "/setpoints.csv", r.replayed);
     if (r.replayed.empty()) {

@@ -22,7 +22,7 @@ double PlantNode::gaussian() {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-void PlantNode::publish(std::int64_t k) {
+void PlantNode::publish(std::int64_t k, bool states_last) {
   const double t = static_cast<double>(k) * dt_;
   hal::CanFrame f;
   auto send = [&](proto::EncodeStatus es) {
@@ -33,13 +33,16 @@ void PlantNode::publish(std::int64_t k) {
     if (bus_.send(f) == hal::SendResult::Sent) ++counters_.frames_sent;
     else ++counters_.send_failures;
   };
-  for (int a = 0; a < 2; ++a) {
-    proto::RobotStateMsg m;
-    m.axis = a == 0 ? proto::Axis::X : proto::Axis::Y;
-    m.com_position_m = x_[a].com;
-    m.com_velocity_mps = x_[a].com_vel;
-    send(proto::encode(protocol_, m, tx_.take(proto::message_of(m.axis)), f));
-  }
+  auto send_states = [&] {
+    for (int a = 0; a < 2; ++a) {
+      proto::RobotStateMsg m;
+      m.axis = a == 0 ? proto::Axis::X : proto::Axis::Y;
+      m.com_position_m = x_[a].com;
+      m.com_velocity_mps = x_[a].com_vel;
+      send(proto::encode(protocol_, m, tx_.take(proto::message_of(m.axis)), f));
+    }
+  };
+  if (!states_last) send_states();
   for (int i = 0; i < opt_.accel_count; ++i) {
     const bool noisy = opt_.noise > 0.0 || opt_.dropout > 0.0;
     if (opt_.dropout > 0.0 && rng_.chance(opt_.dropout)) {
@@ -56,6 +59,7 @@ void PlantNode::publish(std::int64_t k) {
     }
     send(proto::encode(protocol_, m, tx_.take(proto::accel_message(m.sensor)), f));
   }
+  if (states_last) send_states();
 }
 
 bool PlantNode::send_supervisor(proto::SupervisorCommand c) {
@@ -67,6 +71,12 @@ bool PlantNode::send_supervisor(proto::SupervisorCommand c) {
 }
 
 bool PlantNode::consume(std::int64_t now_ns) {
+  const bool got = receive_pending(now_ns);
+  end_period(got);
+  return got;
+}
+
+bool PlantNode::receive_pending(std::int64_t now_ns) {
   bool got = false;
   hal::TimestampedFrame f;
   for (int budget = 0; budget < 1024; ++budget) {
@@ -83,6 +93,7 @@ bool PlantNode::consume(std::int64_t now_ns) {
     if (proto::unpack(d, st)) {
       status_ = st;
       has_status_ = true;
+      ++counters_.statuses;
     } else if (proto::unpack(d, sp)) {
       zmp_[0] = sp.x_m;
       zmp_[1] = sp.y_m;
@@ -91,7 +102,6 @@ bool PlantNode::consume(std::int64_t now_ns) {
     }
   }
   rx_.poll(now_ns);
-  if (!got) ++counters_.periods_without_setpoint;
   return got;
 }
 

@@ -22,6 +22,13 @@ class LogBus final : public hal::CanBus {
     return hal::SendResult::Sent;
   }
   hal::ReceiveResult receive(hal::TimestampedFrame& out) override {
+    if (lockstep_) {
+      if (next_ >= limit_) return hal::ReceiveResult::Empty;
+      out = log_[next_++];
+      out.rx_time_ns = clock_.now_ns();
+      ++stats_.frames_in;
+      return hal::ReceiveResult::Frame;
+    }
     if (next_ >= log_.size() || log_[next_].rx_time_ns > clock_.now_ns()) return hal::ReceiveResult::Empty;
     out = log_[next_++];
     ++stats_.frames_in;
@@ -32,11 +39,18 @@ class LogBus final : public hal::CanBus {
   bool recover() override { return true; }
   const hal::CanBusStats& stats() const override { return stats_; }
   std::vector<hal::CanFrame>& sent() { return sent_; }
+  // Lock-step: frames are handed out by index (up to `limit`), stamped with the clock's now.
+  void set_lockstep_limit(std::size_t limit) {
+    lockstep_ = true;
+    limit_ = limit < log_.size() ? limit : log_.size();
+  }
 
  private:
   const std::vector<hal::TimestampedFrame>& log_;
   const hal::MonotonicClock& clock_;
   std::size_t next_ = 0;
+  std::size_t limit_ = 0;
+  bool lockstep_ = false;
   std::vector<hal::CanFrame> sent_;
   hal::CanBusStats stats_{};
 };
@@ -49,6 +63,79 @@ bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, Re
   s.y = sp.y_m;
   s.counter = d.counter;
   return true;
+}
+
+bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) {
+  return !f.extended() && f.id == proto::can_id(pc, proto::Message::RobotStateY);
+}
+
+// Matches each logged setpoint with the replayed one of its alive counter at its tick or up to 3
+// before, and records the differences.
+void match(ReplayResult& r) {
+  std::size_t j = 0;  // replayed entries are in tick order
+  for (const ReplaySetpoint& l : r.logged) {
+    while (j < r.replayed.size() && r.replayed[j].k < l.k - 3) ++j;
+    const ReplaySetpoint* m = nullptr;
+    for (std::size_t i = j; i < r.replayed.size() && r.replayed[i].k <= l.k; ++i)
+      if (r.replayed[i].counter == l.counter) m = &r.replayed[i];
+    if (!m) {
+      ++r.unmatched;
+      continue;
+    }
+    ++r.compared;
+    r.max_difference = std::fmax(r.max_difference, std::fabs(l.x - m->x));
+    r.max_difference = std::fmax(r.max_difference, std::fabs(l.y - m->y));
+  }
+}
+
+template <typename Controller>
+ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log) {
+  hal::FakeClock clock(0);
+  LogBus bus(log, clock);
+  bus.set_lockstep_limit(0);
+  auto loop = std::make_unique<fw::ControlLoop<Controller>>(bus, clock, clock);
+  const fw::LoopStatus ls = loop->configure(c.loop);
+  if (ls != fw::LoopStatus::Ok) throw std::runtime_error(std::string("firmware refused the configuration: ") + fw::to_string(ls));
+  const std::int64_t t0 = log.front().rx_time_ns;
+  const std::int64_t period = loop->period_ns();
+  loop->start_at(0);
+  ReplayResult r;
+  std::int64_t bursts = 0, n = 0;
+  auto tick = [&] {
+    clock.set(n * period);
+    bus.sent().clear();
+    const fw::TickReport& rep = loop->step();
+    for (const hal::CanFrame& f : bus.sent()) {
+      ReplaySetpoint s;
+      if (!decode_setpoint(c.loop.protocol, f, s)) continue;
+      s.k = bursts;
+      s.t = static_cast<double>(rep.release_ns) * 1e-9;
+      s.flags = rep.flags;
+      r.replayed.push_back(s);
+    }
+    ++n;
+    ++r.ticks;
+  };
+  tick();  // the waiting tick cmpc-fw --lockstep runs at once
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (!is_trigger(c.loop.protocol, log[i].frame)) continue;
+    bus.set_lockstep_limit(i + 1);
+    ++bursts;
+    tick();
+  }
+  bus.set_lockstep_limit(log.size());
+  tick();  // the tick cmpc-fw runs when it is stopped, with what came after the last burst
+  std::int64_t seen = 0;
+  for (const hal::TimestampedFrame& f : log) {
+    if (is_trigger(c.loop.protocol, f.frame)) ++seen;
+    ReplaySetpoint s;
+    if (!decode_setpoint(c.loop.protocol, f.frame, s)) continue;
+    s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
+    s.k = seen;
+    r.logged.push_back(s);
+  }
+  match(r);
+  return r;
 }
 
 template <typename Controller>
@@ -89,34 +176,30 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
     s.k = (f.rx_time_ns - t0) / period - origin_tick;
     r.logged.push_back(s);
   }
-  std::size_t j = 0;  // replayed entries are in tick order
-  for (const ReplaySetpoint& l : r.logged) {
-    while (j < r.replayed.size() && r.replayed[j].k < l.k - 3) ++j;
-    const ReplaySetpoint* match = nullptr;
-    for (std::size_t i = j; i < r.replayed.size() && r.replayed[i].k <= l.k; ++i)
-      if (r.replayed[i].counter == l.counter) match = &r.replayed[i];
-    if (!match) {
-      ++r.unmatched;
-      continue;
-    }
-    ++r.compared;
-    r.max_difference = std::fmax(r.max_difference, std::fabs(l.x - match->x));
-    r.max_difference = std::fmax(r.max_difference, std::fabs(l.y - match->y));
-  }
+  match(r);
   return r;
 }
 
 }  // namespace
 
-ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log) {
+ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log,
+                        bool lockstep) {
   if (log.empty()) throw std::runtime_error("empty log");
   if (c.sim.n != 1 && id == sim::ControllerId::C1) throw std::runtime_error("replay runs C1 with horizon.n = 1 only");
   if (id == sim::ControllerId::C1) {
-    if (c.sim.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, log);
-    if (c.sim.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, log);
+    if (c.sim.N == 100)
+      return lockstep ? run_lockstep<ContingencyAxisController<double, 100, 1>>(c, log)
+                      : run_with<ContingencyAxisController<double, 100, 1>>(c, log);
+    if (c.sim.N == 20)
+      return lockstep ? run_lockstep<ContingencyAxisController<double, 20, 1>>(c, log)
+                      : run_with<ContingencyAxisController<double, 20, 1>>(c, log);
   } else {
-    if (c.sim.N == 100) return run_with<RegularAxisController<double, 100>>(c, log);
-    if (c.sim.N == 20) return run_with<RegularAxisController<double, 20>>(c, log);
+    if (c.sim.N == 100)
+      return lockstep ? run_lockstep<RegularAxisController<double, 100>>(c, log)
+                      : run_with<RegularAxisController<double, 100>>(c, log);
+    if (c.sim.N == 20)
+      return lockstep ? run_lockstep<RegularAxisController<double, 20>>(c, log)
+                      : run_with<RegularAxisController<double, 20>>(c, log);
   }
   throw std::runtime_error("replay supports horizon.N = 20 or 100 (got " + std::to_string(c.sim.N) + ")");
 }

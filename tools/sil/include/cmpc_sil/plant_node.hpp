@@ -23,16 +23,25 @@ struct PlantCounters {
   std::uint64_t setpoints = 0;      // usable setpoint frames received
   std::uint64_t rx_rejected = 0;    // frames failing decode or E2E
   std::uint64_t periods_without_setpoint = 0;
+  std::uint64_t statuses = 0;       // usable ControllerStatus frames received
 };
 
 class PlantNode {
  public:
   PlantNode(const HostConfig& c, hal::CanBus& bus);
 
-  // Sends RobotStateX, RobotStateY and the accelerometers for tick k (t_k = k dt).
-  void publish(std::int64_t k);
+  // Sends RobotStateX, RobotStateY and the accelerometers for tick k (t_k = k dt). states_last:
+  // the accelerometers first, so that RobotStateY ends the period's burst (a lock-step firmware
+  // releases its tick on it).
+  void publish(std::int64_t k, bool states_last = false);
   // Drains the bus; the latest usable ZmpSetpoint becomes the applied ZMP. True when one came.
   bool consume(std::int64_t now_ns);
+  // consume() in two parts, for a caller that waits on the bus within one period: drain without
+  // counting the period, then count it once (a period without a setpoint when got is false).
+  bool receive_pending(std::int64_t now_ns);
+  void end_period(bool got) {
+    if (!got) ++counters_.periods_without_setpoint;
+  }
   // Integrates both axes over [t_k, t_k + dt) with the applied ZMP held.
   void advance(std::int64_t k);
 

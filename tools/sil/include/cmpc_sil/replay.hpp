@@ -32,7 +32,13 @@ struct ReplayResult {
 };
 
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
-ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log);
+// By default tick k is released at the log's first frame + k periods (a log whose times are the
+// loop's schedule: cmpc-sil's). lockstep: a log of cmpc-fw --lockstep, whose ticks were released
+// by the plant's bursts: one first (waiting) tick, then one tick after each RobotStateY frame of
+// the log with the frames up to it, stamped with the tick's nominal time, and a last tick with
+// the rest; k is then the number of RobotStateY frames before the setpoint, on both sides.
+ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log,
+                        bool lockstep = false);
 
 // Writes setpoints.csv (k,t,x,y,flags) into out_dir, complete or absent.
 void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoint>& s);
