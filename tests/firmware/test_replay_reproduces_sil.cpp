@@ -1,9 +1,12 @@
 // cmpc-replay of a cmpc-sil log reproduces the loop's setpoints exactly: the log written by the
 // lock-step run, read back and fed through a fresh loop on a fake clock, gives the same setpoint
 // frames bit for bit, also with bus faults (drops, corruptions, duplicates, reorders) and
-// supervisor commands in the log.
+// supervisor commands in the log. The lock-step replay (cmpc-replay --lockstep, the log of a
+// cmpc-fw --lockstep run) does the same on a log whose ticks are only the plant's bursts.
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <unistd.h>
 
 #include "cmpc_sil/candump.hpp"
@@ -54,6 +57,47 @@ void check(const std::string& scenario, cmpc::sim::ControllerId id, bool faults)
   DOUBLES_EQUAL(0.0, r.max_difference, 0.0);
 }
 
+bool is_accel(const cmpc::proto::ProtocolConfig& pc, const cmpc::hal::CanFrame& f) {
+  for (std::uint8_t i = 0; i < 4; ++i)
+    if (f.id == cmpc::proto::can_id(pc, cmpc::proto::accel_message(i))) return true;
+  return false;
+}
+
+// A cmpc-sil log as cmpc-plant --lockstep orders its bursts (accelerometers, then RobotStateY
+// last), replayed in lock-step: every logged setpoint reproduced. drop_state_at >= 0 removes that
+// burst's RobotStateY (a tick the lock-step firmware would not have released).
+cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cmpc_fw_replay_lockstep_" + std::to_string(static_cast<long>(::getpid())));
+  std::filesystem::remove_all(dir);
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.out_dir = dir.string();
+  const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, cmpc::sim::ControllerId::C1, o);
+  auto log = cmpc::sil::read_candump((dir / "bus.log").string());
+  std::filesystem::remove_all(dir);
+  CHECK(sil.loop.setpoints_sent > 50);
+  const cmpc::proto::ProtocolConfig& pc = hc.loop.protocol;
+  const std::uint32_t state_y = cmpc::proto::can_id(pc, cmpc::proto::Message::RobotStateY);
+  long bursts = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (log[i].frame.id != state_y) continue;
+    if (bursts++ == drop_state_at) {
+      log.erase(log.begin() + static_cast<long>(i));
+      --i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < log.size() && is_accel(pc, log[j + 1].frame)) {
+      std::swap(log[j], log[j + 1]);
+      ++j;
+    }
+    i = j;
+  }
+  CHECK(bursts > 50);
+  return cmpc::sil::replay_log(hc, cmpc::sim::ControllerId::C1, log, true);
+}
+
 }  // namespace
 
 TEST_GROUP(ReplayReproducesSil){
@@ -65,3 +109,28 @@ TEST_GROUP(ReplayReproducesSil){
 TEST(ReplayReproducesSil, SineC1) { check("sine", cmpc::sim::ControllerId::C1, false); }
 TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerId::C2, false); }
 TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerId::C1, true); }
+
+// cmpc-sil has no waiting tick, so the log's alive counters run one behind those of a lock-step
+// replay (whose first tick is cmpc-fw --lockstep's waiting one): setpoints compared by position.
+double lockstep_difference(const cmpc::sil::ReplayResult& r) {
+  CHECK(r.logged.size() > 50);
+  CHECK_EQUAL(r.logged.size() + 2, r.replayed.size());  // + the waiting tick and the stop tick
+  double d = 0.0;
+  for (std::size_t i = 0; i < r.logged.size() && i + 1 < r.replayed.size(); ++i) {
+    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i + 1].x));
+    d = std::fmax(d, std::fabs(r.logged[i].y - r.replayed[i + 1].y));
+  }
+  return d;
+}
+
+TEST(ReplayReproducesSil, LockstepSineC1) { DOUBLES_EQUAL(0.0, lockstep_difference(lockstep_replay(-1)), 0.0); }
+
+// A burst lost from the log shifts every later tick: the replay must show it.
+TEST(ReplayReproducesSil, LockstepNoticesALostBurst) {
+  const cmpc::sil::ReplayResult r = lockstep_replay(40);
+  CHECK_EQUAL(r.logged.size() + 1, r.replayed.size());
+  double d = 0.0;
+  for (std::size_t i = 0; i < r.logged.size() && i + 1 < r.replayed.size(); ++i)
+    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i + 1].x) + std::fabs(r.logged[i].y - r.replayed[i + 1].y));
+  CHECK(d > 1e-6);
+}
