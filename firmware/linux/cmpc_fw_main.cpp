@@ -2,8 +2,9 @@
 // The firmware loop on a Linux board or host: SocketCAN, CLOCK_MONOTONIC absolute sleeps. --rt
 // asks for SCHED_FIFO and mlockall, --cpu pins the process: each only warns when not permitted.
 // Prints one summary line at exit (SIGINT/SIGTERM or --duration): ticks, missed periods, overruns,
-// faults, tick compute median/p99/max and the period as it happened (median and max of the time
-// between releases, and of |that - dt|, the jitter).
+// faults, tick compute median/p99/max (the loop's histogram: 1 us bins to 20 ms, a quantile past
+// that shows the max) and the period as it happened (median and max of the time between releases,
+// and of |that - dt|, the jitter; 10 us bins to 1 s).
 // --lockstep (with cmpc-plant --lockstep): a tick is released by the plant's burst (its
 // RobotStateY frame, sent last) instead of the clock, or after --lockstep-timeout-ms without one;
 // the loop's own clock is then the tick's nominal time (tick k at k dt), which the frames it reads
@@ -105,6 +106,40 @@ class LockstepClock final : public cmpc::hal::MonotonicClock {
   std::uint64_t timeouts_ = 0;
 };
 
+// Periods and their jitter: 10 us bins up to 1 s (a stall under emulation is far past the loop's
+// 20 ms compute histogram), one overflow bin; median and max without storing samples.
+class PeriodStats {
+ public:
+  static constexpr std::size_t kBins = 100000;
+  void add(std::int64_t ns) {
+    if (ns < 0) ns = 0;
+    const auto b = static_cast<std::uint64_t>(ns / 10000);
+    ++bins_[b < kBins ? b : kBins];
+    ++count_;
+    if (ns > max_ns_) max_ns_ = ns;
+  }
+  std::int64_t max_ns() const { return max_ns_; }
+  // Upper edge of the bin holding the median (the max when that is the overflow bin or lower).
+  std::int64_t median_ns() const {
+    if (count_ == 0) return 0;
+    const std::uint64_t target = (count_ - 1) / 2 + 1;
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i <= kBins; ++i) {
+      seen += bins_[i];
+      if (seen >= target) {
+        const auto edge = static_cast<std::int64_t>(i + 1) * 10000;
+        return i == kBins || edge > max_ns_ ? max_ns_ : edge;
+      }
+    }
+    return max_ns_;
+  }
+
+ private:
+  std::uint32_t bins_[kBins + 1] = {};
+  std::uint64_t count_ = 0;
+  std::int64_t max_ns_ = 0;
+};
+
 struct RunOptions {
   double duration_s = 0.0;
   bool lockstep = false;
@@ -121,8 +156,8 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
   const double duration_s = ro.duration_s;
   // All of the loop's memory, once, before the first tick.
   auto loop = std::make_unique<cmpc::fw::ControlLoop<Controller>>(bus, clock, real);
-  auto period_stats = std::make_unique<cmpc::fw::ComputeStats>();
-  auto jitter_stats = std::make_unique<cmpc::fw::ComputeStats>();
+  auto period_stats = std::make_unique<PeriodStats>();
+  auto jitter_stats = std::make_unique<PeriodStats>();
   const cmpc::fw::LoopStatus s = loop->configure(hc.loop);
   if (s != cmpc::fw::LoopStatus::Ok) {
     std::fprintf(stderr, "cmpc-fw: the loop refused the configuration: %s\n", cmpc::fw::to_string(s));
@@ -167,8 +202,8 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
               static_cast<unsigned long long>(c.setpoints_sent), static_cast<unsigned long long>(c.frames_received),
               static_cast<unsigned long long>(c.frames_rejected), static_cast<double>(cs.quantile_ns(0.5)) / 1e3,
               static_cast<double>(cs.quantile_ns(0.99)) / 1e3, static_cast<double>(cs.max_ns()) / 1e3,
-              static_cast<double>(period_stats->quantile_ns(0.5)) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
-              static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->quantile_ns(0.5)) / 1e3,
+              static_cast<double>(period_stats->median_ns()) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
+              static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->median_ns()) / 1e3,
               static_cast<double>(jitter_stats->max_ns()) / 1e3, lock_note);
   return 0;
 }
