@@ -3,7 +3,8 @@
 #  1. aarch64 Linux: cross-build every suite and run it under qemu-aarch64-static (ctest preset);
 #     armhf too when CMPC_CROSS_ARMHF=1 (none with CMPC_CROSS_SKIP_LINUX=1).
 #  2. The host's `cmpc-sim run` of the sine and random scenarios (the reference traces).
-#  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) images under qemu-system-arm with
+#  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) images, core (cmpc-bm) and
+#     firmware loop (cmpc-bm-loop), under qemu-system-arm with
 #     -icount shift=0; tests/cross/baremetal_check.py compares each run with the host, counts
 #     instructions per tick, checks the image for heap/exception symbols and unwinding tables,
 #     and checks RAM (static + worst-case stack) against its budget. The heap guard must fail to link.
@@ -49,13 +50,18 @@ status=0
 # accepted up to 1e-4 (tests/solver float suite), measured 3.6e-6 m at most over the 1040 lines, so
 # 1e-4 m (0.1 mm, ~30x the measured) is tight enough to catch a wrong formula and loose enough
 # for rounding; the firmware loop 2e-5 m: the CAN protocol's 1 um quanta (tests/firmware's SIL
-# tolerance, same reasoning). The loop image's RAM and unwinding table are advisory: both come from
-# firmware/'s ComputeStats (an 80 KB histogram; a 64-bit division) and are reported to its owner.
+# tolerance, same reasoning); the float loop image (float controllers, double plant and protocol)
+# 1e-4 m, the float core image's tolerance, which covers the protocol's 2e-5 m too (measured
+# 6.8e-6 m at most, up to each run's first infeasible tick). Every image's RAM
+# budget and no-unwind check are strict (the loop keeps a target-sized compute histogram and
+# divides nothing in 64 bits).
+loop_targets="--indirect-targets=(BareMetalCanBus|BareMetalClock|InstructionClock|_GLOBAL__sub_I)"
 # preset image board precision tolerance(m) ram-budget(B) extra checks
 targets=(
   "cortex-m7 cmpc-bm mps2-an500 double 1e-9 65536 --same-fail --instr-budget 1000000"
   "cortex-m4f cmpc-bm mps2-an386 float 1e-4 40960"
-  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail --advisory-memory --indirect-targets=(BareMetalCanBus|BareMetalClock|InstructionClock|_GLOBAL__sub_I)"
+  "cortex-m7 cmpc-bm-loop mps2-an500 double 2e-5 65536 --same-fail --until-fail $loop_targets"
+  "cortex-m4f cmpc-bm-loop mps2-an386 float 1e-4 40960 --until-fail $loop_targets"
 )
 reports=()
 for spec in "${targets[@]}"; do

@@ -34,13 +34,18 @@ target_link_libraries(cmpc-bm PRIVATE m)
 target_link_options(cmpc-bm-heap-probe PRIVATE -T${ld_script})
 
 # The firmware image: the firmware loop + the bare-metal HAL + the protocol driving the on-target
-# plant over a software CAN wire (Cortex-M7 only: the loop runs its controllers in double).
-if(TARGET cmpc::firmware AND TARGET cmpc::hal_baremetal AND CMPC_BAREMETAL_CPU STREQUAL "cortex-m7")
+# plant over a software CAN wire; its controllers in double on the Cortex-M7, float on the M4F.
+if(TARGET cmpc::firmware AND TARGET cmpc::hal_baremetal)
   add_executable(cmpc-bm-loop src/loop_main.cpp src/loopback_port.cpp src/startup.cpp src/semihosting.cpp
                             src/systick_calibration.cpp src/no_delete.cpp)
   set_target_properties(cmpc-bm-loop PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${ld_script})
   target_include_directories(cmpc-bm-loop PRIVATE include ${PROJECT_SOURCE_DIR}/tools/sim/include)
   target_link_libraries(cmpc-bm-loop PRIVATE cmpc::firmware cmpc::hal_baremetal cmpc::core cmpc::tools_common m)
+  if(CMPC_BAREMETAL_CPU STREQUAL "cortex-m4f")
+    target_compile_definitions(cmpc-bm-loop PRIVATE CMPC_BM_REAL=float)
+  else()
+    target_compile_definitions(cmpc-bm-loop PRIVATE CMPC_BM_REAL=double)
+  endif()
   # The libraries it links get their call graphs too (this tree builds them for the image only).
   foreach(t cmpc-bm-loop cmpc_firmware cmpc_hal_baremetal cmpc_can_protocol)
     target_compile_options(${t} PRIVATE -fstack-usage -fcallgraph-info=su)

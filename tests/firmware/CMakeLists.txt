@@ -4,6 +4,8 @@ cmpc_add_suite(firmware_scheduler test_scheduler.cpp)
 target_link_libraries(firmware_scheduler PRIVATE cmpc::firmware cmpc_hal_memory)
 cmpc_add_suite(firmware_fusion test_fusion.cpp)
 target_link_libraries(firmware_fusion PRIVATE cmpc::firmware)
+cmpc_add_suite(firmware_int_math test_int_math.cpp)
+target_link_libraries(firmware_int_math PRIVATE cmpc::firmware)
 
 if(NOT TARGET cmpc_sil_lib)
   return()

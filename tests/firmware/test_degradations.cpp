@@ -2,8 +2,11 @@
 // run: it enters the stated mode, flags it, does not crash, and the counters add up.
 #include <cmath>
 #include <cstdint>
+#include <memory>
 
 #include "cmpc/disturbance_envelope.hpp"
+#include "cmpc_fw/control_loop.hpp"
+#include "cmpc_hal/fake_clock.hpp"
 #include "fw_test_support.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -264,4 +267,67 @@ TEST(Degradations, RandomFaultsAreAllAccountedFor) {
   }
   const std::uint64_t plant_rejected = r.plant.rx_rejected;
   CHECK_EQUAL(plant_corrupt + plant_dups, corrupted + repeated + plant_rejected);
+}
+
+namespace {
+// A bus whose state the test sets: sends succeed while Active, recover() never succeeds.
+class StubBus final : public hal::CanBus {
+ public:
+  hal::SendResult send(const hal::CanFrame&) override {
+    return state_ == hal::BusState::Active ? hal::SendResult::Sent : hal::SendResult::Error;
+  }
+  hal::ReceiveResult receive(hal::TimestampedFrame&) override { return hal::ReceiveResult::Empty; }
+  bool set_filters(const hal::CanFilter*, std::size_t) override { return true; }
+  hal::BusState state() const override { return state_; }
+  bool recover() override {
+    ++recover_calls;
+    return false;
+  }
+  const hal::CanBusStats& stats() const override { return stats_; }
+  hal::BusState state_ = hal::BusState::Active;
+  unsigned recover_calls = 0;
+
+ private:
+  hal::CanBusStats stats_{};
+};
+}  // namespace
+
+// The loop's cadences without 64-bit division (a phase and a countdown): ControllerCounters on
+// every counters_every-th tick, recover() on the first bus-off tick and every
+// bus_recovery_every-th after it, restarting when the bus comes back.
+TEST(Degradations, CountersAndRecoveryCadences) {
+  cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  hc.loop.counters_every = 10;
+  hc.loop.bus_recovery_every = 4;
+  hal::FakeClock clock(0);
+  StubBus bus;
+  auto loop = std::make_unique<fw::ControlLoop<cmpc::ContingencyAxisController<double, 100, 1>>>(bus, clock, clock);
+  CHECK(loop->configure(hc.loop) == fw::LoopStatus::Ok);
+  loop->start_at(0);
+  const std::int64_t period = loop->period_ns();
+  std::int64_t k = 0;
+  auto run = [&](int n) {
+    for (int i = 0; i < n; ++i, ++k) {
+      clock.set(k * period);
+      (void)loop->step();
+    }
+  };
+  run(25);  // loop ticks 1..25: counters on 10 and 20
+  CHECK_EQUAL(2u, loop->counters().counters_sent);
+  bus.state_ = hal::BusState::BusOff;
+  run(9);  // bus-off ticks 0..8: recover() on 0, 4, 8
+  CHECK_EQUAL(3u, bus.recover_calls);
+  CHECK_EQUAL(3u, loop->counters().recovery_attempts);
+  bus.state_ = hal::BusState::Active;
+  run(6);  // ticks 35..40: counters on 40 only (30 was bus-off: not sent)
+  CHECK_EQUAL(3u, loop->counters().counters_sent);
+  bus.state_ = hal::BusState::Down;
+  run(2);  // a new bus-off spell: recover() at once again
+  CHECK_EQUAL(4u, bus.recover_calls);
+  // Reconfigured mid-run: the phase follows the tick count (42 ticks, every 4 -> next at 44).
+  hc.loop.counters_every = 4;
+  bus.state_ = hal::BusState::Active;
+  CHECK(loop->configure(hc.loop) == fw::LoopStatus::Ok);
+  run(2);  // ticks 43, 44
+  CHECK_EQUAL(4u, loop->counters().counters_sent);
 }

@@ -2,7 +2,8 @@
 // bare-metal HAL (hal/baremetal, BareMetalCanBus and BareMetalClock over src/loopback_port.cpp)
 // driving an on-target plant node (the simulator's RK4 plant, tools/sim's lip_plant.hpp) over
 // the CAN protocol (hal/protocol), in lock-step on virtual time, for the paper's sine and random
-// scenarios with C1 and C2 (N = 100, both axes, double). Output through semihosting:
+// scenarios with C1 and C2 (N = 100, both axes; the controllers in CMPC_BM_REAL: double on the
+// Cortex-M7, float on the Cortex-M4F; the plant and the protocol in double). Output through semihosting:
 // `scenario,t,axis,controller,zmp,feasible,instructions`, zmp the setpoint the plant received and
 // `instructions` the loop's whole tick (drain, decode, fuse, both axes, encode, send) on the
 // x line, 0 on the y line. Exit status as main.cpp's, and 6: the loop refused its settings.
@@ -25,8 +26,12 @@ constexpr int kN = 100;
 constexpr double kHorizonTime = 1.0;
 constexpr int kSubsteps = 10;
 
-using C1 = cmpc::ContingencyAxisController<double, kN, 1>;
-using C2 = cmpc::RegularAxisController<double, kN>;
+#ifndef CMPC_BM_REAL
+#define CMPC_BM_REAL double
+#endif
+using Real = CMPC_BM_REAL;
+using C1 = cmpc::ContingencyAxisController<Real, kN, 1>;
+using C2 = cmpc::RegularAxisController<Real, kN>;
 
 cmpc::bm::ConsoleOut out;
 
@@ -135,7 +140,8 @@ struct Node {
   cmpc::hal::BareMetalCanBus bus;
   cmpc::hal::BareMetalClock clock;
   InstructionClock timing;
-  cmpc::fw::ControlLoop<Controller> loop{bus, clock, timing};
+  // The target histogram (compute_stats.hpp): the host one alone is 80 KB.
+  cmpc::fw::ControlLoop<Controller, cmpc::fw::TargetComputeStats> loop{bus, clock, timing};
 };
 
 // One run's objects: the loop (with both axes' controllers) and the plant; the two controller
@@ -155,6 +161,9 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
   if (!plant.configure(scenario, run_time + kHorizonTime, s.protocol)) return 5;
   for (int a = 0; a < 2; ++a) s.axis[a] = params_for(static_cast<cmpc::Axis>(a), plant.motion(a).bound());
   s.gait = gait;
+  // A float controller decides feasibility at the bare solver's float tolerance (5e-6), not at
+  // the double default (1e-11) that float cannot resolve.
+  if (sizeof(Real) < 8) s.solver.feasibility_tol = 5e-6;
   auto* node = new (node_storage) Node<Controller>();
   if (!node->bus.open(1000000)) return 6;
   if (node->loop.configure(s) != cmpc::fw::LoopStatus::Ok) return 6;
@@ -192,7 +201,8 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
 
 int main() {
   cmpc::bm::systick_start();
-  out.put("# precision,double\n# image,firmware-loop\n");
+  out.put(sizeof(Real) == 8 ? "# precision,double\n" : "# precision,float\n");
+  out.put("# image,firmware-loop\n");
   const bool calibrated = cmpc::bm::systick_calibrate(out);
   out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
   int status = calibrated ? 0 : 4;

@@ -24,6 +24,7 @@
 
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_fw/compute_stats.hpp"
+#include "cmpc_fw/int_math.hpp"
 #include "cmpc_fw/fusion.hpp"
 #include "cmpc_fw/scheduler.hpp"
 #include "cmpc_hal/can_bus.hpp"
@@ -173,7 +174,8 @@ SolverSettings<T> cast(const SolverSettings<double>& s) {
 }
 }  // namespace detail
 
-template <typename Controller>
+// Stats: the compute-time histogram (compute_stats.hpp), a compile-time choice of storage.
+template <typename Controller, typename Stats = ComputeStats>
 class ControlLoop {
  public:
   static constexpr int kHorizon = Controller::kHorizon;
@@ -208,6 +210,8 @@ class ControlLoop {
     settings_ = s;
     if (settings_.accel_max_age_ns == 0) settings_.accel_max_age_ns = rounded + rounded / 2;
     if (settings_.counters_every == 0) settings_.counters_every = 1;
+    // Keeps "ticks % counters_every == 0" as a phase so that the tick divides nothing in 64 bits.
+    counters_phase_ = static_cast<std::uint32_t>(divmod_u64(counters_.ticks, settings_.counters_every).remainder);
     rx_ = proto::ProtocolReceiver(s.protocol);
     configured_ = true;
     return LoopStatus::Ok;
@@ -270,7 +274,7 @@ class ControlLoop {
   const LoopCounters& counters() const { return counters_; }
   const FusionCounters& fusion_counters(int axis) const { return fusion_counters_[axis & 1]; }
   const ScheduleCounters& schedule() const { return sched_.counters(); }
-  const ComputeStats& compute() const { return compute_; }
+  const Stats& compute() const { return compute_; }
   const proto::ProtocolReceiver& receiver() const { return rx_; }
   const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
   const AxisTickOutput<Scalar>& output(int axis) const { return out_[axis & 1]; }
@@ -374,6 +378,7 @@ class ControlLoop {
 
   void run_tick(std::int64_t k, std::int64_t now) {
     ++counters_.ticks;
+    if (++counters_phase_ >= settings_.counters_every) counters_phase_ = 0;
     std::uint16_t flags = pending_flags_;
     pending_flags_ = 0;
     report_ = TickReport{};
@@ -383,13 +388,17 @@ class ControlLoop {
     const hal::BusState bs = bus_.state();
     if (bs == hal::BusState::BusOff || bs == hal::BusState::Down) {
       flags |= kFaultBusOff;
-      if (bus_off_ticks_++ % settings_.bus_recovery_every == 0) {
+      // Every bus_recovery_every-th bus-off tick, the first one included (a countdown: no division).
+      if (recovery_wait_ == 0) {
+        recovery_wait_ = settings_.bus_recovery_every > 0 ? settings_.bus_recovery_every - 1 : 0;
         ++counters_.recovery_attempts;
         if (bus_.recover()) ++counters_.recoveries;
+      } else {
+        --recovery_wait_;
       }
       ++counters_.bus_off_ticks;
     } else {
-      bus_off_ticks_ = 0;
+      recovery_wait_ = 0;
     }
 
     drain(now, flags);
@@ -503,7 +512,7 @@ class ControlLoop {
     } else {
       ++counters_.encode_failures;
     }
-    if (counters_.ticks % settings_.counters_every == 0) {
+    if (counters_phase_ == 0) {
       proto::ControllerCountersMsg cm;
       cm.deadline_overruns = saturate32(sched_.counters().overruns);
       cm.bound_violations = saturate32(ctrl_[0].counters().bound_violations + ctrl_[1].counters().bound_violations);
@@ -519,8 +528,9 @@ class ControlLoop {
 
   // The status frame carries the previous tick's compute time (this one's is not over yet).
   std::int64_t last_compute_us() const {
-    const std::int64_t us = prev_compute_ns_ / 1000;
-    return us < 0 ? 0 : (us > 1000000 ? 1000000 : us);
+    // Clamped before dividing: a 32-bit division (no runtime-library call on a 32-bit target).
+    const std::int64_t ns = prev_compute_ns_ < 0 ? 0 : (prev_compute_ns_ > 1000000000 ? 1000000000 : prev_compute_ns_);
+    return static_cast<std::int64_t>(static_cast<std::uint32_t>(ns) / 1000u);
   }
   static std::uint32_t saturate32(std::uint64_t v) { return v > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(v); }
 
@@ -539,12 +549,13 @@ class ControlLoop {
   double last_acc_[2] = {0.0, 0.0};
   FusionCounters fusion_counters_[2]{};
   LoopCounters counters_{};
-  ComputeStats compute_{};
+  Stats compute_{};
   TickReport report_{};
   std::int64_t prev_compute_ns_ = 0;
   std::int64_t released_ = 0;
   std::int64_t origin_ = -1;  // scheduler tick of the controllers' tick 0; -1 before any state
-  std::uint64_t bus_off_ticks_ = 0;
+  std::uint32_t recovery_wait_ = 0;    // bus-off ticks until the next recover()
+  std::uint32_t counters_phase_ = 0;   // counters_.ticks % settings_.counters_every
   Status controller_status_ = Status::NotConfigured;
   std::uint16_t latched_ = 0;
   std::uint16_t pending_flags_ = 0;

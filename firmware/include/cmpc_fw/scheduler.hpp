@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 
+#include "cmpc_fw/int_math.hpp"
 #include "cmpc_hal/clock.hpp"
 
 namespace cmpc::fw {
@@ -41,7 +42,9 @@ class FixedRateScheduler {
     while (!clock.sleep_until(due)) ++counters_.interrupted_sleeps;
     const std::int64_t now = clock.now_ns();
     if (now - due >= period_ns_) {
-      const std::int64_t skip = (now - due) / period_ns_;
+      // Both positive here; divmod_u64: no runtime-library division on a 32-bit target.
+      const auto skip = static_cast<std::int64_t>(
+          divmod_u64(static_cast<std::uint64_t>(now - due), static_cast<std::uint64_t>(period_ns_)).quotient);
       counters_.missed_periods += static_cast<std::uint64_t>(skip);
       next_index_ += skip;
     }
