@@ -6,7 +6,6 @@
 #include <string>
 #include <unistd.h>
 
-#include "cmpc_sil/candump.hpp"
 #include "cmpc_sil/replay.hpp"
 #include "fw_test_support.hpp"
 
@@ -40,7 +39,7 @@ void check(const std::string& scenario, cmpc::sim::ControllerId id, bool faults)
     o.events.push_back(e);
   }
   const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, id, o);
-  const auto log = cmpc::sil::read_candump((dir / "bus.log").string());
+  const auto log = cmpc::sil::read_bus_log((dir / "bus.log").string());
   const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, id, log);
   std::filesystem::remove_all(dir);
   CHECK(r.logged.size() > 50);

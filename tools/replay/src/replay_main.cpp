@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "cmpc_sil/candump.hpp"
 #include "cmpc_sil/replay.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 
@@ -35,7 +34,7 @@ int main(int argc, char** argv) {
   std::vector<cmpc::hal::TimestampedFrame> log;
   try {
     hc = cmpc::sil::load_host_config(config, sets);
-    log = cmpc::sil::read_candump(log_path);
+    log = cmpc::sil::read_bus_log(log_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
     return 2;

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
+#include "cmpc_can/candump.hpp"
 #include "cmpc_fw/control_loop.hpp"
 #include "cmpc_hal/fake_clock.hpp"
 
@@ -133,6 +135,25 @@ void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoi
     std::remove(tmp.c_str());
     throw std::runtime_error("error writing " + path);
   }
+}
+
+std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the log");
+  can::CandumpReader reader(in);
+  std::vector<hal::TimestampedFrame> frames;
+  can::CandumpRecord r;
+  while (reader.next(r)) {
+    hal::TimestampedFrame f;
+    f.frame = r.frame;
+    f.rx_time_ns = r.time_ns;
+    frames.push_back(f);
+  }
+  if (in.bad()) throw std::runtime_error(path + ": read error");
+  if (reader.bad_lines() > 0)
+    throw std::runtime_error(path + ":" + std::to_string(reader.counts().first_bad_line) + ": not a candump -L line");
+  if (frames.empty()) throw std::runtime_error(path + ": no frames in the log");
+  return frames;
 }
 
 }  // namespace cmpc::sil

@@ -1,11 +1,12 @@
 #include "cmpc_sil/sil_run.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 
 #include "cmpc_hal/fake_clock.hpp"
-#include "cmpc_sil/candump.hpp"
+#include "cmpc_can/candump.hpp"
 #include "cmpc_sil/host_clock.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 
@@ -31,15 +32,23 @@ SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& 
   PlantNode plant(c, plant_node);
   loop->start_at(0);
 
-  std::unique_ptr<CandumpWriter> log;
+  // The bus as a candump log (tools/can's writer: complete or absent).
+  std::unique_ptr<can::CandumpFileWriter> log;
   if (!o.out_dir.empty()) {
     std::filesystem::create_directories(o.out_dir);
-    log = std::make_unique<CandumpWriter>(o.out_dir + "/bus.log", "vcan0");
+    log = std::make_unique<can::CandumpFileWriter>(o.out_dir + "/bus.log");
+    if (!log->ok()) throw std::runtime_error("cannot write " + log->path() + ".tmp");
   }
+  can::CandumpRecord rec;
+  std::snprintf(rec.iface, sizeof rec.iface, "%s", "vcan0");
   auto drain_logger = [&] {
     hal::TimestampedFrame f;
     while (logger.receive(f) == hal::ReceiveResult::Frame)
-      if (log) log->write(f);
+      if (log) {
+        rec.time_ns = f.rx_time_ns;
+        rec.frame = f.frame;
+        log->write(rec);
+      }
   };
 
   SilResult res;
@@ -155,7 +164,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& 
       sim::write_trace_csv(o.out_dir + "/" + name, r);
       res.files.push_back(name);
     }
-    log->close();
+    if (!log->commit()) throw std::runtime_error("error writing " + log->path());
     res.files.push_back("bus.log");
   }
   return res;

@@ -31,6 +31,11 @@ struct ReplayResult {
   std::int64_t ticks = 0;
 };
 
+// Reads a candump log (tools/can's reader) as the frames a replay feeds; error and CAN FD frames
+// are skipped. Throws std::runtime_error naming the file (and the first bad line's number) when
+// it cannot be read, has a malformed or too-long line, or holds no frame.
+std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
+
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
 ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log);
 
