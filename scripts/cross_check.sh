@@ -32,7 +32,14 @@ for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
   t=$SECONDS
   echo "== ${preset}: configure, build, test under qemu-user"
   cmake --preset "$preset"
-  cmake --build --preset "$preset" --parallel "$jobs"
+  # Only the suites the test preset runs (its filter leaves some out): not the tools, fuzzers or
+  # excluded suites. Every registered test here is a suite executable of the same name.
+  mapfile -t suites < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
+  if [ "${#suites[@]}" -eq 0 ]; then
+    echo "cross_check: ${preset}: the test preset lists no test" >&2
+    exit 1
+  fi
+  cmake --build --preset "$preset" --parallel "$jobs" --target "${suites[@]}"
   ctest --preset "$preset" --parallel "$jobs"
   timing+=("${preset}: $((SECONDS - t)) s")
 done
