@@ -31,6 +31,11 @@ struct ReplayResult {
   std::int64_t ticks = 0;
 };
 
+// Reads a candump log (tools/can's reader) as the frames a replay feeds; error and CAN FD frames
+// are skipped. Throws std::runtime_error naming the file (and the first bad line's number) when
+// it cannot be read, has a malformed or too-long line, or holds no frame.
+std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
+
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
 // By default tick k is released at the log's first frame + k periods (a log whose times are the
 // loop's schedule: cmpc-sil's). lockstep: a log of cmpc-fw --lockstep, whose ticks were released
