@@ -73,7 +73,7 @@ cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.out_dir = dir.string();
   const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, cmpc::sim::ControllerId::C1, o);
-  auto log = cmpc::sil::read_candump((dir / "bus.log").string());
+  auto log = cmpc::sil::read_bus_log((dir / "bus.log").string());
   std::filesystem::remove_all(dir);
   CHECK(sil.loop.setpoints_sent > 50);
   const cmpc::proto::ProtocolConfig& pc = hc.loop.protocol;
