@@ -1,13 +1,26 @@
-// Instantiates the core's templates with -fno-exceptions -fno-rtti, float and double, at the
-// horizons the tools support, so that a core header that needs the heap, exceptions or RTTI fails
-// the build instead of a bare-metal port.
+// Instantiates the core's templates with -fno-exceptions -fno-rtti, float and double, at every
+// horizon N and contingency length n of the one list (cmpc/supported_sizes.hpp) that the tools
+// dispatch over, so that a core header that needs the heap, exceptions or RTTI fails the build
+// instead of a bare-metal port.
 #include "cmpc/axis_controller.hpp"
+#include "cmpc/supported_sizes.hpp"
 
 namespace cmpc {
-template class AxisControllerT<ContingencyMpc<double, 100, 1>, double, 100>;
-template class AxisControllerT<ContingencyMpc<float, 100, 1>, float, 100>;
-template class AxisControllerT<RegularMpc<double, 100>, double, 100>;
-template class AxisControllerT<RegularMpc<float, 100>, float, 100>;
-template class DualActiveSetSolver<double, 100>;
-template class DualActiveSetSolver<float, 100>;
+
+#define CMPC_INSTANTIATE_CONTINGENCY(N, n)                                  \
+  template class AxisControllerT<ContingencyMpc<double, N, n>, double, N>; \
+  template class AxisControllerT<ContingencyMpc<float, N, n>, float, N>;
+
+#define CMPC_INSTANTIATE_HORIZON(N)                               \
+  CMPC_FOR_EACH_COUPLED(CMPC_INSTANTIATE_CONTINGENCY, N)          \
+  template class AxisControllerT<RegularMpc<double, N>, double, N>; \
+  template class AxisControllerT<RegularMpc<float, N>, float, N>;   \
+  template class DualActiveSetSolver<double, N>;                  \
+  template class DualActiveSetSolver<float, N>;
+
+CMPC_FOR_EACH_HORIZON(CMPC_INSTANTIATE_HORIZON)
+
+#undef CMPC_INSTANTIATE_HORIZON
+#undef CMPC_INSTANTIATE_CONTINGENCY
+
 }  // namespace cmpc

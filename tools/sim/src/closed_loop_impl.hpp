@@ -34,17 +34,103 @@ void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis a
   sink(r);
 }
 
-template <typename Controller, int N>
-AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const SurfaceMotion& motion,
-                       const AxisRunOptions& opt) {
-  // Heap: the controller holds its solver's whole workspace, too large for a thread's stack at N = 200.
+// Phase 1: the controller, configured from `c` (heap: it holds its solver's whole workspace, too
+// large for a thread's stack at N = 200). Throws with core's Status text when core refuses.
+template <typename Controller>
+std::unique_ptr<Controller> configured_controller(const SimConfig& c, const AxisControllerParams<double>& params,
+                                                  Axis axis) {
   auto ctrl = std::make_unique<Controller>();
-  const AxisControllerParams<double> params = axis_params(c, axis, motion);
   SolverSettings<double> settings;
   settings.max_iterations = c.max_iterations;
   settings.feasibility_tol = c.feasibility_tol;
   const Status s = ctrl->configure(params, c.gait, axis, settings);
   if (s != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(s));
+  return ctrl;
+}
+
+// Phase 2 of a tick: the outcome counters. True when the tick fails (the fallback ran).
+inline bool tally_tick(const AxisTickOutput<double>& out, std::int64_t k, double t, AxisRunResult& res) {
+  const bool closed_form = out.terms.feasibility.feasible;
+  if (closed_form != out.feasible()) ++res.solver_disagreements;
+  if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
+  if (out.fallback()) ++res.fallback_ticks;
+  ++res.outcome_ticks[static_cast<int>(out.outcome)];
+  const bool failing = out.fallback();
+  if (failing && !res.failed) {
+    res.failed = true;
+    res.fail_tick = k;
+    res.fail_time = t;
+  }
+  return failing;
+}
+
+// Phase 3 of a tick: every QP solved goes to the sink (the hard one and, when used, the fallback).
+template <int N, typename Controller>
+void sink_tick_qps(const Controller& ctrl, const AxisTickOutput<double>& out, std::int64_t k, double dt, Axis axis,
+                   ControllerId id, const QpSink& sink) {
+  if (out.fallback()) {
+    // The hard QP the fallback replaced: the same problem without slacks, no reference point.
+    CondensedQp<double, N> hard = ctrl.last_qp();
+    hard.soft = false;
+    hard.rho = 0.0;
+    SolveResult<double> hard_solve = out.solve;
+    hard_solve.status = out.hard_status;
+    copy_qp<N>(hard, k, dt, axis, id, false, hard_solve, nullptr, sink);
+  }
+  copy_qp<N>(ctrl.last_qp(), k, dt, axis, id, out.fallback(), out.solve, &ctrl.solver(), sink);
+}
+
+// Phase 4 of a tick: its record.
+template <typename Controller>
+TickRecord tick_record(const Controller& ctrl, const AxisMeasurement<double>& m, const AxisTickOutput<double>& out,
+                       double t, double solve_us) {
+  TickRecord r;
+  r.t = t;
+  r.zmp = out.zmp;
+  r.com = m.com;
+  r.com_vel = m.com_vel;
+  r.dcm = out.terms.dcm;
+  r.surface_acc = m.surface_acc;
+  r.feasible = out.feasible();
+  r.fallback = out.fallback();
+  r.outcome = out.outcome;
+  r.closed_form_feasible = out.terms.feasibility.feasible;
+  r.status = out.solve.status;
+  r.iterations = out.solve.iterations;
+  r.solve_us = solve_us;
+  r.feasibility_margin = out.terms.feasibility.margin;
+  r.b_u = out.terms.b[0];
+  r.b_l = out.terms.b[1];
+  r.region_lo = ctrl.last_qp().lb(0);
+  r.region_hi = ctrl.last_qp().ub(0);
+  r.kkt = out.solve.kkt.max();
+  r.bound_violation = out.terms.bound_violation;
+  return r;
+}
+
+// Phase 5 of a tick: the predicted plans (Fig. 5) of an optimally solved tick.
+template <int N, typename Controller>
+PlanSnapshot plan_snapshot(const Controller& ctrl, const AxisTickOutput<double>& out, std::int64_t k, double t) {
+  PlanSnapshot p;
+  p.k = k;
+  p.t_k = t;
+  p.feasible = out.feasible();
+  const auto& qp = ctrl.last_qp();
+  const int branches = qp.branches();
+  for (int i = 0; i < N; ++i) {
+    p.upper.push_back(ctrl.solver().plan(0, i));
+    if (branches == 2) p.lower.push_back(ctrl.solver().plan(1, i));
+    p.region_lo.push_back(qp.lb(i));
+    p.region_hi.push_back(qp.ub(i));
+  }
+  return p;
+}
+
+template <typename Controller, int N>
+AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const SurfaceMotion& motion,
+                       const AxisRunOptions& opt) {
+  const AxisControllerParams<double> params = axis_params(c, axis, motion);
+  const std::unique_ptr<Controller> ctrl = configured_controller<Controller>(c, params, axis);
 
   AxisRunResult res;
   res.controller = id;
@@ -70,70 +156,14 @@ AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const Sur
     const auto stop = std::chrono::steady_clock::now();
     if (ts != Status::Ok) throw std::runtime_error(std::string("controller tick failed: ") + to_string(ts));
 
-    const bool closed_form = out.terms.feasibility.feasible;
-    const bool hard_optimal = out.feasible();
-    if (closed_form != hard_optimal) ++res.solver_disagreements;
-    if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
-    if (out.fallback()) ++res.fallback_ticks;
-    ++res.outcome_ticks[static_cast<int>(out.outcome)];
-    const bool failing = out.fallback();
-    if (failing && !res.failed) {
-      res.failed = true;
-      res.fail_tick = k;
-      res.fail_time = t;
-    }
-    if (opt.qp_sink) {
-      if (out.fallback()) {
-        // The hard QP the fallback replaced: the same problem without slacks, no reference point.
-        CondensedQp<double, N> hard = ctrl->last_qp();
-        hard.soft = false;
-        hard.rho = 0.0;
-        SolveResult<double> hard_solve = out.solve;
-        hard_solve.status = out.hard_status;
-        copy_qp<N>(hard, k, dt, axis, id, false, hard_solve, nullptr, opt.qp_sink);
-      }
-      copy_qp<N>(ctrl->last_qp(), k, dt, axis, id, out.fallback(), out.solve, &ctrl->solver(), opt.qp_sink);
-    }
+    const bool failing = tally_tick(out, k, t, res);
+    if (opt.qp_sink) sink_tick_qps<N>(*ctrl, out, k, dt, axis, id, opt.qp_sink);
     if (opt.record_ticks) {
-      TickRecord r;
-      r.t = t;
-      r.zmp = out.zmp;
-      r.com = m.com;
-      r.com_vel = m.com_vel;
-      r.dcm = out.terms.dcm;
-      r.surface_acc = m.surface_acc;
-      r.feasible = out.feasible();
-      r.fallback = out.fallback();
-      r.outcome = out.outcome;
-      r.closed_form_feasible = closed_form;
-      r.status = out.solve.status;
-      r.iterations = out.solve.iterations;
-      r.solve_us = opt.timing ? std::chrono::duration<double, std::micro>(stop - start).count() : 0.0;
-      r.feasibility_margin = out.terms.feasibility.margin;
-      r.b_u = out.terms.b[0];
-      r.b_l = out.terms.b[1];
-      r.region_lo = ctrl->last_qp().lb(0);
-      r.region_hi = ctrl->last_qp().ub(0);
-      r.kkt = out.solve.kkt.max();
-      r.bound_violation = out.terms.bound_violation;
-      res.ticks.push_back(r);
+      const double solve_us = opt.timing ? std::chrono::duration<double, std::micro>(stop - start).count() : 0.0;
+      res.ticks.push_back(tick_record(*ctrl, m, out, t, solve_us));
     }
-    for (std::int64_t pk : plan_ticks) {
-      if (pk != k || out.solve.status != SolveStatus::Optimal) continue;
-      PlanSnapshot p;
-      p.k = k;
-      p.t_k = t;
-      p.feasible = out.feasible();
-      const auto& qp = ctrl->last_qp();
-      const int branches = qp.branches();
-      for (int i = 0; i < N; ++i) {
-        p.upper.push_back(ctrl->solver().plan(0, i));
-        if (branches == 2) p.lower.push_back(ctrl->solver().plan(1, i));
-        p.region_lo.push_back(qp.lb(i));
-        p.region_hi.push_back(qp.ub(i));
-      }
-      res.plans.push_back(std::move(p));
-    }
+    for (std::int64_t pk : plan_ticks)
+      if (pk == k && out.solve.status == SolveStatus::Optimal) res.plans.push_back(plan_snapshot<N>(*ctrl, out, k, t));
     res.ticks_run = k + 1;
     if (failing && opt.stop_at_failure) break;
     x = integrate_tick(x, out.zmp, t, dt, c.substeps, omega, motion);
@@ -145,13 +175,13 @@ template <int N>
 AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis axis, const SurfaceMotion& motion,
                              const AxisRunOptions& opt) {
   if (controller == ControllerId::C2) return run_with<RegularAxisController<double, N>, N>(c, controller, axis, motion, opt);
-  switch (c.n) {
-    case 1: return run_with<ContingencyAxisController<double, N, 1>, N>(c, controller, axis, motion, opt);
-    case 2: return run_with<ContingencyAxisController<double, N, 2>, N>(c, controller, axis, motion, opt);
-    case 3: return run_with<ContingencyAxisController<double, N, 3>, N>(c, controller, axis, motion, opt);
-    default: break;
-  }
-  throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n) + " (supported: 1, 2, 3)");
+  AxisRunResult res;
+  if (cmpc::tools::dispatch_coupled(c.n, [&](auto n) {
+        res = run_with<ContingencyAxisController<double, N, decltype(n)::value>, N>(c, controller, axis, motion, opt);
+      }))
+    return res;
+  throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n) + " (supported: 1.." +
+                           std::to_string(kMaxCoupled) + ")");
 }
 
 }  // namespace cmpc::sim::detail

@@ -52,25 +52,6 @@ void Progress::advance(int runs) {
   std::fflush(out_);
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  // Complete or absent: a temporary next to it, checked after close, then renamed over it.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    f.close();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("error writing " + tmp);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
-  }
-}
-
 double paper_table2(MarginKind kind, Axis axis, ControllerId controller) {
   // Paper, Table II:           x: C1  x: C2  y: C1  y: C2
   static const double amp[4] = {0.15, 0.11, 0.46, 0.14};
@@ -84,12 +65,11 @@ double MarginGrid::value(int i) const {
   return std::round(v * 1e12) / 1e12;
 }
 
-MarginGrid MarginGrid::from_range(double start, double step, double max) {
+MarginGrid MarginGrid::from_range(double start, double step, double max, const std::string& step_key) {
   MarginGrid g;
   g.start = start;
   g.step = step;
-  g.count = static_cast<int>(std::floor((max - start) / step + 1e-9)) + 1;
-  if (g.count < 0) g.count = 0;
+  g.count = checked_grid_count(start, step, max, step_key);
   return g;
 }
 
@@ -160,14 +140,14 @@ MarginJobResult run_margin_job(const SimConfig& base, const MarginJob& job) {
   MarginJobResult out;
   out.job = job;
   if (job.kind == MarginKind::Amplitude) {
-    out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max);
+    out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max, "margins.amplitude_step");
     const double w = kTwoPi * m.amplitude_f;
     out.result = search_margin(out.grid, [&](double acc) {
       return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, acc / (w * w), m.amplitude_f),
                              job.controller, job.axis);
     });
   } else {
-    out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max);
+    out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max, "margins.frequency_step");
     out.result = search_margin(out.grid, [&](double f) {
       return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, m.frequency_A, f), job.controller,
                              job.axis);
@@ -252,7 +232,7 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
       << (s.margin ? fmt_value(*s.margin) : "") << ',' << (s.first_fail ? fmt_value(*s.first_fail) : "") << ','
       << (s.first_fail ? fmt_value(s.first_fail_time) : "") << '\n';
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FILE* progress) {
@@ -298,7 +278,7 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
     }
     f << '\n';
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 namespace {
@@ -337,12 +317,10 @@ template <int N>
 Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double acc) {
   auto qp = std::make_unique<CondensedQp<double, N>>();
   Tick0Sums r;
-  switch (c.n) {
-    case 1: r.report = tick0_qp<N, 1>(c, axis, tail, acc, *qp, r.omega); break;
-    case 2: r.report = tick0_qp<N, 2>(c, axis, tail, acc, *qp, r.omega); break;
-    case 3: r.report = tick0_qp<N, 3>(c, axis, tail, acc, *qp, r.omega); break;
-    default: throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
-  }
+  if (!cmpc::tools::dispatch_coupled(c.n, [&](auto n) {
+        r.report = tick0_qp<N, decltype(n)::value>(c, axis, tail, acc, *qp, r.omega);
+      }))
+    throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
   for (int i = 0; i < N; ++i) {
     r.L += qp->A(i) * qp->lb(i);
     r.H += qp->A(i) * qp->ub(i);
@@ -352,13 +330,9 @@ Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double 
 }
 
 Tick0Sums tick0_sums(const SimConfig& c, Axis axis, TailMode tail, double acc) {
-  switch (c.N) {
-    case 20: return tick0_sums_fixed<20>(c, axis, tail, acc);
-    case 50: return tick0_sums_fixed<50>(c, axis, tail, acc);
-    case 100: return tick0_sums_fixed<100>(c, axis, tail, acc);
-    case 200: return tick0_sums_fixed<200>(c, axis, tail, acc);
-    default: break;
-  }
+  Tick0Sums r;
+  if (cmpc::tools::dispatch_horizon(c.N, [&](auto N) { r = tick0_sums_fixed<decltype(N)::value>(c, axis, tail, acc); }))
+    return r;
   throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N));
 }
 
@@ -450,7 +424,7 @@ void write_initial_limit_csv(const std::string& path, const std::vector<InitialL
                   l.j_min, l.j_max);
     f << buf;
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 }  // namespace cmpc::sim

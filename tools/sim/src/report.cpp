@@ -13,6 +13,7 @@
 
 #include "cmpc_sim/margins.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/text.hpp"
 
 #ifndef CMPC_SIM_DEFAULT_PLOTS_DIR
 #define CMPC_SIM_DEFAULT_PLOTS_DIR "scripts/plots"
@@ -29,25 +30,12 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 
-std::string f2(double v, const char* fmt = "%.2f") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
+// The one number formatter, with the conversions the report uses.
+std::string f2(double v, const char* fmt = "%.2f") { return cmpc::tools::format_number(v, fmt); }
 std::string g3(double v) { return f2(v, "%.3g"); }
 std::string g4(double v) { return f2(v, "%.4g"); }
 
-const char* tail_name(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
 const char* ctrl_label(ControllerId c) { return c == ControllerId::C1 ? "C1" : "C2"; }
-
-std::string shell_quote(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") ==
-                        std::string::npos)
-    return s;
-  std::string q = "'";
-  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
-}
 
 struct Stats {
   std::size_t count = 0;
@@ -171,7 +159,7 @@ void prepare_output(const SimConfig& c, const ReportOptions& o, Study& s) {
   if (la >> one >> five >> fifteen) s.load_average = one + " " + five + " " + fifteen;
   fs::create_directories(o.out_dir + "/runs");
   fs::create_directories(o.out_dir + "/figures");
-  write_text_file(o.out_dir + "/config_used.toml",
+  cmpc::tools::write_file_atomically(o.out_dir + "/config_used.toml",
                   "# Effective configuration of this report (file + --set), every key.\n" + to_toml(c));
 }
 
@@ -188,10 +176,10 @@ void run_scenarios(const SimConfig& c, const ReportOptions& o, Study& s, std::FI
       sc.scenario.kind = kind;
       ScenarioRunOptions ro;
       ro.plan_at = {kind == ScenarioKind::Sine ? c.report.plan_at_sine : c.report.plan_at_random};
-      set.runs.push_back(run_scenario(sc, ro, o.out_dir + "/runs/" + tail_name(tail)));
+      set.runs.push_back(run_scenario(sc, ro, o.out_dir + "/runs/" + to_string(tail)));
       if (progress)
         for (const auto& oc : set.runs.back().outcomes)
-          std::fprintf(progress, "report: tail %s: %s\n", tail_name(tail), summary_line(set.runs.back(), oc).c_str());
+          std::fprintf(progress, "report: tail %s: %s\n", to_string(tail), summary_line(set.runs.back(), oc).c_str());
     }
     s.sets.push_back(std::move(set));
   }
@@ -204,7 +192,7 @@ void run_table2(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE*
   s.margins = run_margin_sweep(c, c.margins.workers, progress);
   s.marg_s = seconds_since(t0);
   write_margins_csv(o.out_dir + "/margins.csv", s.margins);
-  write_text_file(o.out_dir + "/margins.md", margin_table_markdown(s.margins, c.margins));
+  cmpc::tools::write_file_atomically(o.out_dir + "/margins.md", margin_table_markdown(s.margins, c.margins));
 }
 
 // 3. Margin maps.
@@ -276,9 +264,9 @@ void make_figures(const SimConfig& c, const ReportOptions& o, Study& s, std::FIL
   const auto t0 = Clock::now();
   const std::string plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
   const std::string& out = o.out_dir;
-  s.plot_cmd = shell_quote(o.python) + " " + shell_quote(plots_dir + "/make_figures.py") + " --runs " +
-               shell_quote(out + "/runs/" + tail_name(c.tail)) + " --map " + shell_quote(out + "/margin_map.csv") +
-               " --limits " + shell_quote(out + "/initial_limit.csv") + " --out " + shell_quote(out + "/figures") +
+  s.plot_cmd = cmpc::tools::shell_quote(o.python) + " " + cmpc::tools::shell_quote(plots_dir + "/make_figures.py") + " --runs " +
+               cmpc::tools::shell_quote(out + "/runs/" + to_string(c.tail)) + " --map " + cmpc::tools::shell_quote(out + "/margin_map.csv") +
+               " --limits " + cmpc::tools::shell_quote(out + "/initial_limit.csv") + " --out " + cmpc::tools::shell_quote(out + "/figures") +
                " --plan-sine " + g4(c.report.plan_at_sine) + " --plan-random " + g4(c.report.plan_at_random);
   if (o.plots) {
     if (progress) std::fprintf(progress, "report: figures: %s\n", s.plot_cmd.c_str());
@@ -299,11 +287,11 @@ void section_header(std::ostream& md, const SimConfig& c, const ReportOptions& o
   md << "Config file: `" << (o.config_file.empty() ? "(built-in defaults)" : o.config_file)
      << "`; the effective configuration (file and `--set`, every key) is `config_used.toml`, reproduced at the end. ";
   md << "Horizon N = " << c.N << ", T_c = " << c.T_c << " s, dt = " << g4(c.dt()) << " s, n = " << c.n
-     << ", plant RK4 with " << c.substeps << " sub-steps per tick. Figures use tail `" << tail_name(c.tail)
+     << ", plant RK4 with " << c.substeps << " sub-steps per tick. Figures use tail `" << to_string(c.tail)
      << "`; outcomes are given for both tails.\n\n";
   md << "Single scenario runs can be repeated with e.g.\n\n```sh\ncmpc-sim run --config "
      << (o.config_file.empty() ? "config/paper.toml" : o.config_file) << " --set scenario.kind=sine --set horizon.tail="
-     << tail_name(c.tail) << " --plan-at " << g4(c.report.plan_at_sine) << " --out out/sine\n```\n\n";
+     << to_string(c.tail) << " --plan-at " << g4(c.report.plan_at_sine) << " --out out/sine\n```\n\n";
 }
 
 std::string cell_value(const MarginJobResult* r) {
@@ -334,7 +322,7 @@ std::string closest_variant(const Study& s, MarginKind kind, Axis axis, Controll
   const auto& v = best->variant;
   return " Sensitivity study: the closest of its variants to the paper is " + g3(best->value()) + " (T_init = " +
          g3(v.T_init) + " s, init_region " + (v.region == InitRegion::Hull ? "hull" : "moving") + ", tail " +
-         tail_name(v.tail) + ", start offset " + g3(v.offset) + " s).";
+         to_string(v.tail) + ", start offset " + g3(v.offset) + " s).";
 }
 
 // One sentence on one reproduced cell vs the paper, from the run's own evidence.
@@ -344,7 +332,7 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
   const bool amp = j.kind == MarginKind::Amplitude;
   const char* unit = amp ? " m/s^2" : " Hz";
   std::ostringstream e;
-  e << j.protocol << "/" << tail_name(j.tail) << ": ";
+  e << j.protocol << "/" << to_string(j.tail) << ": ";
   if (res.no_failure_in_grid()) {
     e << "no failure up to the grid's limit " << g4(r.grid.value(r.grid.count - 1)) << unit << ".";
     return e.str();
@@ -489,7 +477,7 @@ void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s)
         "logarithm (m/s^2) | A* as f at A = "
      << g3(c.margins.frequency_A * 100) << " cm (Hz) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& l : s.limits) {
-    md << "| " << axis_name(l.axis) << " | " << tail_name(l.tail) << " | " << g4(l.omega) << " | " << g3(l.j_max) << " | "
+    md << "| " << axis_name(l.axis) << " | " << to_string(l.tail) << " | " << g4(l.omega) << " | " << g3(l.j_max) << " | "
        << f2(l.L * 1000, "%.3f") << " | " << f2(l.H * 1000, "%.3f") << " | " << f2(l.W * 1000, "%.3f") << " | "
        << (l.limit ? l.binding : "-") << " | " << (l.limit ? f2(*l.limit, "%.6f") : std::string("none")) << " | "
        << (l.formula_limit ? f2(*l.formula_limit, "%.6f") : std::string(l.tail == TailMode::Hold && l.limit ? "-" : "n/a"))
@@ -553,7 +541,7 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
           const double va = a->result.margin.value_or(0.0), vb = b->result.margin.value_or(0.0);
           ++total;
           (va > vb ? c1_more : (va == vb ? equal : c2_more))++;
-          ev << " " << protocol << "/" << tail_name(tail) << " " << axis_name(axis) << ": " << g3(va) << " vs "
+          ev << " " << protocol << "/" << to_string(tail) << " " << axis_name(axis) << ": " << g3(va) << " vs "
              << g3(vb) << ";";
         }
     md << "1. **\"C1 stabilises larger amplitudes than C2\"** (Table II, amplitude row). Verdict: **"
@@ -597,11 +585,11 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
         const auto* a2 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerId::C2);
         if (!f1 || !f2r || !a1 || !a2 || !f1->result.margin || !f2r->result.margin || !a1->result.margin ||
             !a2->result.margin) {
-          ev << " reproduced " << tail_name(tail) << " " << axis_name(axis) << ": no margin to compare;";
+          ev << " reproduced " << to_string(tail) << " " << axis_name(axis) << ": no margin to compare;";
           continue;
         }
         const double r = *f1->result.margin / *f2r->result.margin;
-        ev << " reproduced " << tail_name(tail) << " " << axis_name(axis) << ": frequency ratio " << f2(r)
+        ev << " reproduced " << to_string(tail) << " " << axis_name(axis) << ": frequency ratio " << f2(r)
            << " (acceleration ratio " << f2(r * r) << ") vs amplitude ratio "
            << f2(*a1->result.margin / *a2->result.margin) << ";";
       }
@@ -638,7 +626,7 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
       ++tails_run;
       c1_walks += o1->failed ? 0 : 1;
       c2_as_claimed += c2_ok ? 1 : 0;
-      ev << " tail " << tail_name(tail) << ":";
+      ev << " tail " << to_string(tail) << ":";
       for (ControllerId id : {ControllerId::C1, ControllerId::C2})
         for (Axis axis : {Axis::X, Axis::Y}) {
           const AxisRunResult* a = find_axis_run(*r, id, axis);
@@ -712,7 +700,7 @@ void section_scenarios(std::ostream& md, const SimConfig& c, const ReportOptions
   };
   for (const auto& set : s.sets)
     for (const auto& r : set.runs)
-      md << "| " << r.scenario << " | " << tail_name(set.tail) << " | " << outcome_text(r, ControllerId::C1) << " | "
+      md << "| " << r.scenario << " | " << to_string(set.tail) << " | " << outcome_text(r, ControllerId::C1) << " | "
          << outcome_text(r, ControllerId::C2) << " |\n";
   md << "\nPer axis:\n\n| scenario | tail | controller | axis | result | bounds [a_min, a_max] (m/s^2) |\n"
         "|---|---|---|---|---|---|\n";
@@ -735,7 +723,7 @@ void section_scenarios(std::ostream& md, const SimConfig& c, const ReportOptions
                     std::to_string(a.outcome_ticks[2]) + " solver_failed_fallback, " +
                     std::to_string(a.outcome_ticks[3]) + " centre_held)";
         }
-        md << "| " << r.scenario << " | " << tail_name(set.tail) << " | " << to_string(a.controller) << " | "
+        md << "| " << r.scenario << " | " << to_string(set.tail) << " | " << to_string(a.controller) << " | "
            << axis_name(a.axis) << " | " << detail << " | [" << a.bounds.a_min << ", " << a.bounds.a_max << "] |\n";
       }
   md << "\nSolver vs closed-form feasibility (contract section 8): " << disagreements
@@ -779,7 +767,7 @@ void section_table2_detail(std::ostream& md, const SimConfig& c, const Study& s)
         "time of its first infeasible tick).\n\n";
   md << "Undisturbed walks (margin scenario at amplitude 0, bounds [0, 0]):";
   for (const auto& u : s.undisturbed)
-    md << " " << u.protocol << "/" << tail_name(u.tail) << " " << axis_name(u.axis) << " " << ctrl_label(u.controller)
+    md << " " << u.protocol << "/" << to_string(u.tail) << " " << axis_name(u.axis) << " " << ctrl_label(u.controller)
        << ": " << (u.outcome.passed ? "passes" : "fails at t = " + f2(u.outcome.fail_time) + " s") << ";";
   md << "\n\n";
 }
@@ -813,7 +801,7 @@ void section_maps(std::ostream& md, const SimConfig& c, const Study& s) {
 
 void section_solver_stats(std::ostream& md, const SimConfig& c, const Study& s) {
   md << "## Solver statistics\n\n";
-  md << "Over every tick of the sine and random runs with tail `" << tail_name(c.tail)
+  md << "Over every tick of the sine and random runs with tail `" << to_string(c.tail)
      << "` (both axes). Iterations are active-set changes; time is the wall time of the whole controller tick "
         "(assembly, closed-form feasibility, solve, and the fallback solve when used), measured with steady_clock "
         "on this machine ("
@@ -885,14 +873,14 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
   section_maps(md, c, s);
   section_solver_stats(md, c, s);
   section_tail(md, c, s);
-  write_text_file(o.out_dir + "/report.md", md.str());
+  cmpc::tools::write_file_atomically(o.out_dir + "/report.md", md.str());
   if (progress) std::fprintf(progress, "report: %s/report.md (%.1f s)\n", o.out_dir.c_str(), seconds_since(s.start));
   return 0;
 }
 
 int write_sensitivity(const SimConfig& c, const SensitivityOptions& so, const ReportOptions& o, std::FILE* progress) {
   fs::create_directories(o.out_dir);
-  write_text_file(o.out_dir + "/config_used.toml",
+  cmpc::tools::write_file_atomically(o.out_dir + "/config_used.toml",
                   "# Effective configuration of the sensitivity study (file + --set), every key.\n" + to_toml(c));
   const SensitivityRun run = run_sensitivity(c, so, progress);
   write_sensitivity_csv(o.out_dir + "/sensitivity.csv", run);
@@ -900,16 +888,16 @@ int write_sensitivity(const SimConfig& c, const SensitivityOptions& so, const Re
   std::string cmd;
   if (o.plots) {
     const std::string plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
-    cmd = shell_quote(o.python) + " " + shell_quote(plots_dir + "/sensitivity_figure.py") + " --csv " +
-          shell_quote(o.out_dir + "/sensitivity.csv") + " --baseline-t-init " + g4(c.gait.T_init) + " --out " +
-          shell_quote(o.out_dir + "/sensitivity.png");
+    cmd = cmpc::tools::shell_quote(o.python) + " " + cmpc::tools::shell_quote(plots_dir + "/sensitivity_figure.py") + " --csv " +
+          cmpc::tools::shell_quote(o.out_dir + "/sensitivity.csv") + " --baseline-t-init " + g4(c.gait.T_init) + " --out " +
+          cmpc::tools::shell_quote(o.out_dir + "/sensitivity.png");
     if (progress) std::fprintf(progress, "sensitivity: figure: %s\n", cmd.c_str());
     plot_status = std::system(cmd.c_str());
   }
   std::string md = "# Sensitivity of Table II to the unstated choices\n\n" +
                    sensitivity_markdown(run, c.gait.T_init, "sensitivity.png");
   if (o.plots && plot_status != 0) md += "**The figure was not produced** (`" + cmd + "` failed).\n";
-  write_text_file(o.out_dir + "/sensitivity.md", md);
+  cmpc::tools::write_file_atomically(o.out_dir + "/sensitivity.md", md);
   std::printf("sensitivity: %ld runs in %.1f s (estimated %.0f s); wrote %s/sensitivity.csv, sensitivity.md%s\n",
               run.runs, run.seconds, run.estimated_seconds, o.out_dir.c_str(),
               o.plots && plot_status == 0 ? ", sensitivity.png" : "");

@@ -8,20 +8,17 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cmpc_tools/text.hpp"
+
 namespace cmpc::sim {
 
 namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-const char* tail_name(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
 const char* region_name(InitRegion r) { return r == InitRegion::Hull ? "hull" : "moving"; }
 
-std::string num(double v, const char* fmt = "%.10g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
+std::string num(double v, const char* fmt = "%.10g") { return cmpc::tools::format_number(v, fmt); }
 
 struct Search {
   MarginKind kind;
@@ -139,13 +136,13 @@ void write_sensitivity_csv(const std::string& path, const SensitivityRun& run) {
   f << "T_init,init_region,tail,start_offset,kind,axis,controller,margin,first_fail,first_fail_time,runs\n";
   for (const auto& c : run.cells) {
     const auto& s = c.result;
-    f << num(c.variant.T_init) << ',' << region_name(c.variant.region) << ',' << tail_name(c.variant.tail) << ','
+    f << num(c.variant.T_init) << ',' << region_name(c.variant.region) << ',' << to_string(c.variant.tail) << ','
       << num(c.variant.offset) << ',' << to_string(c.kind) << ',' << axis_name(c.axis) << ','
       << to_string(c.controller) << ',' << (s.margin ? num(*s.margin) : "") << ','
       << (s.first_fail ? num(*s.first_fail) : "") << ',' << (s.first_fail ? num(s.first_fail_time) : "") << ','
       << s.runs << '\n';
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 SensitivityRun read_sensitivity_csv(const std::string& path, const MarginsConfig& m) {
@@ -204,8 +201,8 @@ SensitivityRun read_sensitivity_csv(const std::string& path, const MarginsConfig
     c.axis = col[5] == "x" ? Axis::X : Axis::Y;
     if (col[6] != "c1" && col[6] != "c2") throw bad("controller: " + col[6]);
     c.controller = col[6] == "c1" ? ControllerId::C1 : ControllerId::C2;
-    c.grid = c.kind == MarginKind::Amplitude ? MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max)
-                                             : MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max);
+    c.grid = c.kind == MarginKind::Amplitude ? MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max, "margins.amplitude_step")
+                                             : MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max, "margins.frequency_step");
     run.cells.push_back(c);
   }
   if (run.cells.empty()) throw std::runtime_error(path + ": no results");
@@ -272,7 +269,7 @@ std::string sensitivity_markdown(const SensitivityRun& run, double baseline_t_in
       }
       if (all.count == 0) continue;
       md << "| " << to_string(s.kind) << " " << axis_name(s.axis) << " " << to_string(s.controller) << " | "
-         << tail_name(tail) << " | " << num(paper, "%.3g") << " | " << base.text() << " | " << t_only.text() << " | "
+         << to_string(tail) << " | " << num(paper, "%.3g") << " | " << base.text() << " | " << t_only.text() << " | "
          << o_only.text() << " | " << t_o.text() << " | " << moving.text() << " | " << all.text() << " | "
          << (tail == TailMode::Hold ? (inside ? "yes" : "**no**") : "") << " |\n";
     }

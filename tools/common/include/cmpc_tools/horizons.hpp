@@ -1,17 +1,25 @@
-// The one list of horizons N compiled into the host tools (and of contingency lengths n). It drives
-// the simulator's config check (horizon.N), its dispatch to the per-N instantiations
-// (tools/sim/src/closed_loop_n<N>.cpp, each of which static_asserts its N is listed here), and
-// `cmpc-qp gen --sine --horizon`. Adding a horizon: add it here and add its closed_loop_n<N>.cpp.
+// The host tools' view of the one list of horizons N and contingency lengths n, which lives in core
+// (cmpc/supported_sizes.hpp) so that core's explicit instantiations use it too. It drives the
+// simulator's config check (horizon.N, horizon.n), its dispatch to the per-N instantiations
+// (tools/sim/src/closed_loop_n<N>.cpp, each of which static_asserts its N is listed), and
+// `cmpc-qp gen --sine --horizon`. Adding a horizon: add it to CMPC_FOR_EACH_HORIZON and add its
+// closed_loop_n<N>.cpp.
 #pragma once
 #include <string>
 #include <type_traits>
 #include <utility>
 
+#include "cmpc/supported_sizes.hpp"
+
 namespace cmpc::tools {
 
-using SupportedHorizons = std::integer_sequence<int, 20, 50, 100, 200>;
-inline constexpr int kSupportedHorizons[] = {20, 50, 100, 200};
-inline constexpr int kMaxCoupled = 3;  // n in 1..kMaxCoupled with every N
+using cmpc::kMaxCoupled;
+using cmpc::SupportedCoupled;
+using cmpc::SupportedHorizons;
+
+#define CMPC_TOOLS_DETAIL_ITEM(N) N,
+inline constexpr int kSupportedHorizons[] = {CMPC_FOR_EACH_HORIZON(CMPC_TOOLS_DETAIL_ITEM)};
+#undef CMPC_TOOLS_DETAIL_ITEM
 
 constexpr bool is_supported_horizon(int N) {
   for (int h : kSupportedHorizons)
@@ -25,14 +33,19 @@ inline std::string supported_horizons_text() {  // "20, 50, 100, 200"
   return s;
 }
 
-// Calls f(std::integral_constant<int, N>{}) for the listed N equal to `horizon`; false if none is.
-template <typename F, int... Ns>
-bool dispatch_horizon(int horizon, F&& f, std::integer_sequence<int, Ns...>) {
-  return ((horizon == Ns ? (f(std::integral_constant<int, Ns>{}), true) : false) || ...);
+// Calls f(std::integral_constant<int, V>{}) for the listed V equal to `value`; false if none is.
+template <typename F, int... Vs>
+bool dispatch_listed(int value, F&& f, std::integer_sequence<int, Vs...>) {
+  return ((value == Vs ? (f(std::integral_constant<int, Vs>{}), true) : false) || ...);
 }
+// The same over the horizons N, and over the contingency lengths n.
 template <typename F>
 bool dispatch_horizon(int horizon, F&& f) {
-  return dispatch_horizon(horizon, std::forward<F>(f), SupportedHorizons{});
+  return dispatch_listed(horizon, std::forward<F>(f), SupportedHorizons{});
+}
+template <typename F>
+bool dispatch_coupled(int coupled, F&& f) {
+  return dispatch_listed(coupled, std::forward<F>(f), SupportedCoupled{});
 }
 
 }  // namespace cmpc::tools

@@ -16,6 +16,7 @@
 #include "cmpc/feasibility.hpp"
 #include "cmpc_sim/closed_loop.hpp"
 #include "cmpc_sim/sim_config.hpp"
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::sim {
 
@@ -24,8 +25,9 @@ struct MarginGrid {
   double step = 0.0;
   int count = 0;
   double value(int i) const;  // start + i step, rounded to 1e-12 so 0.01 steps print as such
-  // The grid from start to max inclusive (to a tolerance of 1e-9 step).
-  static MarginGrid from_range(double start, double step, double max);
+  // The grid from start to max inclusive (to a tolerance of 1e-9 step). Throws ConfigError naming
+  // `step_key` when it is empty or larger than kMaxGridCount (checked_grid_count).
+  static MarginGrid from_range(double start, double step, double max, const std::string& step_key = "margins grid");
 };
 
 struct RunOutcome {
@@ -140,8 +142,6 @@ class Progress {
   std::mutex mutex_;
 };
 
-// Writes `text` to `path` complete or not at all (temporary file, checked, renamed). Throws.
-void write_text_file(const std::string& path, const std::string& text);
 
 // The paper's Table II, quoted from ../shared/paper/cmpc-bipedal-moving-surface.tex (table
 // "tab:margin"): amplitude margins at f_s = 1.25 Hz in m/s^2, frequency margins at A = 0.5 cm in Hz.
