@@ -74,34 +74,26 @@ cmpc_ref::DenseQp dense_expansion(const CondensedQp<T, NMax>& qp) {
   return d;
 }
 
-struct Kkt {
-  double stationarity = 0.0, primal = 0.0, complementarity = 0.0, dual_sign = 0.0;
-  double max() const { return std::fmax(std::fmax(stationarity, primal), std::fmax(complementarity, dual_sign)); }
-};
-
-// KKT residuals of (z, lambda, mu) on the dense problem, in PrimalDual's convention:
+// The one host KKT checker (tools/qp general_kkt), applied to the dense problem: P's upper triangle
+// and A's nonzeros as triplets. Residuals in PrimalDual's convention:
 // P z + q + A' lambda - mu = 0; mu_i > 0 acts on lb_i, mu_i < 0 on ub_i.
+using Kkt = cmpc::qpio::GeneralKkt;
 inline Kkt dense_kkt(const cmpc_ref::DenseQp& d, const std::vector<double>& z,
                      const std::vector<double>& lambda, const std::vector<double>& mu) {
-  Kkt k;
-  for (int i = 0; i < d.n; ++i) {
-    double s = d.q[sz(i)] - mu[sz(i)];
-    for (int j = 0; j < d.n; ++j) s += d.P[sz(i * d.n + j)] * z[sz(j)];
-    for (int r = 0; r < d.m; ++r) s += d.A[sz(r * d.n + i)] * lambda[sz(r)];
-    k.stationarity = std::fmax(k.stationarity, std::fabs(s));
-    k.primal = std::fmax(k.primal, std::fmax(d.lb[sz(i)] - z[sz(i)], z[sz(i)] - d.ub[sz(i)]));
-    if (mu[sz(i)] != 0.0) {
-      const double bound = mu[sz(i)] > 0.0 ? d.lb[sz(i)] : d.ub[sz(i)];
-      if (std::isfinite(bound)) k.complementarity = std::fmax(k.complementarity, std::fabs(mu[sz(i)] * (z[sz(i)] - bound)));
-      else k.dual_sign = std::fmax(k.dual_sign, std::fabs(mu[sz(i)]));
-    }
-  }
-  for (int r = 0; r < d.m; ++r) {
-    double s = -d.b[sz(r)];
-    for (int j = 0; j < d.n; ++j) s += d.A[sz(r * d.n + j)] * z[sz(j)];
-    k.primal = std::fmax(k.primal, std::fabs(s));
-  }
-  return k;
+  cmpc::qpio::SparseQp s;
+  s.n = d.n;
+  s.m = d.m;
+  for (int i = 0; i < d.n; ++i)
+    for (int j = i; j < d.n; ++j)
+      if (d.P[sz(i * d.n + j)] != 0.0) s.P.push_back({i, j, d.P[sz(i * d.n + j)]});
+  for (int r = 0; r < d.m; ++r)
+    for (int j = 0; j < d.n; ++j)
+      if (d.A[sz(r * d.n + j)] != 0.0) s.Aeq.push_back({r, j, d.A[sz(r * d.n + j)]});
+  s.q = d.q;
+  s.beq = d.b;
+  s.lb = d.lb;
+  s.ub = d.ub;
+  return cmpc::qpio::general_kkt(s, z, lambda, mu);
 }
 
 // Size of the data, for scale-aware tolerances: max(1, |P z|, |q|).

@@ -24,6 +24,9 @@ enum class ControllerKind : unsigned char {
   Regular,      // C2: intrinsically stable MPC, one branch
 };
 
+// The one name of each controller, in configs, files and reports: "c1" or "c2".
+constexpr const char* to_string(ControllerKind k) { return k == ControllerKind::Contingency ? "c1" : "c2"; }
+
 template <typename T, int NMax>
 struct CondensedQp {
   static_assert(NMax >= 1, "horizon capacity must be positive");

@@ -35,7 +35,6 @@ std::string f2(double v, const char* fmt = "%.2f") { return cmpc::tools::format_
 std::string g3(double v) { return f2(v, "%.3g"); }
 std::string g4(double v) { return f2(v, "%.4g"); }
 
-const char* ctrl_label(ControllerId c) { return c == ControllerId::C1 ? "C1" : "C2"; }
 
 struct Stats {
   std::size_t count = 0;
@@ -391,7 +390,7 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
         md << "| " << (kind == MarginKind::Amplitude ? "amplitude (m/s^2)" : "frequency (Hz)") << " " << axis_name(axis)
-           << " " << ctrl_label(ctrl) << " | " << g3(paper_table2(kind, axis, ctrl)) << " |";
+           << " " << controller_label(ctrl) << " | " << g3(paper_table2(kind, axis, ctrl)) << " |";
         for (const char* protocol : {"paper", "sustained"})
           for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
             md << " " << cell_value(find_margin(s, protocol, tail, kind, axis, ctrl)) << " |";
@@ -417,7 +416,7 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
         const double paper = paper_table2(kind, axis, ctrl);
-        md << "- **" << to_string(kind) << " " << axis_name(axis) << " " << ctrl_label(ctrl) << "** (paper " << g3(paper)
+        md << "- **" << to_string(kind) << " " << axis_name(axis) << " " << controller_label(ctrl) << "** (paper " << g3(paper)
            << "):";
         for (const char* protocol : {"paper", "sustained"})
           for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
@@ -631,7 +630,7 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
         for (Axis axis : {Axis::X, Axis::Y}) {
           const AxisRunResult* a = find_axis_run(*r, id, axis);
           if (!a) continue;
-          ev << " " << ctrl_label(id) << " " << axis_name(axis) << " ";
+          ev << " " << controller_label(id) << " " << axis_name(axis) << " ";
           if (!a->failed) {
             ev << "feasible at every tick;";
             continue;
@@ -767,7 +766,7 @@ void section_table2_detail(std::ostream& md, const SimConfig& c, const Study& s)
         "time of its first infeasible tick).\n\n";
   md << "Undisturbed walks (margin scenario at amplitude 0, bounds [0, 0]):";
   for (const auto& u : s.undisturbed)
-    md << " " << u.protocol << "/" << to_string(u.tail) << " " << axis_name(u.axis) << " " << ctrl_label(u.controller)
+    md << " " << u.protocol << "/" << to_string(u.tail) << " " << axis_name(u.axis) << " " << controller_label(u.controller)
        << ": " << (u.outcome.passed ? "passes" : "fails at t = " + f2(u.outcome.fail_time) + " s") << ";";
   md << "\n\n";
 }

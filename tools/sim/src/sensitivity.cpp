@@ -199,8 +199,7 @@ SensitivityRun read_sensitivity_csv(const std::string& path, const MarginsConfig
     c.kind = col[4] == "amplitude" ? MarginKind::Amplitude : MarginKind::Frequency;
     if (col[5] != "x" && col[5] != "y") throw bad("axis: " + col[5]);
     c.axis = col[5] == "x" ? Axis::X : Axis::Y;
-    if (col[6] != "c1" && col[6] != "c2") throw bad("controller: " + col[6]);
-    c.controller = col[6] == "c1" ? ControllerId::C1 : ControllerId::C2;
+    if (!parse_controller_id(col[6], c.controller)) throw bad("controller: " + col[6]);
     c.grid = c.kind == MarginKind::Amplitude ? MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max, "margins.amplitude_step")
                                              : MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max, "margins.frequency_step");
     run.cells.push_back(c);

@@ -221,8 +221,9 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"scenario.margin_start", double_field([](SimConfig& c) -> double& { return c.scenario.margin.start; }, non_negative)},
       {"controller.kind",
        enum_field<ControllerChoice>([](SimConfig& c) -> ControllerChoice& { return c.controller; },
-                                    {{"c1", ControllerChoice::C1}, {"c2", ControllerChoice::C2},
-                                     {"both", ControllerChoice::Both}})},
+                                    {{to_string(ControllerChoice::C1), ControllerChoice::C1},
+                                     {to_string(ControllerChoice::C2), ControllerChoice::C2},
+                                     {to_string(ControllerChoice::Both), ControllerChoice::Both}})},
       {"controller.rho_scale", double_field([](SimConfig& c) -> double& { return c.rho_scale; }, positive)},
       {"solver.max_iterations", int_field([](SimConfig& c) -> int& { return c.max_iterations; }, {0, 1000000})},
       {"solver.feasibility_tol", double_field([](SimConfig& c) -> double& { return c.feasibility_tol; }, positive)},
@@ -429,7 +430,7 @@ std::string to_toml(const SimConfig& c) {
   auto d = [](double v) { return format_double(v); };
   const char* tail = to_string(c.tail);
   auto axis_name = [](Axis a) { return a == Axis::X ? "x" : "y"; };
-  const char* controller = c.controller == ControllerChoice::C1 ? "c1" : c.controller == ControllerChoice::C2 ? "c2" : "both";
+  const char* controller = to_string(c.controller);
   out << "[model]\ng = " << d(c.g) << "\nl = " << d(c.l) << "\n\n";
   out << "[horizon]\nN = " << c.N << "\nT_c = " << d(c.T_c) << "\nn = " << c.n << "\ntail = \"" << tail
       << "\"\nw_prev = " << d(c.w_prev) << "\n\n";

@@ -92,8 +92,7 @@ struct CondensedDescription {
   double rho = 0.0;
 
   int branches() const { return kind == ControllerKind::Contingency ? 2 : 1; }
-  // Variables and rows of its expansion (slacks included when soft).
-  int expanded_variables() const { return branches() * horizon + (soft ? branches() : 0); }
+  // Equality rows of its expansion.
   int expanded_rows() const { return kind == ControllerKind::Contingency ? coupled + 2 : 1; }
 };
 

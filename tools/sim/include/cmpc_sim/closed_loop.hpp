@@ -14,8 +14,6 @@
 
 namespace cmpc::sim {
 
-enum class ControllerId { C1, C2 };
-inline const char* to_string(ControllerId c) { return c == ControllerId::C1 ? "c1" : "c2"; }
 inline const char* axis_name(Axis a) { return a == Axis::X ? "x" : "y"; }
 
 struct TickRecord {

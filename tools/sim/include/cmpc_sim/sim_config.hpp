@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc/condensed_qp.hpp"
 #include "cmpc/disturbance_envelope.hpp"
 #include "cmpc/zmp_region_plan.hpp"
 #include "cmpc_tools/horizons.hpp"
@@ -50,7 +51,27 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
-enum class ControllerChoice { C1, C2, Both };
+// The controller one axis run drives (core's ControllerKind, in the paper's names), and the
+// choice of a run (controller.kind): one of them or both. All three share core's names "c1", "c2".
+enum class ControllerId : unsigned char { C1, C2 };
+enum class ControllerChoice : unsigned char { C1, C2, Both };
+constexpr ControllerKind kind_of(ControllerId c) {
+  return c == ControllerId::C1 ? ControllerKind::Contingency : ControllerKind::Regular;
+}
+constexpr const char* to_string(ControllerId c) { return cmpc::to_string(kind_of(c)); }
+constexpr const char* controller_label(ControllerId c) { return c == ControllerId::C1 ? "C1" : "C2"; }  // as in the paper
+constexpr const char* to_string(ControllerChoice c) {
+  return c == ControllerChoice::Both ? "both" : to_string(c == ControllerChoice::C1 ? ControllerId::C1 : ControllerId::C2);
+}
+// "c1" or "c2" (not "both"); false for anything else.
+inline bool parse_controller_id(const std::string& s, ControllerId& out) {
+  for (ControllerId c : {ControllerId::C1, ControllerId::C2})
+    if (s == to_string(c)) {
+      out = c;
+      return true;
+    }
+  return false;
+}
 
 // The tail mode's configuration name (horizon.tail), "hold" or "truncated".
 constexpr const char* to_string(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
