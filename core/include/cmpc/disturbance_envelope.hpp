@@ -14,6 +14,9 @@ enum class TailMode : unsigned char {
   Hold,       // default: last ZMP and last envelope value persist after the horizon
 };
 
+// The tail mode's one name, in configs (horizon.tail), files and reports.
+constexpr const char* to_string(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
+
 enum class Branch : unsigned char { Upper = 0, Lower = 1 };
 
 template <typename T>

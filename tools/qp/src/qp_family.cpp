@@ -148,7 +148,7 @@ FamilyInstance generate_instance(std::uint64_t seed, const FamilyOptions& o) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "seed %llu %s N %d n %d omega %.4g T_c %.3g tail %s",
                 static_cast<unsigned long long>(seed), c1 ? "C1" : "C2", N, d.coupled, omega,
-                horizon_time, tail == TailMode::Hold ? "hold" : "truncated");
+                horizon_time, to_string(tail));
   out.label = buf;
   const bool footstep = r.chance(o.p_footstep);
   if (footstep) footstep_boxes(r, dt, d, out.label);

@@ -203,7 +203,7 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
       const MarginJobResult* any = find_result(results, protocol, tail, MarginKind::Amplitude, Axis::X, ControllerId::C1);
       if (!any) continue;
       out << "\n**Protocol " << protocol << " (steps = " << any->job.steps << "), tail "
-          << (tail == TailMode::Hold ? "hold" : "truncated") << "**\n\n";
+          << to_string(tail) << "**\n\n";
       out << "| margin | x: C1 | x: C2 | y: C1 | y: C2 |\n|---|---|---|---|---|\n";
       for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency}) {
         if (kind == MarginKind::Amplitude)
@@ -227,7 +227,7 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
   f << "protocol,tail,kind,axis,controller,margin,first_fail,first_fail_time\n";
   for (const auto& r : results) {
     const auto& s = r.result;
-    f << r.job.protocol << ',' << (r.job.tail == TailMode::Hold ? "hold" : "truncated") << ',' << to_string(r.job.kind)
+    f << r.job.protocol << ',' << to_string(r.job.tail) << ',' << to_string(r.job.kind)
       << ',' << axis_name(r.job.axis) << ',' << to_string(r.job.controller) << ','
       << (s.margin ? fmt_value(*s.margin) : "") << ',' << (s.first_fail ? fmt_value(*s.first_fail) : "") << ','
       << (s.first_fail ? fmt_value(s.first_fail_time) : "") << '\n';
@@ -269,7 +269,7 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
   f << "tail,axis,controller,f,acc_amplitude,A,passed,fail_time\n";
   char buf[256];
   for (const auto& c : cells) {
-    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.17g,%.17g,%.17g,%d,", c.tail == TailMode::Hold ? "hold" : "truncated",
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.17g,%.17g,%.17g,%d,", to_string(c.tail),
                   axis_name(c.axis), to_string(c.controller), c.f, c.acc, c.A, c.passed ? 1 : 0);
     f << buf;
     if (!c.passed) {
@@ -418,8 +418,8 @@ void write_initial_limit_csv(const std::string& path, const std::vector<InitialL
   f << "axis,tail,controller,limit,formula_limit,binding,L,H,W,omega,j_min,j_max\n";
   char buf[512];
   for (const auto& l : limits) {
-    std::snprintf(buf, sizeof buf, "%s,%s,c1,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
-                  l.tail == TailMode::Hold ? "hold" : "truncated", l.limit ? fmt_value(*l.limit).c_str() : "",
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
+                  to_string(l.tail), to_string(ControllerId::C1), l.limit ? fmt_value(*l.limit).c_str() : "",
                   l.formula_limit ? fmt_value(*l.formula_limit).c_str() : "", l.binding, l.L, l.H, l.W, l.omega,
                   l.j_min, l.j_max);
     f << buf;

@@ -791,7 +791,7 @@ void section_maps(std::ostream& md, const SimConfig& c, const Study& s) {
   md << "| tail | axis | C1 cells survived | C2 cells survived |\n|---|---|---|---|\n";
   for (int ti = 0; ti < 2; ++ti)
     for (int ai = 0; ai < 2; ++ai)
-      md << "| " << (ti == 0 ? "hold" : "truncated") << " | " << (ai == 0 ? "x" : "y") << " | " << pass[ti][ai][0]
+      md << "| " << to_string(ti == 0 ? TailMode::Hold : TailMode::Truncated) << " | " << (ai == 0 ? "x" : "y") << " | " << pass[ti][ai][0]
          << " / " << total[ti][ai][0] << " | " << pass[ti][ai][1] << " / " << total[ti][ai][1] << " |\n";
   md << "\n![margin map hold](figures/margin_map_hold.png)\n\n![margin map truncated](figures/margin_map_truncated.png)\n\n";
   md << "Data: `margin_map.csv`. " << s.cells.size() << " runs in " << f2(s.map_s, "%.1f") << " s; " << dis

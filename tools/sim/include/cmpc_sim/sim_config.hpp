@@ -73,9 +73,6 @@ inline bool parse_controller_id(const std::string& s, ControllerId& out) {
   return false;
 }
 
-// The tail mode's configuration name (horizon.tail), "hold" or "truncated".
-constexpr const char* to_string(TailMode t) { return t == TailMode::Hold ? "hold" : "truncated"; }
-
 struct AxisBoundsConfig {
   std::optional<double> a_min;  // m/s^2; absent: the scenario's bound
   std::optional<double> a_max;
