@@ -52,25 +52,6 @@ void Progress::advance(int runs) {
   std::fflush(out_);
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  // Complete or absent: a temporary next to it, checked after close, then renamed over it.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    f.close();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("error writing " + tmp);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
-  }
-}
-
 double paper_table2(MarginKind kind, Axis axis, ControllerId controller) {
   // Paper, Table II:           x: C1  x: C2  y: C1  y: C2
   static const double amp[4] = {0.15, 0.11, 0.46, 0.14};
@@ -84,12 +65,11 @@ double MarginGrid::value(int i) const {
   return std::round(v * 1e12) / 1e12;
 }
 
-MarginGrid MarginGrid::from_range(double start, double step, double max) {
+MarginGrid MarginGrid::from_range(double start, double step, double max, const std::string& step_key) {
   MarginGrid g;
   g.start = start;
   g.step = step;
-  g.count = static_cast<int>(std::floor((max - start) / step + 1e-9)) + 1;
-  if (g.count < 0) g.count = 0;
+  g.count = checked_grid_count(start, step, max, step_key);
   return g;
 }
 
@@ -160,14 +140,14 @@ MarginJobResult run_margin_job(const SimConfig& base, const MarginJob& job) {
   MarginJobResult out;
   out.job = job;
   if (job.kind == MarginKind::Amplitude) {
-    out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max);
+    out.grid = MarginGrid::from_range(m.amplitude_start, m.amplitude_step, m.amplitude_max, "margins.amplitude_step");
     const double w = kTwoPi * m.amplitude_f;
     out.result = search_margin(out.grid, [&](double acc) {
       return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, acc / (w * w), m.amplitude_f),
                              job.controller, job.axis);
     });
   } else {
-    out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max);
+    out.grid = MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max, "margins.frequency_step");
     out.result = search_margin(out.grid, [&](double f) {
       return run_margin_case(margin_run_config(base, job.steps, job.tail, job.axis, m.frequency_A, f), job.controller,
                              job.axis);
@@ -223,7 +203,7 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
       const MarginJobResult* any = find_result(results, protocol, tail, MarginKind::Amplitude, Axis::X, ControllerId::C1);
       if (!any) continue;
       out << "\n**Protocol " << protocol << " (steps = " << any->job.steps << "), tail "
-          << (tail == TailMode::Hold ? "hold" : "truncated") << "**\n\n";
+          << to_string(tail) << "**\n\n";
       out << "| margin | x: C1 | x: C2 | y: C1 | y: C2 |\n|---|---|---|---|---|\n";
       for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency}) {
         if (kind == MarginKind::Amplitude)
@@ -247,12 +227,12 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
   f << "protocol,tail,kind,axis,controller,margin,first_fail,first_fail_time\n";
   for (const auto& r : results) {
     const auto& s = r.result;
-    f << r.job.protocol << ',' << (r.job.tail == TailMode::Hold ? "hold" : "truncated") << ',' << to_string(r.job.kind)
+    f << r.job.protocol << ',' << to_string(r.job.tail) << ',' << to_string(r.job.kind)
       << ',' << axis_name(r.job.axis) << ',' << to_string(r.job.controller) << ','
       << (s.margin ? fmt_value(*s.margin) : "") << ',' << (s.first_fail ? fmt_value(*s.first_fail) : "") << ','
       << (s.first_fail ? fmt_value(s.first_fail_time) : "") << '\n';
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FILE* progress) {
@@ -289,7 +269,7 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
   f << "tail,axis,controller,f,acc_amplitude,A,passed,fail_time\n";
   char buf[256];
   for (const auto& c : cells) {
-    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.17g,%.17g,%.17g,%d,", c.tail == TailMode::Hold ? "hold" : "truncated",
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.17g,%.17g,%.17g,%d,", to_string(c.tail),
                   axis_name(c.axis), to_string(c.controller), c.f, c.acc, c.A, c.passed ? 1 : 0);
     f << buf;
     if (!c.passed) {
@@ -298,7 +278,7 @@ void write_map_csv(const std::string& path, const std::vector<MapCell>& cells) {
     }
     f << '\n';
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 namespace {
@@ -337,12 +317,10 @@ template <int N>
 Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double acc) {
   auto qp = std::make_unique<CondensedQp<double, N>>();
   Tick0Sums r;
-  switch (c.n) {
-    case 1: r.report = tick0_qp<N, 1>(c, axis, tail, acc, *qp, r.omega); break;
-    case 2: r.report = tick0_qp<N, 2>(c, axis, tail, acc, *qp, r.omega); break;
-    case 3: r.report = tick0_qp<N, 3>(c, axis, tail, acc, *qp, r.omega); break;
-    default: throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
-  }
+  if (!cmpc::tools::dispatch_coupled(c.n, [&](auto n) {
+        r.report = tick0_qp<N, decltype(n)::value>(c, axis, tail, acc, *qp, r.omega);
+      }))
+    throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
   for (int i = 0; i < N; ++i) {
     r.L += qp->A(i) * qp->lb(i);
     r.H += qp->A(i) * qp->ub(i);
@@ -352,13 +330,9 @@ Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double 
 }
 
 Tick0Sums tick0_sums(const SimConfig& c, Axis axis, TailMode tail, double acc) {
-  switch (c.N) {
-    case 20: return tick0_sums_fixed<20>(c, axis, tail, acc);
-    case 50: return tick0_sums_fixed<50>(c, axis, tail, acc);
-    case 100: return tick0_sums_fixed<100>(c, axis, tail, acc);
-    case 200: return tick0_sums_fixed<200>(c, axis, tail, acc);
-    default: break;
-  }
+  Tick0Sums r;
+  if (cmpc::tools::dispatch_horizon(c.N, [&](auto N) { r = tick0_sums_fixed<decltype(N)::value>(c, axis, tail, acc); }))
+    return r;
   throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N));
 }
 
@@ -444,13 +418,13 @@ void write_initial_limit_csv(const std::string& path, const std::vector<InitialL
   f << "axis,tail,controller,limit,formula_limit,binding,L,H,W,omega,j_min,j_max\n";
   char buf[512];
   for (const auto& l : limits) {
-    std::snprintf(buf, sizeof buf, "%s,%s,c1,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
-                  l.tail == TailMode::Hold ? "hold" : "truncated", l.limit ? fmt_value(*l.limit).c_str() : "",
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
+                  to_string(l.tail), to_string(ControllerId::C1), l.limit ? fmt_value(*l.limit).c_str() : "",
                   l.formula_limit ? fmt_value(*l.formula_limit).c_str() : "", l.binding, l.L, l.H, l.W, l.omega,
                   l.j_min, l.j_max);
     f << buf;
   }
-  write_text_file(path, f.str());
+  cmpc::tools::write_file_atomically(path, f.str());
 }
 
 }  // namespace cmpc::sim
