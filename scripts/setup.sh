@@ -8,9 +8,10 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev   # libFuzzer harnesses (tests/hal, tests/sim)
   python3 python3-matplotlib
-  can-utils python3-can python3-canmatrix clang-14 libclang-rt-14-dev
+  # CAN: can-utils (candump logs), python-can and canmatrix (read the project's logs and DBC)
+  can-utils python3-can python3-canmatrix
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
   qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
 )
