@@ -250,8 +250,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-fw: %s\n", e.what());
     return 2;
   }
-  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
-  if (!((hc.sim.N == 100 || hc.sim.N == 20) && (hc.sim.n == 1 || ids[0] == cmpc::sim::ControllerId::C2))) {
+  const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
+  if (!((hc.sim.N == 100 || hc.sim.N == 20) && (hc.sim.n == 1 || ids[0] == cmpc::sim::ControllerKind::Regular))) {
     std::fprintf(stderr, "cmpc-fw: horizon.N: cmpc-fw is built for N = 20 or 100 with n = 1 (got N = %d, n = %d)\n",
                  hc.sim.N, hc.sim.n);
     return 2;
@@ -287,7 +287,7 @@ int main(int argc, char** argv) {
   ro.duration_s = duration;
   ro.lockstep = lockstep;
   ro.lockstep_timeout_ns = static_cast<std::int64_t>(lockstep_timeout_ms) * 1000000;
-  const bool c1 = ids[0] == cmpc::sim::ControllerId::C1;
+  const bool c1 = ids[0] == cmpc::sim::ControllerKind::Contingency;
   if (hc.sim.N == 100)
     return c1 ? run<cmpc::ContingencyAxisController<double, 100, 1>>(opened.bus, hc, ro)
               : run<cmpc::RegularAxisController<double, 100>>(opened.bus, hc, ro);

@@ -14,7 +14,7 @@
 #include <CppUTest/MemoryLeakWarningPlugin.h>
 
 using cmpc::sil::SilEvent;
-using cmpc::sim::ControllerId;
+using cmpc::sim::ControllerKind;
 namespace fw = cmpc::fw;
 namespace proto = cmpc::proto;
 namespace hal = cmpc::hal;
@@ -57,7 +57,7 @@ TEST(Degradations, NoFreshAccelerationUsesTheFullBounds) {
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.faults.target = only(proto::Message::SurfaceAccel0);
   o.faults.rate(hal::FaultKind::Drop) = 1000000;  // the only accelerometer never gets through
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   LONGS_EQUAL(static_cast<long>(r.ticks), static_cast<long>(r.bus.faults[0]));
   CHECK_EQUAL(static_cast<std::uint64_t>(2 * r.ticks), r.loop.accel_unknown_ticks);
   for (const fw::TickReport& t : r.reports) {
@@ -89,7 +89,7 @@ TEST(Degradations, CorruptedOrOutlyingAccelerometersAreExcluded) {
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.faults.target = only(proto::Message::SurfaceAccel0);
   o.faults.rate(hal::FaultKind::Corrupt) = 200000;
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   const std::uint64_t corrupt = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Corrupt)];
   CHECK(corrupt > 5);
   // Every corruption detected by the E2E CRC.
@@ -116,7 +116,7 @@ TEST(Degradations, StaleStateHoldsThenSafeModeUntilReset) {
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {event(40, SilEvent::Kind::StopPlant, 100 * kMs),
               supervisor(90, proto::SupervisorCommand::ResetFaults)};
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   const auto& rep = r.reports;
   CHECK_FALSE(rep[39].flags & fw::kFaultStateStale);
   // Holding: the setpoint of tick 39 while the state is missing, before the safe mode.
@@ -152,7 +152,7 @@ TEST(Degradations, SafeModeCommandsTheRegionCentre) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {event(20, SilEvent::Kind::StopPlant, 200 * kMs)};
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C2, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Regular, o);
   // The centre of the gait's support region at t_k, from core's plan.
   cmpc::RegularAxisController<double, 100> ref;
   CHECK(ref.configure(hc.loop.axis[1], hc.loop.gait, cmpc::Axis::Y, hc.loop.solver) == cmpc::Status::Ok);
@@ -168,7 +168,7 @@ TEST(Degradations, SafeModeCommandsTheRegionCentre) {
 TEST(Degradations, InfeasibleQpUsesTheFallbackFlagged) {
   // The paper's random scenario makes C2 infeasible on x at tick 48.
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=random"});
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C2, cmpc_fw_test::quiet());
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Regular, cmpc_fw_test::quiet());
   std::uint64_t fallbacks = 0;
   for (const fw::TickReport& t : r.reports)
     for (int a = 0; a < 2; ++a)
@@ -193,7 +193,7 @@ TEST(Degradations, OverrunsInARowEnterTheSafeMode) {
   o.events = {event(10, SilEvent::Kind::StallFirmware, 12 * kMs), event(11, SilEvent::Kind::StallFirmware, 12 * kMs),
               event(30, SilEvent::Kind::StallFirmware, 12 * kMs), event(31, SilEvent::Kind::StallFirmware, 12 * kMs),
               event(32, SilEvent::Kind::StallFirmware, 12 * kMs)};
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   CHECK_EQUAL(5u, r.schedule.overruns);
   CHECK_EQUAL(0u, r.schedule.missed_periods);
   CHECK_EQUAL(1u, r.loop.safe_mode_entries);
@@ -209,7 +209,7 @@ TEST(Degradations, BusOffIsRecoveredAndFlagged) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {event(20, SilEvent::Kind::BusOff, 35 * kMs)};
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   CHECK(r.loop.bus_off_ticks >= 3);
   CHECK(r.loop.recovery_attempts >= 1);
   CHECK_EQUAL(1u, r.loop.recoveries);
@@ -225,7 +225,7 @@ TEST(Degradations, DisableStopsSetpointsNotStatus) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {supervisor(10, proto::SupervisorCommand::Disable), supervisor(30, proto::SupervisorCommand::Enable)};
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   for (std::size_t k = 10; k < 30; ++k) {
     CHECK_FALSE(r.reports[k].setpoint_sent);
     CHECK(r.reports[k].mode == proto::ControllerMode::Disabled);
@@ -247,7 +247,7 @@ TEST(Degradations, RandomFaultsAreAllAccountedFor) {
   o.faults.rate(hal::FaultKind::Corrupt) = 20000;
   o.faults.rate(hal::FaultKind::Duplicate) = 20000;
   o.faults.min_gap_frames = 10;
-  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerId::C1, o);
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   std::uint64_t plant_drops = 0, plant_dups = 0, plant_corrupt = 0, injected = 0;
   for (std::uint64_t n : r.bus.faults) injected += n;
   CHECK(injected > 0);

@@ -18,7 +18,7 @@
 
 namespace {
 
-void check(const std::string& scenario, cmpc::sim::ControllerId id, bool faults) {
+void check(const std::string& scenario, cmpc::sim::ControllerKind id, bool faults) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=" + scenario});
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("cmpc_fw_replay_" + scenario + "_" + std::to_string(static_cast<long>(::getpid())));
@@ -72,7 +72,7 @@ cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
   std::filesystem::remove_all(dir);
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.out_dir = dir.string();
-  const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, cmpc::sim::ControllerId::C1, o);
+  const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, cmpc::sim::ControllerKind::Contingency, o);
   auto log = cmpc::sil::read_bus_log((dir / "bus.log").string());
   std::filesystem::remove_all(dir);
   CHECK(sil.loop.setpoints_sent > 50);
@@ -94,7 +94,7 @@ cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
     i = j;
   }
   CHECK(bursts > 50);
-  return cmpc::sil::replay_log(hc, cmpc::sim::ControllerId::C1, log, true);
+  return cmpc::sil::replay_log(hc, cmpc::sim::ControllerKind::Contingency, log, true);
 }
 
 }  // namespace
@@ -105,9 +105,9 @@ TEST_GROUP(ReplayReproducesSil){
   void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
 };
 
-TEST(ReplayReproducesSil, SineC1) { check("sine", cmpc::sim::ControllerId::C1, false); }
-TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerId::C2, false); }
-TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerId::C1, true); }
+TEST(ReplayReproducesSil, SineC1) { check("sine", cmpc::sim::ControllerKind::Contingency, false); }
+TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerKind::Regular, false); }
+TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerKind::Contingency, true); }
 
 // cmpc-sil has no waiting tick, so the log's alive counters run one behind those of a lock-step
 // replay (whose first tick is cmpc-fw --lockstep's waiting one): setpoints compared by position.

@@ -23,7 +23,7 @@ namespace {
 
 constexpr double kZmpTolerance = 2e-5;  // m, see above
 
-void compare(const std::string& scenario, cmpc::sim::ControllerId id) {
+void compare(const std::string& scenario, cmpc::sim::ControllerKind id) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=" + scenario});
   const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, id, cmpc_fw_test::quiet());
   for (int a = 0; a < 2; ++a) {
@@ -57,7 +57,7 @@ TEST_GROUP(SilMatchesSim){
   void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
 };
 
-TEST(SilMatchesSim, SineC1) { compare("sine", cmpc::sim::ControllerId::C1); }
-TEST(SilMatchesSim, SineC2) { compare("sine", cmpc::sim::ControllerId::C2); }
-TEST(SilMatchesSim, RandomC1) { compare("random", cmpc::sim::ControllerId::C1); }
-TEST(SilMatchesSim, RandomC2) { compare("random", cmpc::sim::ControllerId::C2); }
+TEST(SilMatchesSim, SineC1) { compare("sine", cmpc::sim::ControllerKind::Contingency); }
+TEST(SilMatchesSim, SineC2) { compare("sine", cmpc::sim::ControllerKind::Regular); }
+TEST(SilMatchesSim, RandomC1) { compare("random", cmpc::sim::ControllerKind::Contingency); }
+TEST(SilMatchesSim, RandomC2) { compare("random", cmpc::sim::ControllerKind::Regular); }

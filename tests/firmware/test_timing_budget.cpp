@@ -25,7 +25,7 @@ constexpr double kBudgetFraction = 1.0;
 constexpr double kMaxFraction = 3.0;
 #endif
 
-void check_budget(const std::string& scenario, cmpc::sim::ControllerId id) {
+void check_budget(const std::string& scenario, cmpc::sim::ControllerKind id) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=" + scenario});
   cmpc::sil::ThreadCpuClock cpu;
   cmpc::sil::SilOptions o;
@@ -53,7 +53,7 @@ TEST_GROUP(TimingBudget){
   void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
 };
 
-TEST(TimingBudget, SineC1) { check_budget("sine", cmpc::sim::ControllerId::C1); }
-TEST(TimingBudget, SineC2) { check_budget("sine", cmpc::sim::ControllerId::C2); }
-TEST(TimingBudget, RandomC1) { check_budget("random", cmpc::sim::ControllerId::C1); }
-TEST(TimingBudget, RandomC2) { check_budget("random", cmpc::sim::ControllerId::C2); }
+TEST(TimingBudget, SineC1) { check_budget("sine", cmpc::sim::ControllerKind::Contingency); }
+TEST(TimingBudget, SineC2) { check_budget("sine", cmpc::sim::ControllerKind::Regular); }
+TEST(TimingBudget, RandomC1) { check_budget("random", cmpc::sim::ControllerKind::Contingency); }
+TEST(TimingBudget, RandomC2) { check_budget("random", cmpc::sim::ControllerKind::Regular); }

@@ -61,12 +61,12 @@ TEST(InitialLimit, ClosedLoopFailsAtTickZeroExactlyAboveTheLimitAtAnyFrequency) 
     const double w2 = (kTwoPi * f) * (kTwoPi * f);
     const RunOutcome above =
         run_margin_case(margin_run_config(base, 7, TailMode::Hold, Axis::X, *l.limit * (1.0 + 1e-4) / w2, f),
-                        ControllerId::C1, Axis::X);
+                        ControllerKind::Contingency, Axis::X);
     CHECK_FALSE(above.passed);
     DOUBLES_EQUAL(0.0, above.fail_time, 0.0);
     const RunOutcome below =
         run_margin_case(margin_run_config(base, 7, TailMode::Hold, Axis::X, *l.limit * (1.0 - 1e-4) / w2, f),
-                        ControllerId::C1, Axis::X);
+                        ControllerKind::Contingency, Axis::X);
     CHECK(below.passed || below.fail_time > 0.0);
   }
 }

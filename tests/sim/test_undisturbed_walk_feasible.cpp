@@ -17,7 +17,7 @@ SimConfig still_surface(int N) {
   return c;
 }
 
-void check_walk(const SimConfig& c, ControllerId id, Axis axis) {
+void check_walk(const SimConfig& c, ControllerKind id, Axis axis) {
   AxisRunOptions opt;
   opt.timing = false;
   const AxisRunResult r = run_axis(c, id, axis, opt);
@@ -44,14 +44,14 @@ TEST_GROUP(UndisturbedWalkFeasible) {
 
 TEST(UndisturbedWalkFeasible, C1BothAxesPaperHorizon) {
   const SimConfig c = still_surface(100);
-  check_walk(c, ControllerId::C1, Axis::X);
-  check_walk(c, ControllerId::C1, Axis::Y);
+  check_walk(c, ControllerKind::Contingency, Axis::X);
+  check_walk(c, ControllerKind::Contingency, Axis::Y);
 }
 
 TEST(UndisturbedWalkFeasible, C2BothAxesPaperHorizon) {
   const SimConfig c = still_surface(100);
-  check_walk(c, ControllerId::C2, Axis::X);
-  check_walk(c, ControllerId::C2, Axis::Y);
+  check_walk(c, ControllerKind::Regular, Axis::X);
+  check_walk(c, ControllerKind::Regular, Axis::Y);
 }
 
 TEST(UndisturbedWalkFeasible, EverySupportedHorizonAndCouplingLength) {
@@ -59,8 +59,8 @@ TEST(UndisturbedWalkFeasible, EverySupportedHorizonAndCouplingLength) {
     SimConfig c = still_surface(N);
     for (int n = 1; n <= kMaxCoupled; ++n) {
       c.n = n;
-      for (Axis a : {Axis::X, Axis::Y}) check_walk(c, ControllerId::C1, a);
+      for (Axis a : {Axis::X, Axis::Y}) check_walk(c, ControllerKind::Contingency, a);
     }
-    for (Axis a : {Axis::X, Axis::Y}) check_walk(c, ControllerId::C2, a);
+    for (Axis a : {Axis::X, Axis::Y}) check_walk(c, ControllerKind::Regular, a);
   }
 }

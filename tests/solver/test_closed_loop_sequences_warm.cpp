@@ -74,7 +74,7 @@ TEST(ClosedLoopSequences, PaperRunsWarmAlongEachRunAgreeWithColdAndKkt) {
     for (const char* tail : {"hold", "truncated"})
       for (int N : {20, 50, 100, 200}) {
         int warm_max = 0, warm_switch_max = 0, cold_max = 0, fallbacks = 0;
-        for (cmpc::sim::ControllerId c : {cmpc::sim::ControllerId::C1, cmpc::sim::ControllerId::C2})
+        for (cmpc::sim::ControllerKind c : {cmpc::sim::ControllerKind::Contingency, cmpc::sim::ControllerKind::Regular})
           for (cmpc::Axis axis : {cmpc::Axis::X, cmpc::Axis::Y}) {
             const cmpc::sim::SimConfig cfg = cmpc::sim::load_config(
                 std::string(CMPC_SOURCE_DIR) + "/config/paper.toml",

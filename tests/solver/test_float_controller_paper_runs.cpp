@@ -48,7 +48,7 @@ TEST(FloatController, PaperRunsReplayedInFloatMatchDouble) {
                                                               {std::string("scenario.kind=") + scenario});
       cmpc::sim::AxisRunOptions opt;
       opt.timing = false;
-      const cmpc::sim::AxisRunResult run = cmpc::sim::run_axis(cfg, cmpc::sim::ControllerId::C1, axis, opt);
+      const cmpc::sim::AxisRunResult run = cmpc::sim::run_axis(cfg, cmpc::sim::ControllerKind::Contingency, axis, opt);
       CHECK_TRUE(!run.ticks.empty());
       cmpc::AxisControllerParams<float> p;
       p.horizon_time = 1.0f;

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
     return 2;
   }
-  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
+  const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
   if (!(duration >= 0.0)) {
     std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");
     return 2;

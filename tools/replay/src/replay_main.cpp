@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-replay: %s\n", e.what());
     return 2;
   }
-  const std::vector<cmpc::sim::ControllerId> ids = {cmpc::sil::firmware_controller(hc.sim)};
+  const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
   try {
     const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, ids[0], log, lockstep);
     std::filesystem::create_directories(out);

@@ -37,8 +37,8 @@ double nonneg(const std::string& key, double d) {
 
 }  // namespace
 
-sim::ControllerId firmware_controller(const sim::SimConfig& c) {
-  return c.controller == sim::ControllerChoice::C2 ? sim::ControllerId::C2 : sim::ControllerId::C1;
+sim::ControllerKind firmware_controller(const sim::SimConfig& c) {
+  return c.controller == sim::ControllerChoice::C2 ? sim::ControllerKind::Regular : sim::ControllerKind::Contingency;
 }
 
 HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets) {

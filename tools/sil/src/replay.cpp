@@ -184,11 +184,11 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
 
 }  // namespace
 
-ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log,
+ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
                         bool lockstep) {
   if (log.empty()) throw std::runtime_error("empty log");
-  if (c.sim.n != 1 && id == sim::ControllerId::C1) throw std::runtime_error("replay runs C1 with horizon.n = 1 only");
-  if (id == sim::ControllerId::C1) {
+  if (c.sim.n != 1 && id == sim::ControllerKind::Contingency) throw std::runtime_error("replay runs C1 with horizon.n = 1 only");
+  if (id == sim::ControllerKind::Contingency) {
     if (c.sim.N == 100)
       return lockstep ? run_lockstep<ContingencyAxisController<double, 100, 1>>(c, log)
                       : run_with<ContingencyAxisController<double, 100, 1>>(c, log);

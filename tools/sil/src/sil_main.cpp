@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   }
   try {
     {
-      const cmpc::sim::ControllerId id = cmpc::sil::firmware_controller(hc.sim);
+      const cmpc::sim::ControllerKind id = cmpc::sil::firmware_controller(hc.sim);
       const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, o);
       std::uint64_t injected = 0;
       for (std::uint64_t n : r.bus.faults) injected += n;

@@ -15,7 +15,7 @@ namespace cmpc::sil {
 namespace {
 
 template <typename Controller>
-SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& o) {
+SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {
   hal::FakeClock clock(0);
   SteadyClock steady;
   const hal::MonotonicClock& timing = o.timing_clock ? *o.timing_clock : steady;
@@ -172,10 +172,10 @@ SilResult run_with(const HostConfig& c, sim::ControllerId id, const SilOptions& 
 
 }  // namespace
 
-SilResult run_sil(const HostConfig& c, sim::ControllerId id, const SilOptions& o) {
-  if (c.sim.n != 1 && id == sim::ControllerId::C1)
+SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {
+  if (c.sim.n != 1 && id == sim::ControllerKind::Contingency)
     throw std::runtime_error("cmpc-sil runs C1 with n = 1 only (horizon.n = " + std::to_string(c.sim.n) + ")");
-  if (id == sim::ControllerId::C1) {
+  if (id == sim::ControllerKind::Contingency) {
     if (c.sim.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, id, o);
     if (c.sim.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, id, o);
   } else {

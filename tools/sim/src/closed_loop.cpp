@@ -22,7 +22,7 @@ AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const Su
   return p;
 }
 
-AxisRunResult run_axis(const SimConfig& c, ControllerId controller, Axis axis, const AxisRunOptions& opt) {
+AxisRunResult run_axis(const SimConfig& c, ControllerKind controller, Axis axis, const AxisRunOptions& opt) {
   // Random knots beyond the run's end are never read by the plant; the controller sees a_k only.
   const SurfaceMotion motion(c.scenario, axis, c.run_duration() + c.T_c);
   check_core_accepts(c, axis, motion);

@@ -12,7 +12,7 @@ namespace cmpc::sim::detail {
 
 // `solver` holds the solve of `qp` (null: no reference point is attached).
 template <int N>
-void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis axis, ControllerId id,
+void copy_qp(const CondensedQp<double, N>& qp, std::int64_t k, double dt, Axis axis, ControllerKind id,
              bool fallback, const SolveResult<double>& solve, const DualActiveSetSolver<double, N>* solver,
              const QpSink& sink) {
   QpRecord r;
@@ -67,7 +67,7 @@ inline bool tally_tick(const AxisTickOutput<double>& out, std::int64_t k, double
 // Phase 3 of a tick: every QP solved goes to the sink (the hard one and, when used, the fallback).
 template <int N, typename Controller>
 void sink_tick_qps(const Controller& ctrl, const AxisTickOutput<double>& out, std::int64_t k, double dt, Axis axis,
-                   ControllerId id, const QpSink& sink) {
+                   ControllerKind id, const QpSink& sink) {
   if (out.fallback()) {
     // The hard QP the fallback replaced: the same problem without slacks, no reference point.
     CondensedQp<double, N> hard = ctrl.last_qp();
@@ -127,7 +127,7 @@ PlanSnapshot plan_snapshot(const Controller& ctrl, const AxisTickOutput<double>&
 }
 
 template <typename Controller, int N>
-AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const SurfaceMotion& motion,
+AxisRunResult run_with(const SimConfig& c, ControllerKind id, Axis axis, const SurfaceMotion& motion,
                        const AxisRunOptions& opt) {
   const AxisControllerParams<double> params = axis_params(c, axis, motion);
   const std::unique_ptr<Controller> ctrl = configured_controller<Controller>(c, params, axis);
@@ -172,9 +172,9 @@ AxisRunResult run_with(const SimConfig& c, ControllerId id, Axis axis, const Sur
 }
 
 template <int N>
-AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis axis, const SurfaceMotion& motion,
+AxisRunResult run_axis_fixed(const SimConfig& c, ControllerKind controller, Axis axis, const SurfaceMotion& motion,
                              const AxisRunOptions& opt) {
-  if (controller == ControllerId::C2) return run_with<RegularAxisController<double, N>, N>(c, controller, axis, motion, opt);
+  if (controller == ControllerKind::Regular) return run_with<RegularAxisController<double, N>, N>(c, controller, axis, motion, opt);
   AxisRunResult res;
   if (cmpc::tools::dispatch_coupled(c.n, [&](auto n) {
         res = run_with<ContingencyAxisController<double, N, decltype(n)::value>, N>(c, controller, axis, motion, opt);
@@ -188,5 +188,5 @@ AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis a
 
 #define CMPC_SIM_INSTANTIATE_HORIZON(N)                                                                  \
   template cmpc::sim::AxisRunResult cmpc::sim::detail::run_axis_fixed<N>(                                \
-      const cmpc::sim::SimConfig&, cmpc::sim::ControllerId, cmpc::Axis, const cmpc::sim::SurfaceMotion&, \
+      const cmpc::sim::SimConfig&, cmpc::sim::ControllerKind, cmpc::Axis, const cmpc::sim::SurfaceMotion&, \
       const cmpc::sim::AxisRunOptions&);

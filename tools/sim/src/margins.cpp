@@ -52,11 +52,11 @@ void Progress::advance(int runs) {
   std::fflush(out_);
 }
 
-double paper_table2(MarginKind kind, Axis axis, ControllerId controller) {
+double paper_table2(MarginKind kind, Axis axis, ControllerKind controller) {
   // Paper, Table II:           x: C1  x: C2  y: C1  y: C2
   static const double amp[4] = {0.15, 0.11, 0.46, 0.14};
   static const double frq[4] = {1.00, 0.80, 1.39, 1.05};
-  const int i = (axis == Axis::X ? 0 : 2) + (controller == ControllerId::C1 ? 0 : 1);
+  const int i = (axis == Axis::X ? 0 : 2) + (controller == ControllerKind::Contingency ? 0 : 1);
   return kind == MarginKind::Amplitude ? amp[i] : frq[i];
 }
 
@@ -125,7 +125,7 @@ SimConfig margin_run_config(const SimConfig& base, int steps, TailMode tail, Axi
   return c;
 }
 
-RunOutcome run_margin_case(const SimConfig& cfg, ControllerId controller, Axis axis) {
+RunOutcome run_margin_case(const SimConfig& cfg, ControllerKind controller, Axis axis) {
   AxisRunOptions opt;
   opt.record_ticks = false;
   opt.stop_at_failure = true;
@@ -165,7 +165,7 @@ std::vector<MarginJobResult> run_margin_sweep(const SimConfig& base, int workers
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
       for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
         for (Axis axis : {Axis::X, Axis::Y})
-          for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+          for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular})
             jobs.push_back(MarginJob{protocol, steps, tail, kind, axis, ctrl});
 
   std::vector<MarginJobResult> results(jobs.size());
@@ -187,7 +187,7 @@ std::string margin_cell(const MarginJobResult& r) {
   return "**" + fmt_value(*s.margin) + "** (" + fmt_value(*s.first_fail) + " fails, " + when + ")";
 }
 const MarginJobResult* find_result(const std::vector<MarginJobResult>& rs, const std::string& protocol, TailMode tail,
-                                   MarginKind kind, Axis axis, ControllerId ctrl) {
+                                   MarginKind kind, Axis axis, ControllerKind ctrl) {
   for (const auto& r : rs)
     if (r.job.protocol == protocol && r.job.tail == tail && r.job.kind == kind && r.job.axis == axis &&
         r.job.controller == ctrl)
@@ -200,7 +200,7 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
   std::ostringstream out;
   for (const char* protocol : {"paper", "sustained"}) {
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
-      const MarginJobResult* any = find_result(results, protocol, tail, MarginKind::Amplitude, Axis::X, ControllerId::C1);
+      const MarginJobResult* any = find_result(results, protocol, tail, MarginKind::Amplitude, Axis::X, ControllerKind::Contingency);
       if (!any) continue;
       out << "\n**Protocol " << protocol << " (steps = " << any->job.steps << "), tail "
           << to_string(tail) << "**\n\n";
@@ -211,7 +211,7 @@ std::string margin_table_markdown(const std::vector<MarginJobResult>& results, c
         else
           out << "| Frequency (A = " << fmt_value(m.frequency_A * 100.0) << " cm) (Hz) |";
         for (Axis axis : {Axis::X, Axis::Y})
-          for (ControllerId c : {ControllerId::C1, ControllerId::C2}) {
+          for (ControllerKind c : {ControllerKind::Contingency, ControllerKind::Regular}) {
             const MarginJobResult* r = find_result(results, protocol, tail, kind, axis, c);
             out << " " << (r ? margin_cell(*r) : "-") << " |";
           }
@@ -240,7 +240,7 @@ std::vector<MapCell> run_margin_map(const SimConfig& base, int workers, std::FIL
   std::vector<MapCell> cells;
   for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
     for (Axis axis : {Axis::X, Axis::Y})
-      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+      for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular})
         for (int i = 0; i < m.acc_count; ++i)
           for (int j = 0; j < m.f_count; ++j) {
             MapCell c;
@@ -419,7 +419,7 @@ void write_initial_limit_csv(const std::string& path, const std::vector<InitialL
   char buf[512];
   for (const auto& l : limits) {
     std::snprintf(buf, sizeof buf, "%s,%s,%s,%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", axis_name(l.axis),
-                  to_string(l.tail), to_string(ControllerId::C1), l.limit ? fmt_value(*l.limit).c_str() : "",
+                  to_string(l.tail), to_string(ControllerKind::Contingency), l.limit ? fmt_value(*l.limit).c_str() : "",
                   l.formula_limit ? fmt_value(*l.formula_limit).c_str() : "", l.binding, l.L, l.H, l.W, l.omega,
                   l.j_min, l.j_max);
     f << buf;

@@ -64,7 +64,7 @@ struct Undisturbed {
   std::string protocol;
   TailMode tail;
   Axis axis;
-  ControllerId controller;
+  ControllerKind controller;
   RunOutcome outcome;
 };
 
@@ -88,7 +88,7 @@ struct Study {
 };
 
 const MarginJobResult* find_margin(const Study& s, const std::string& protocol, TailMode tail, MarginKind kind, Axis axis,
-                                   ControllerId ctrl) {
+                                   ControllerKind ctrl) {
   for (const auto& r : s.margins)
     if (r.job.protocol == protocol && r.job.tail == tail && r.job.kind == kind && r.job.axis == axis &&
         r.job.controller == ctrl)
@@ -103,7 +103,7 @@ const InitialLimit* find_limit(const Study& s, Axis axis, TailMode tail) {
 }
 
 const Undisturbed* find_undisturbed(const Study& s, const std::string& protocol, TailMode tail, Axis axis,
-                                    ControllerId ctrl) {
+                                    ControllerKind ctrl) {
   for (const auto& u : s.undisturbed)
     if (u.protocol == protocol && u.tail == tail && u.axis == axis && u.controller == ctrl) return &u;
   return nullptr;
@@ -117,13 +117,13 @@ const ScenarioRunResult* find_scenario(const Study& s, TailMode tail, const std:
   return nullptr;
 }
 
-const ControllerOutcome* find_outcome(const ScenarioRunResult& r, ControllerId id) {
+const ControllerOutcome* find_outcome(const ScenarioRunResult& r, ControllerKind id) {
   for (const auto& o : r.outcomes)
     if (o.controller == id) return &o;
   return nullptr;
 }
 
-const AxisRunResult* find_axis_run(const ScenarioRunResult& r, ControllerId id, Axis axis) {
+const AxisRunResult* find_axis_run(const ScenarioRunResult& r, ControllerKind id, Axis axis) {
   for (const auto& a : r.runs)
     if (a.controller == id && a.axis == axis) return &a;
   return nullptr;
@@ -213,7 +213,7 @@ void run_checks(const SimConfig& c, const ReportOptions& o, Study& s) {
   for (const auto& [protocol, steps] : protocols)
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
       for (Axis axis : {Axis::X, Axis::Y})
-        for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+        for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular})
           s.undisturbed.push_back(
               {protocol, tail, axis, ctrl,
                run_margin_case(margin_run_config(c, steps, tail, axis, 0.0, c.margins.amplitude_f), ctrl, axis)});
@@ -223,7 +223,7 @@ void run_checks(const SimConfig& c, const ReportOptions& o, Study& s) {
   std::vector<MarginJob> jobs;
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
-      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2})
+      for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular})
         jobs.push_back(MarginJob{"paper", c.margins.paper_steps, TailMode::Hold, kind, axis, ctrl});
   s.stop_margins.resize(jobs.size());
   parallel_for(static_cast<int>(jobs.size()), c.margins.workers, [&](int i) {
@@ -310,7 +310,7 @@ double acc_of(const SimConfig& c, MarginKind kind, double v) {
 double freq_of_acc(const SimConfig& c, double acc) { return std::sqrt(acc / c.margins.frequency_A) / kTwoPi; }
 
 // The closest variant of the sensitivity study to the paper's value of one cell.
-std::string closest_variant(const Study& s, MarginKind kind, Axis axis, ControllerId ctrl, double paper) {
+std::string closest_variant(const Study& s, MarginKind kind, Axis axis, ControllerKind ctrl, double paper) {
   if (!s.sensitivity) return "";
   const SensitivityCell* best = nullptr;
   for (const auto& cell : s.sensitivity->cells) {
@@ -352,7 +352,7 @@ std::string explain(const SimConfig& c, const Study& s, const MarginJobResult& r
   const double diff = paper > 0 ? (margin - paper) / paper * 100.0 : 0.0;
   e << g4(margin) << " vs the paper's " << g3(paper) << " (" << (diff >= 0 ? "+" : "") << f2(diff, "%.0f") << " %). ";
   const InitialLimit* lim = find_limit(s, j.axis, j.tail);
-  if (res.first_fail_time == 0.0 && j.controller == ControllerId::C1 && lim && lim->limit) {
+  if (res.first_fail_time == 0.0 && j.controller == ControllerKind::Contingency && lim && lim->limit) {
     const double acc = acc_of(c, j.kind, *res.first_fail);
     e << "C1 fails at its first tick (t = 0) at " << g4(*res.first_fail) << unit
       << (amp ? "" : " (acceleration amplitude " + g4(acc) + " m/s^2)") << ": above the t = 0 limit A* = "
@@ -388,7 +388,7 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
         "plan stops |\n|---|---|---|---|---|---|---|\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
-      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
+      for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular}) {
         md << "| " << (kind == MarginKind::Amplitude ? "amplitude (m/s^2)" : "frequency (Hz)") << " " << axis_name(axis)
            << " " << controller_label(ctrl) << " | " << g3(paper_table2(kind, axis, ctrl)) << " |";
         for (const char* protocol : {"paper", "sustained"})
@@ -414,7 +414,7 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
         "the simulated steps (`gait.plan_end = stop`, the two final feet's box for ever).\n\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
-      for (ControllerId ctrl : {ControllerId::C1, ControllerId::C2}) {
+      for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular}) {
         const double paper = paper_table2(kind, axis, ctrl);
         md << "- **" << to_string(kind) << " " << axis_name(axis) << " " << controller_label(ctrl) << "** (paper " << g3(paper)
            << "):";
@@ -534,8 +534,8 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
     for (const char* protocol : {"paper", "sustained"})
       for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
         for (Axis axis : {Axis::X, Axis::Y}) {
-          const auto* a = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerId::C1);
-          const auto* b = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerId::C2);
+          const auto* a = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerKind::Contingency);
+          const auto* b = find_margin(s, protocol, tail, MarginKind::Amplitude, axis, ControllerKind::Regular);
           if (!a || !b) continue;
           const double va = a->result.margin.value_or(0.0), vb = b->result.margin.value_or(0.0);
           ++total;
@@ -552,9 +552,9 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
     if (s.sensitivity) {
       int more = 0, same = 0, less = 0;
       for (const auto& a : s.sensitivity->cells) {
-        if (a.kind != MarginKind::Amplitude || a.controller != ControllerId::C1) continue;
+        if (a.kind != MarginKind::Amplitude || a.controller != ControllerKind::Contingency) continue;
         for (const auto& b : s.sensitivity->cells)
-          if (b.kind == a.kind && b.axis == a.axis && b.controller == ControllerId::C2 &&
+          if (b.kind == a.kind && b.axis == a.axis && b.controller == ControllerKind::Regular &&
               b.variant.T_init == a.variant.T_init && b.variant.region == a.variant.region &&
               b.variant.tail == a.variant.tail && b.variant.offset == a.variant.offset) {
             (a.value() > b.value() ? more : (a.value() == b.value() ? same : less))++;
@@ -569,19 +569,19 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
   {
     std::ostringstream ev;
     for (Axis axis : {Axis::X, Axis::Y}) {
-      const double p1 = paper_table2(MarginKind::Frequency, axis, ControllerId::C1),
-                   p2 = paper_table2(MarginKind::Frequency, axis, ControllerId::C2);
-      const double a1 = paper_table2(MarginKind::Amplitude, axis, ControllerId::C1),
-                   a2 = paper_table2(MarginKind::Amplitude, axis, ControllerId::C2);
+      const double p1 = paper_table2(MarginKind::Frequency, axis, ControllerKind::Contingency),
+                   p2 = paper_table2(MarginKind::Frequency, axis, ControllerKind::Regular);
+      const double a1 = paper_table2(MarginKind::Amplitude, axis, ControllerKind::Contingency),
+                   a2 = paper_table2(MarginKind::Amplitude, axis, ControllerKind::Regular);
       ev << " paper " << axis_name(axis) << ": frequency ratio C1/C2 " << f2(p1 / p2) << " (acceleration ratio "
          << f2((p1 / p2) * (p1 / p2)) << ") vs amplitude ratio " << f2(a1 / a2) << ";";
     }
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
       for (Axis axis : {Axis::X, Axis::Y}) {
-        const auto* f1 = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerId::C1);
-        const auto* f2r = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerId::C2);
-        const auto* a1 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerId::C1);
-        const auto* a2 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerId::C2);
+        const auto* f1 = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerKind::Contingency);
+        const auto* f2r = find_margin(s, "paper", tail, MarginKind::Frequency, axis, ControllerKind::Regular);
+        const auto* a1 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerKind::Contingency);
+        const auto* a2 = find_margin(s, "paper", tail, MarginKind::Amplitude, axis, ControllerKind::Regular);
         if (!f1 || !f2r || !a1 || !a2 || !f1->result.margin || !f2r->result.margin || !a1->result.margin ||
             !a2->result.margin) {
           ev << " reproduced " << to_string(tail) << " " << axis_name(axis) << ": no margin to compare;";
@@ -598,11 +598,11 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
           "square-root scale, which compresses the difference. Evidence:"
        << ev.str()
        << " In the paper's own table C1's frequency margin exceeds C2's by "
-       << f2((paper_table2(MarginKind::Frequency, Axis::X, ControllerId::C1) /
-                  paper_table2(MarginKind::Frequency, Axis::X, ControllerId::C2) - 1.0) * 100.0, "%.0f")
+       << f2((paper_table2(MarginKind::Frequency, Axis::X, ControllerKind::Contingency) /
+                  paper_table2(MarginKind::Frequency, Axis::X, ControllerKind::Regular) - 1.0) * 100.0, "%.0f")
        << " % (x) and "
-       << f2((paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C1) /
-                  paper_table2(MarginKind::Frequency, Axis::Y, ControllerId::C2) - 1.0) * 100.0, "%.0f")
+       << f2((paper_table2(MarginKind::Frequency, Axis::Y, ControllerKind::Contingency) /
+                  paper_table2(MarginKind::Frequency, Axis::Y, ControllerKind::Regular) - 1.0) * 100.0, "%.0f")
        << " % (y), hardly insignificant; compare the acceleration ratios with the amplitude ratios above: the "
           "frequency rows express the same kind of advantage, compressed by the square root.\n";
   }
@@ -615,8 +615,8 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
     for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
       const ScenarioRunResult* r = find_scenario(s, tail, scen);
       if (!r) continue;
-      const ControllerOutcome* o1 = find_outcome(*r, ControllerId::C1);
-      const ControllerOutcome* o2 = find_outcome(*r, ControllerId::C2);
+      const ControllerOutcome* o1 = find_outcome(*r, ControllerKind::Contingency);
+      const ControllerOutcome* o2 = find_outcome(*r, ControllerKind::Regular);
       if (!o1 || !o2) continue;
       // Random: "stabilised the first two steps, then fell" = first failure in step 3. Sine: C2 fails.
       const bool c2_ok = o2->failed && (!random || gait_step(c, o2->fail_time) == 3);
@@ -626,7 +626,7 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
       c1_walks += o1->failed ? 0 : 1;
       c2_as_claimed += c2_ok ? 1 : 0;
       ev << " tail " << to_string(tail) << ":";
-      for (ControllerId id : {ControllerId::C1, ControllerId::C2})
+      for (ControllerKind id : {ControllerKind::Contingency, ControllerKind::Regular})
         for (Axis axis : {Axis::X, Axis::Y}) {
           const AxisRunResult* a = find_axis_run(*r, id, axis);
           if (!a) continue;
@@ -638,12 +638,12 @@ void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
           ev << "fails at t = " << f2(a->fail_time) << " s (" << gait_phase_text(c, a->fail_time) << ")";
           const InitialLimit* lim = find_limit(s, axis, tail);
           const bool above_limit =
-              id == ControllerId::C1 && a->fail_tick == 0 && lim && lim->limit && a->bounds.a_max > *lim->limit;
+              id == ControllerKind::Contingency && a->fail_tick == 0 && lim && lim->limit && a->bounds.a_max > *lim->limit;
           c1_t0 = c1_t0 || above_limit;
           if (above_limit)
             ev << ": its bound a_max = " << g3(a->bounds.a_max) << " m/s^2 is above the t = 0 limit A* = "
                << f2(*lim->limit, "%.4f") << " m/s^2, so C1 cannot start";
-          if (random && id == ControllerId::C2 && axis == Axis::Y && !a->ticks.empty())
+          if (random && id == ControllerKind::Regular && axis == Axis::Y && !a->ticks.empty())
             ev << "; continued on the fallback its y COM ends at " << f2(a->ticks.back().com * 1000, "%.0f") << " mm ("
                << (a->ticks.back().com < 0 ? "right" : "left") << " of the walking line)";
           ev << ";";
@@ -691,7 +691,7 @@ void section_scenarios(std::ostream& md, const SimConfig& c, const ReportOptions
   md << "A controller fails at the first tick whose QP is infeasible (contract section 8); the run then goes on "
         "with the soft fallback so that the trajectories can be plotted.\n\n";
   md << "| scenario | tail | C1 (CMPC) | C2 (regular MPC) |\n|---|---|---|---|\n";
-  auto outcome_text = [](const ScenarioRunResult& r, ControllerId id) -> std::string {
+  auto outcome_text = [](const ScenarioRunResult& r, ControllerKind id) -> std::string {
     const ControllerOutcome* oc = find_outcome(r, id);
     if (!oc) return "-";
     const std::string line = summary_line(r, *oc);
@@ -699,8 +699,8 @@ void section_scenarios(std::ostream& md, const SimConfig& c, const ReportOptions
   };
   for (const auto& set : s.sets)
     for (const auto& r : set.runs)
-      md << "| " << r.scenario << " | " << to_string(set.tail) << " | " << outcome_text(r, ControllerId::C1) << " | "
-         << outcome_text(r, ControllerId::C2) << " |\n";
+      md << "| " << r.scenario << " | " << to_string(set.tail) << " | " << outcome_text(r, ControllerKind::Contingency) << " | "
+         << outcome_text(r, ControllerKind::Regular) << " |\n";
   md << "\nPer axis:\n\n| scenario | tail | controller | axis | result | bounds [a_min, a_max] (m/s^2) |\n"
         "|---|---|---|---|---|---|\n";
   int disagreements = 0, unsolved = 0;
@@ -783,7 +783,7 @@ void section_maps(std::ostream& md, const SimConfig& c, const Study& s) {
   long dis = 0;
   for (const auto& cell : s.cells) {
     const int ti = cell.tail == TailMode::Hold ? 0 : 1, ai = cell.axis == Axis::X ? 0 : 1,
-              ci = cell.controller == ControllerId::C1 ? 0 : 1;
+              ci = cell.controller == ControllerKind::Contingency ? 0 : 1;
     ++total[ti][ai][ci];
     if (cell.passed) ++pass[ti][ai][ci];
     dis += cell.solver_disagreements;
@@ -809,7 +809,7 @@ void section_solver_stats(std::ostream& md, const SimConfig& c, const Study& s) 
         "noise), in a single-threaded run.\n\n";
   md << "| controller | ticks | hard QP solved | fallback ticks | iterations median | iterations max | tick time median "
         "(us) | p99 (us) | max (us) |\n|---|---|---|---|---|---|---|---|---|\n";
-  for (ControllerId id : {ControllerId::C1, ControllerId::C2}) {
+  for (ControllerKind id : {ControllerKind::Contingency, ControllerKind::Regular}) {
     std::vector<double> its, us;
     long hard = 0, fb = 0;
     for (const auto& r : s.sets[0].runs)

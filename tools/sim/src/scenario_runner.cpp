@@ -20,13 +20,13 @@ std::string plan_time_label(double t) {
 
 }  // namespace
 
-std::vector<ControllerId> selected_controllers(const SimConfig& c) {
+std::vector<ControllerKind> selected_controllers(const SimConfig& c) {
   switch (c.controller) {
-    case ControllerChoice::C1: return {ControllerId::C1};
-    case ControllerChoice::C2: return {ControllerId::C2};
+    case ControllerChoice::C1: return {ControllerKind::Contingency};
+    case ControllerChoice::C2: return {ControllerKind::Regular};
     case ControllerChoice::Both: break;
   }
-  return {ControllerId::C1, ControllerId::C2};
+  return {ControllerKind::Contingency, ControllerKind::Regular};
 }
 
 std::vector<Axis> moving_axes(const SimConfig& c) {
@@ -53,7 +53,7 @@ void write_trace_csv(const std::string& path, const AxisRunResult& r) {
 
 void write_plan_csv(const std::string& path, const AxisRunResult& r, const PlanSnapshot& p, double dt) {
   cmpc::tools::AtomicFile f(path);
-  const bool c1 = r.controller == ControllerId::C1;
+  const bool c1 = r.controller == ControllerKind::Contingency;
   f.write(c1 ? "k,t_k,i,t,feasible,U_u,U_l,region_lo,region_hi\n" : "k,t_k,i,t,feasible,U,region_lo,region_hi\n");
   for (std::size_t i = 0; i < p.upper.size(); ++i) {
     const double t = static_cast<double>(p.k + static_cast<std::int64_t>(i)) * dt;
@@ -73,7 +73,7 @@ ScenarioRunResult run_scenario(const SimConfig& c, const ScenarioRunOptions& opt
   res.scenario = to_string(c.scenario.kind);
   std::unique_ptr<QpDumpWriter> dump;
   if (!opt.dump_qp_path.empty()) dump = std::make_unique<QpDumpWriter>(opt.dump_qp_path);
-  for (ControllerId ctrl : selected_controllers(c)) {
+  for (ControllerKind ctrl : selected_controllers(c)) {
     ControllerOutcome outcome;
     outcome.controller = ctrl;
     for (Axis axis : moving_axes(c)) {

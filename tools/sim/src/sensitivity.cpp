@@ -23,13 +23,13 @@ std::string num(double v, const char* fmt = "%.10g") { return cmpc::tools::forma
 struct Search {
   MarginKind kind;
   Axis axis;
-  ControllerId controller;
+  ControllerKind controller;
 };
 constexpr Search kSearches[] = {
-    {MarginKind::Amplitude, Axis::X, ControllerId::C1}, {MarginKind::Amplitude, Axis::X, ControllerId::C2},
-    {MarginKind::Amplitude, Axis::Y, ControllerId::C1}, {MarginKind::Amplitude, Axis::Y, ControllerId::C2},
-    {MarginKind::Frequency, Axis::X, ControllerId::C1}, {MarginKind::Frequency, Axis::X, ControllerId::C2},
-    {MarginKind::Frequency, Axis::Y, ControllerId::C1}, {MarginKind::Frequency, Axis::Y, ControllerId::C2}};
+    {MarginKind::Amplitude, Axis::X, ControllerKind::Contingency}, {MarginKind::Amplitude, Axis::X, ControllerKind::Regular},
+    {MarginKind::Amplitude, Axis::Y, ControllerKind::Contingency}, {MarginKind::Amplitude, Axis::Y, ControllerKind::Regular},
+    {MarginKind::Frequency, Axis::X, ControllerKind::Contingency}, {MarginKind::Frequency, Axis::X, ControllerKind::Regular},
+    {MarginKind::Frequency, Axis::Y, ControllerKind::Contingency}, {MarginKind::Frequency, Axis::Y, ControllerKind::Regular}};
 
 SimConfig variant_config(const SimConfig& base, const SensitivityVariant& v) {
   SimConfig c = base;

@@ -32,7 +32,7 @@ struct HostConfig {
 // firmware.start_enabled; plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed.
 // The one controller the firmware runs: C2 for controller.kind = "c2", else C1 (the flight
 // controller; "both", the simulator's default, compares the two and means C1 here).
-sim::ControllerId firmware_controller(const sim::SimConfig& c);
+sim::ControllerKind firmware_controller(const sim::SimConfig& c);
 
 HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets);
 std::string host_keys_help();

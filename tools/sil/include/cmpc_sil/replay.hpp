@@ -42,7 +42,7 @@ std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
 // by the plant's bursts: one first (waiting) tick, then one tick after each RobotStateY frame of
 // the log with the frames up to it, stamped with the tick's nominal time, and a last tick with
 // the rest; k is then the number of RobotStateY frames before the setpoint, on both sides.
-ReplayResult replay_log(const HostConfig& c, sim::ControllerId id, const std::vector<hal::TimestampedFrame>& log,
+ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
                         bool lockstep = false);
 
 // Writes setpoints.csv (k,t,x,y,flags) into out_dir, complete or absent.

@@ -37,7 +37,7 @@ struct SilOptions {
 };
 
 struct SilResult {
-  sim::ControllerId controller = sim::ControllerId::C1;
+  sim::ControllerKind controller = sim::ControllerKind::Contingency;
   std::vector<sim::AxisRunResult> runs;  // x, y
   std::vector<fw::TickReport> reports;
   fw::LoopCounters loop{};
@@ -60,6 +60,6 @@ struct SilResult {
 
 // Runs one controller (C1 or C2) on both axes. Throws std::runtime_error on an unsupported
 // horizon or a configuration the loop refuses.
-SilResult run_sil(const HostConfig& c, sim::ControllerId id, const SilOptions& o);
+SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o);
 
 }  // namespace cmpc::sil

@@ -50,7 +50,7 @@ struct QpRecord {
   std::int64_t k = 0;
   double t_k = 0.0;
   Axis axis = Axis::X;
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
   bool fallback = false;
   qpio::CondensedDescription qp;
   // The solver's optimum in the expanded layout (z, then the slacks when soft), empty when the
@@ -69,7 +69,7 @@ struct AxisRunOptions {
 };
 
 struct AxisRunResult {
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
   Axis axis = Axis::X;
   DisturbanceBounds<double> bounds{};
   std::int64_t ticks_run = 0;
@@ -92,12 +92,12 @@ AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const Su
 
 // Runs one axis. Throws std::runtime_error when core refuses the configuration (the message carries
 // core's Status text); a config that passed load_config() does not.
-AxisRunResult run_axis(const SimConfig& c, ControllerId controller, Axis axis, const AxisRunOptions& opt);
+AxisRunResult run_axis(const SimConfig& c, ControllerKind controller, Axis axis, const AxisRunOptions& opt);
 
 namespace detail {
 // Horizon-specific entry points, one translation unit each (closed_loop_n*.cpp).
 template <int N>
-AxisRunResult run_axis_fixed(const SimConfig& c, ControllerId controller, Axis axis,
+AxisRunResult run_axis_fixed(const SimConfig& c, ControllerKind controller, Axis axis,
                              const SurfaceMotion& motion, const AxisRunOptions& opt);
 }  // namespace detail
 

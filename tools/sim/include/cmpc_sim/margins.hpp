@@ -57,7 +57,7 @@ struct MarginJob {
   TailMode tail = TailMode::Hold;
   MarginKind kind = MarginKind::Amplitude;
   Axis axis = Axis::X;
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
 };
 
 struct MarginJobResult {
@@ -69,7 +69,7 @@ struct MarginJobResult {
 
 // The config of one margin-scenario run: amplitude is the acceleration amplitude A (2 pi f)^2.
 SimConfig margin_run_config(const SimConfig& base, int steps, TailMode tail, Axis axis, double A, double f);
-RunOutcome run_margin_case(const SimConfig& cfg, ControllerId controller, Axis axis);
+RunOutcome run_margin_case(const SimConfig& cfg, ControllerKind controller, Axis axis);
 
 // One margin search of `job` on `base` (its gait, scenario start offset, bounds, solver).
 MarginJobResult run_margin_job(const SimConfig& base, const MarginJob& job);
@@ -85,7 +85,7 @@ void write_margins_csv(const std::string& path, const std::vector<MarginJobResul
 struct MapCell {
   TailMode tail = TailMode::Hold;
   Axis axis = Axis::X;
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
   double f = 0.0;        // Hz
   double acc = 0.0;      // m/s^2, acceleration amplitude
   double A = 0.0;        // m, position amplitude
@@ -145,7 +145,7 @@ class Progress {
 
 // The paper's Table II, quoted from ../shared/paper/cmpc-bipedal-moving-surface.tex (table
 // "tab:margin"): amplitude margins at f_s = 1.25 Hz in m/s^2, frequency margins at A = 0.5 cm in Hz.
-double paper_table2(MarginKind kind, Axis axis, ControllerId controller);
+double paper_table2(MarginKind kind, Axis axis, ControllerKind controller);
 
 // Runs `count` independent tasks on `workers` threads (task i is called once with i); the first
 // exception any task throws is rethrown after all workers stopped.

@@ -19,7 +19,7 @@ struct ScenarioRunOptions {
 };
 
 struct ControllerOutcome {
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
   bool failed = false;
   double fail_time = 0.0;
   std::vector<Axis> fail_axes;  // the axes failing at fail_time (earliest failure)
@@ -32,7 +32,7 @@ struct ScenarioRunResult {
   std::vector<std::string> files;  // written, relative to the output directory
 };
 
-std::vector<ControllerId> selected_controllers(const SimConfig& c);
+std::vector<ControllerKind> selected_controllers(const SimConfig& c);
 std::vector<Axis> moving_axes(const SimConfig& c);  // margin: its one axis; else x and y
 
 // Runs and writes <scenario>_<controller>_<axis>.csv (and plans) into out_dir (created).

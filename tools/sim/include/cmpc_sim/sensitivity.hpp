@@ -31,7 +31,7 @@ struct SensitivityCell {
   SensitivityVariant variant;
   MarginKind kind = MarginKind::Amplitude;
   Axis axis = Axis::X;
-  ControllerId controller = ControllerId::C1;
+  ControllerKind controller = ControllerKind::Contingency;
   MarginGrid grid;
   MarginSearchResult result;
   // The margin as a number: the margin, 0 when the first grid value fails, the grid's last value

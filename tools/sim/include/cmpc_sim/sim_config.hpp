@@ -51,21 +51,18 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
-// The controller one axis run drives (core's ControllerKind, in the paper's names), and the
-// choice of a run (controller.kind): one of them or both. All three share core's names "c1", "c2".
-enum class ControllerId : unsigned char { C1, C2 };
+// The controller one axis run drives is core's ControllerKind (C1 = Contingency, C2 = Regular;
+// named "c1"/"c2" by core's to_string); the choice of a run (controller.kind) is one of them or both.
+using cmpc::ControllerKind;  // so that cmpc::sim::ControllerKind names it for the tools
+using cmpc::to_string;       // and cmpc::sim::to_string names core's too
 enum class ControllerChoice : unsigned char { C1, C2, Both };
-constexpr ControllerKind kind_of(ControllerId c) {
-  return c == ControllerId::C1 ? ControllerKind::Contingency : ControllerKind::Regular;
-}
-constexpr const char* to_string(ControllerId c) { return cmpc::to_string(kind_of(c)); }
-constexpr const char* controller_label(ControllerId c) { return c == ControllerId::C1 ? "C1" : "C2"; }  // as in the paper
+constexpr const char* controller_label(ControllerKind c) { return c == ControllerKind::Contingency ? "C1" : "C2"; }  // as in the paper
 constexpr const char* to_string(ControllerChoice c) {
-  return c == ControllerChoice::Both ? "both" : to_string(c == ControllerChoice::C1 ? ControllerId::C1 : ControllerId::C2);
+  return c == ControllerChoice::Both ? "both" : to_string(c == ControllerChoice::C1 ? ControllerKind::Contingency : ControllerKind::Regular);
 }
 // "c1" or "c2" (not "both"); false for anything else.
-inline bool parse_controller_id(const std::string& s, ControllerId& out) {
-  for (ControllerId c : {ControllerId::C1, ControllerId::C2})
+inline bool parse_controller_id(const std::string& s, ControllerKind& out) {
+  for (ControllerKind c : {ControllerKind::Contingency, ControllerKind::Regular})
     if (s == to_string(c)) {
       out = c;
       return true;
