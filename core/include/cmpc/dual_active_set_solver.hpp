@@ -105,6 +105,8 @@ class DualActiveSetSolver {
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
     count_free();
     changes_ = 0;
+    cache_valid_ = false;
+    start_kkt_valid_ = false;
     max_iterations_ = settings_.max_iterations > 0
                           ? settings_.max_iterations
                           : default_iteration_cap(qp.kind, qp.horizon, coupled_of(qp));
@@ -117,7 +119,12 @@ class DualActiveSetSolver {
     res.iterations = iterations;
     if (st == SolveStatus::Optimal || st == SolveStatus::IterationLimit) {
       solved_ = true;
-      compute_kkt(res, exact_);
+      if (clean && start_kkt_valid_) {  // the start's last pass measured this very point
+        res.kkt = start_kkt_;
+        res.objective = start_objective_;
+      } else {
+        compute_kkt(res, exact_);
+      }
       // The steps accumulate rounding; when the residuals show it, re-solve the final working set
       // exactly and measure again. A point that already is the working set's equality solve (no
       // step since, no status change since: exact_ and changes_ == 0) would be recomputed bit for
@@ -341,8 +348,9 @@ class DualActiveSetSolver {
 
   // Status changes between two solves of the start phase: a few are cheaper to fold into the
   // factor one path at a time (refresh) than to refactor; many are not.
-  void log_status(int i, std::int8_t st) {
+  void log_status(int i, std::int8_t st, bool write_z = true) {
     set_status(i, st);
+    if (write_z && st != kFree) z_[i] = st == kLower ? lb(i) : ub(i);  // as the cache expects
     if (changes_ < kChangeLog) changed_[changes_] = static_cast<Index16>(i);
     ++changes_;
   }
@@ -370,6 +378,266 @@ class DualActiveSetSolver {
     return ok && recompute_node(root_);
   }
 
+  // ---- the start phase's equality solves, parametric in the rows' multipliers ------------------
+  // Between rounds the working set changes in a few places, and a status change at p alters the
+  // factor and the solves H^{-1} r (x_), H^{-1} E' (y0_, y1_) only on the components (maximal
+  // connected free sets) that p touches: the rest of the tree is cut off by fixed variables. So a
+  // round keeps them (cache_valid_), with the sums S = E Y (tot_[0..2]) and E x_ (tot_[3..4]), and
+  // recomputes only those components; z and the multipliers then follow from lambda.
+  // In the cache x_ holds the bound on a fixed variable (y0_, y1_ are 0 there): then
+  // z = x_ - Y lambda everywhere, and S lambda = E x_ - rhs needs no sum over the fixed set.
+  bool update_cached_solve(bool first) {
+    const bool grounding_changes =
+        (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
+    if (!first && cache_valid_ && !grounding_changes && changes_ <= kChangeLog) {
+      const int count = changes_;
+      changes_ = 0;
+      if (update_components(count)) return true;
+      changes_ = count;  // too wide to be worth it: the full path below
+      if (!sync_factor(false)) return false;
+    } else if (!sync_factor(first)) {
+      return false;
+    }
+    cache_valid_ = false;
+    if (grounded_) return true;  // solve_working_set handles the null shift
+    // r = -g - H_FW z_W on free variables and e = rhs - E_W z_W, as in solve_working_set.
+    T e0 = rhs_[0], e1 = rhs_[1];
+    for (int i = root_; i >= 0; --i) {
+      const std::int8_t st = status_[i];
+      if (st != kFree) {
+        const T zi = st == kLower ? lb(i) : ub(i);
+        z_[i] = zi;
+        e0 -= e0_[i] * zi;
+        e1 -= e1_[i] * zi;
+      }
+      x_[i] = T(0);
+      if (i == root_) continue;
+      const int par = parent_[i];
+      const bool par_free = status_[par] == kFree;
+      if (st == kFree && !par_free) x_[i] += edge_w_[i] * z_[par];
+      if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
+    }
+    if (status_[sh0_] == kFree) x_[sh0_] -= g0_;
+    back_substitute(-1, T(0));
+    for (int i = 0; i < nv_; ++i)
+      if (status_[i] != kFree) x_[i] = z_[i];
+    tot_[0] = schur_[0][0] - half_inv_rho_;
+    tot_[1] = schur_[0][1];
+    tot_[2] = schur_[1][1] - half_inv_rho_;
+    tot_[3] = ex_[0] + (rhs_[0] - e0);  // E x_ with the bounds: E_F x_F + E_W z_W
+    tot_[4] = ex_[1] + (rhs_[1] - e1);
+    cache_valid_ = true;
+    return true;
+  }
+
+  struct Span {
+    Index16 lo, hi;
+  };
+  static constexpr int kMaxSpans = 48;
+  // The lowest node of the chain that hangs from t through next-index parents, all free.
+  int chain_bottom(int t) const {
+    int k = t;
+    while (k > 0 && parent_[k - 1] == k && act_[k - 1]) --k;
+    return k;
+  }
+  // Appends the component whose top (the free node nearest the root) is t; false when full.
+  bool add_component(int t, Span* sp, int& n) const {
+    if (n >= kMaxSpans) return false;
+    sp[n++] = Span{static_cast<Index16>(chain_bottom(t)), static_cast<Index16>(t)};
+    if (t != root_ || ntail_ == 0) return true;
+    for (int b = 0; b < rows_; ++b) {  // the tails' last entries that hang from the root
+      const int end = b * ntail_ + ntail_ - 1;
+      if (end == root_ - 1 || !act_[end]) continue;
+      if (n >= kMaxSpans) return false;
+      sp[n++] = Span{static_cast<Index16>(chain_bottom(end)), static_cast<Index16>(end)};
+    }
+    return true;
+  }
+  int top_of(int k) const {
+    while (parent_[k] >= 0 && act_[parent_[k]]) k = parent_[k];
+    return k;
+  }
+  // Recomputes the factor and the cached solves on the components the logged changes touch;
+  // false (nothing changed) when they cover so much of the tree that the full sweeps are cheaper.
+  bool update_components(int count) {
+    Span sp[kMaxSpans];
+    int n = 0;
+    for (int c = 0; c < count; ++c) {
+      const int p = changed_[c];
+      if (n >= kMaxSpans) return false;
+      sp[n++] = Span{static_cast<Index16>(p), static_cast<Index16>(p)};
+      if (act_[p]) {
+        if (!add_component(top_of(p), sp, n)) return false;
+        continue;
+      }
+      const int par = parent_[p];
+      if (par >= 0 && act_[par] && !add_component(top_of(par), sp, n)) return false;
+      bool ok = true;
+      for_each_child(p, [&](int ch) {
+        if (ok && act_[ch]) ok = add_component(ch, sp, n);
+      });
+      if (!ok) return false;
+    }
+    // Sorted and merged: children before parents in the forward sweep, and each node once.
+    for (int a = 1; a < n; ++a)
+      for (int b = a; b > 0 && sp[b - 1].lo > sp[b].lo; --b) {
+        const Span t = sp[b];
+        sp[b] = sp[b - 1];
+        sp[b - 1] = t;
+      }
+    int m = 0, nodes = 0;
+    for (int a = 0; a < n; ++a) {
+      if (m > 0 && sp[a].lo <= sp[m - 1].hi + 1) {
+        if (sp[a].hi > sp[m - 1].hi) sp[m - 1].hi = sp[a].hi;
+      } else {
+        sp[m++] = sp[a];
+      }
+    }
+    for (int a = 0; a < m; ++a) nodes += sp[a].hi - sp[a].lo + 1;
+    if (2 * nodes > nv_) return false;
+    // The old terms of the sums leave, the new ones join (the sums of S are of non-negative terms).
+    T d[5] = {T(0), T(0), T(0), T(0), T(0)};
+    for (int a = 0; a < m; ++a)
+      for (int i = sp[a].lo; i <= sp[a].hi; ++i) {
+        d[0] -= e0_[i] * y0_[i];
+        d[1] -= e0_[i] * y1_[i];
+        d[2] -= e1_[i] * y1_[i];
+        d[3] -= e0_[i] * x_[i];
+        d[4] -= e1_[i] * x_[i];
+      }
+    // Forward: pivots, the factor towards the parent, L^{-1} E' and L^{-1} r (into x_).
+    for (int a = 0; a < m; ++a)
+      for (int i = sp[a].lo; i <= sp[a].hi; ++i) {
+        if (!recompute_node(i)) return false;  // a nonpositive pivot: only a full sweep decides
+        if (!act_[i]) continue;  // its x_ gets the bound in the backward sweep
+        T r = i == sh0_ ? -g0_ : T(0), f = T(0);
+        const int par = parent_[i];
+        if (par >= 0 && status_[par] != kFree) r += edge_w_[i] * z_[par];
+        for_each_child(i, [&](int ch) {
+          if (status_[ch] != kFree) r += edge_w_[ch] * z_[ch];
+          f += ratio_[ch] * x_[ch];
+        });
+        x_[i] = r + f;
+      }
+    // Backward: y = H^{-1} E', x = H^{-1} r; a parent outside the spans is fixed (ratio 0).
+    for (int a = m - 1; a >= 0; --a)
+      for (int i = sp[a].hi; i >= sp[a].lo; --i) {
+        const int par = parent_[i];
+        const T inv = inv_piv_[i], rt = ratio_[i];
+        const T v0 = fy0_[i] * inv + (par >= 0 ? rt * y0_[par] : T(0));
+        const T v1 = fy1_[i] * inv + (par >= 0 ? rt * y1_[par] : T(0));
+        const T v2 = act_[i] ? x_[i] * inv + (par >= 0 ? rt * x_[par] : T(0)) : z_[i];
+        y0_[i] = v0;
+        y1_[i] = v1;
+        x_[i] = v2;
+        d[0] += e0_[i] * v0;
+        d[1] += e0_[i] * v1;
+        d[2] += e1_[i] * v1;
+        d[3] += e0_[i] * v2;
+        d[4] += e1_[i] * v2;
+      }
+    for (int q = 0; q < 5; ++q) tot_[q] += d[q];
+    return true;
+  }
+
+  // H z + g + E' lambda at node i.
+  T gradient(int i, T l0, T l1) const {
+    T gr = hd_[i] * z_[i] + (e0_[i] * l0 + e1_[i] * l1);
+    const int par = parent_[i];
+    if (par >= 0) gr -= edge_w_[i] * z_[par];
+    for_each_child(i, [&](int c) { gr -= edge_w_[c] * z_[c]; });
+    return i == sh0_ ? gr + g0_ : gr;
+  }
+
+  // A round over the cached solve: lambda, z, the bound multipliers (the gradient H z + g + E'
+  // lambda on the fixed set), and the status changes the point calls for, logged for the next
+  // round. Where there are none, this point's KKT residuals and objective are measured too
+  // (start_kkt_).
+  bool round_pass(bool& changed) {
+    const T tol = settings_.feasibility_tol;
+    schur_[0][0] = tot_[0] + half_inv_rho_;
+    schur_[0][1] = schur_[1][0] = tot_[1];
+    schur_[1][1] = tot_[2] + half_inv_rho_;
+    ex_[0] = tot_[3];
+    ex_[1] = tot_[4];
+    T null_shift = T(0);
+    kkt_multipliers(rhs_, -g0_, lambda_, null_shift);
+    exact_ = false;
+    start_kkt_valid_ = false;
+    const T l0 = lambda_[0], l1 = lambda_[1];
+    const int nv = nv_;
+    T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
+    for (int i = 0; i < nv; ++i) {
+      const T zi = x_[i] - y0_[i] * l0 - y1_[i] * l1;  // the bound where fixed
+      z_[i] = zi;
+      check += zi;
+    }
+    // The decisions read this round's z_: a newly fixed variable gets its bound after the loop.
+    changed = false;
+    const int logged = changes_;
+    T worst_viol = T(0);
+    for (int i = 0; i < nv; ++i) {
+      const std::int8_t st = status_[i];
+      if (st == kFree) {
+        mu_[i] = T(0);
+        const T zi = z_[i], lo = lb(i) - zi, hi = zi - ub(i);
+        if (lo > worst_viol) worst_viol = lo;
+        if (hi > worst_viol) worst_viol = hi;
+        if (lo > tol) {
+          log_status(i, kLower, false);
+          changed = true;
+        } else if (hi > tol) {
+          log_status(i, kUpper, false);
+          changed = true;
+        }
+        continue;
+      }
+      const T m = T(st) * gradient(i, l0, l1);  // status_: +1 lower, -1 upper
+      mu_[i] = m;
+      check += m;
+      if (m < T(0)) {
+        log_status(i, kFree, false);
+        mu_[i] = T(0);
+        changed = true;
+      }
+    }
+    if (!is_finite(check)) return false;
+    for (int c = logged; c < changes_ && c < kChangeLog; ++c) {
+      const int p = changed_[c];
+      if (status_[p] != kFree) z_[p] = status_[p] == kLower ? lb(p) : ub(p);
+    }
+    if (changed) return true;
+    // Clean: fixed variables sit on their bounds with mu = the gradient, so their stationarity
+    // and complementarity terms are 0 by construction, and no multiplier has the wrong sign.
+    KktResiduals<T> k;
+    k.primal = worst_viol;
+    T row[2] = {T(0), T(0)}, obj = T(0);
+    for (int i = 0; i < nv; ++i) {
+      const T zi = z_[i];
+      row[0] += e0_[i] * zi;
+      row[1] += e1_[i] * zi;
+      const int par = parent_[i];
+      if (par >= 0) {
+        const T d = z_[par] - zi;
+        obj += T(0.5) * edge_w_[i] * d * d;
+      }
+      if (status_[i] == kFree) k.stationarity = max_abs(k.stationarity, gradient(i, l0, l1));
+    }
+    for (int r = 0; r < rows_; ++r) {
+      const T sl = soft_ ? -lambda_[r] * half_inv_rho_ : T(0);
+      k.primal = max_abs(k.primal, row[r] + sl - rhs_[r]);
+    }
+    const T zs = z_[sh0_];
+    obj += T(0.5) * T(branches_) * qp_->h0 * zs * zs + g0_ * zs;
+    if (soft_)
+      for (int b = 0; b < branches_; ++b) obj += qp_->rho * slack(b) * slack(b);
+    if (!is_finite(obj + k.stationarity)) return false;
+    start_kkt_ = k;
+    start_objective_ = obj;
+    start_kkt_valid_ = true;
+    return true;
+  }
+
   // From the (possibly warm) working set to a dual-feasible start for the Goldfarb–Idnani loop.
   // First a few primal-dual active-set rounds (fix every violated bound, free every negative
   // multiplier, re-solve): from a cold start they find most of the final working set in a handful
@@ -380,10 +648,20 @@ class DualActiveSetSolver {
     const T tol = settings_.feasibility_tol;
     bool first = true;  // the statuses came from outside: refactor in full once
     for (int round = 0; round < kActiveSetRounds; ++round) {
-      if (!repair_rank() || !sync_factor(first) || !solve_working_set(false))
-        return SolveStatus::NumericalFailure;
+      if (!repair_rank() || !update_cached_solve(first)) return SolveStatus::NumericalFailure;
       first = false;
       bool changed = false;
+      if (cache_valid_) {
+        if (!round_pass(changed)) return SolveStatus::NumericalFailure;
+        if (!changed) {
+          clean = true;
+          return SolveStatus::Optimal;
+        }
+        if (++iterations > max_iterations_) return SolveStatus::IterationLimit;
+        continue;
+      }
+      // Grounded (nothing fixed, w_prev = 0): the null shift joins the solve; the full path.
+      if (!solve_working_set(false)) return SolveStatus::NumericalFailure;
       for (int i = 0; i < nv_; ++i) {
         if (status_[i] != kFree) {
           if (mu_[i] < T(0)) {
@@ -719,6 +997,7 @@ class DualActiveSetSolver {
 
   // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
   bool solve_working_set(bool refactor) {
+    cache_valid_ = false;
     // r = -g - H_FW z_W on free variables; e = rhs - E_W z_W.
     // One pass, parents first (every parent has a larger index): node i's own entry, then its
     // edge to the parent, whose entry is already set.
@@ -877,6 +1156,11 @@ class DualActiveSetSolver {
   T half_inv_rho_ = T(0), g0_ = T(0);
   T rhs_[2] = {T(0), T(0)};
   T lambda_[2] = {T(0), T(0)};
+  T tot_[5] = {T(0), T(0), T(0), T(0), T(0)};  // S = E Y (00, 01, 11) and E x_ of the cache
+  bool cache_valid_ = false;       // x_, y0_, y1_, tot_ are the working set's (update_cached_solve)
+  bool start_kkt_valid_ = false;   // start_kkt_ measures the start's final point
+  KktResiduals<T> start_kkt_{};
+  T start_objective_ = T(0);
   T schur_[2][2] = {{T(0), T(0)}, {T(0), T(0)}};
   T ex_[2] = {T(0), T(0)};
   T null_row_[2] = {T(0), T(0)};
