@@ -174,7 +174,7 @@ class DualActiveSetSolver {
   using Index16 = std::int16_t;
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
-  static constexpr int kChangeLog = 16;
+  static constexpr int kChangeLog = 64;
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
   // the largest term in the stationarity rows (weights, multipliers).
   T polish_threshold() const {
@@ -286,7 +286,10 @@ class DualActiveSetSolver {
   }
 
   // ---- working set bookkeeping ----------------------------------------------------------------
-  // Slice s takes the status slice s + 1 had; the last slice of every branch becomes free.
+  // Slice s takes the status slice s + 1 had, except each branch's last slice, which keeps its
+  // own: the end of the horizon has a boundary layer of its own that stays with the end while the
+  // footholds' pattern moves with time. Freeing it instead made most ticks fix it again: on the
+  // paper's sine run (C1, both axes) that cost 548 start rounds over 260 ticks, against 447.
   void shift_active_set() {
     std::int8_t old[kMaxVars];
     for (int i = 0; i < nv_; ++i) old[i] = status_[i];
@@ -296,12 +299,11 @@ class DualActiveSetSolver {
     for (int b = 0; b < rows_; ++b) {
       const int t0 = b * ntail_;
       for (int k = ntail_ - 1; k > 0; --k) status_[t0 + k] = old[t0 + k - 1];
-      if (ntail_ > 0) status_[t0] = kFree;
     }
     for (int j = 0; j + 1 < nsh_; ++j) status_[sh0_ + j] = old[sh0_ + j + 1];
     // The last shared slice inherits slice nsh's status, from every tail only where they agree
-    // (C2 and n = N: no slice after it, so it is freed).
-    std::int8_t next = kFree;
+    // (C2 and n = N: it is the last slice, and keeps its own).
+    std::int8_t next = old[sh0_ + nsh_ - 1];
     if (ntail_ > 0) {
       next = old[ntail_ - 1];
       for (int b = 1; b < rows_; ++b)
@@ -433,7 +435,7 @@ class DualActiveSetSolver {
   struct Span {
     Index16 lo, hi;
   };
-  static constexpr int kMaxSpans = 48;
+  static constexpr int kMaxSpans = 64;
   // The lowest node of the chain that hangs from t through next-index parents, all free.
   int chain_bottom(int t) const {
     int k = t;
@@ -549,6 +551,62 @@ class DualActiveSetSolver {
     return i == sh0_ ? gr + g0_ : gr;
   }
 
+  // The rounds erode a run of fixed variables by one variable per round at each end: an inner
+  // multiplier of the run turns negative only once its neighbour is free. Where a variable e this
+  // round frees is its component's new top (its parent stays fixed), e's value with lambda frozen
+  // costs O(1): the children's factor in the cache is current, so e's pivot and forward values
+  // follow from theirs. The parent's multiplier then shows whether the run gives way further; if
+  // so it is freed too, and so on up the run. Guesses only: the next round checks each with the
+  // new lambda (and refixes what should not have been freed).
+  static constexpr int kMaxExtensions = 32;
+  void extend_freed_tops(int from, T l0, T l1) {
+    const T tol = settings_.feasibility_tol;
+    const int end = changes_ < kChangeLog ? changes_ : kChangeLog;
+    int budget = kMaxExtensions;
+    for (int c = from; c < end && budget > 0; ++c) {
+      int e = changed_[c];
+      if (status_[e] != kFree || e == root_) continue;
+      // e's pivot d and forward values (u: of E', fr: of r without the parent's term) from its
+      // children as the cache has them: a fixed child (inverse pivot 0) adds its bound to r; a
+      // free one is its component's top, whose forward value of r is x_ times its pivot less the
+      // term of e's bound, which is no longer fixed.
+      T d = hd_[e], u0 = e0_[e], u1 = e1_[e], fr = e == sh0_ ? -g0_ : T(0);
+      const auto absorb_children = [&](int node, int skip, T node_bound) {
+        for_each_child(node, [&](int ch) {
+          if (ch == skip) return;
+          const T rt = edge_w_[ch] * inv_piv_[ch];
+          d -= edge_w_[ch] * rt;
+          u0 += rt * fy0_[ch];
+          u1 += rt * fy1_[ch];
+          fr += edge_w_[ch] * x_[ch] - rt * edge_w_[ch] * node_bound;
+        });
+      };
+      absorb_children(e, -1, z_[e]);
+      for (;;) {
+        const int f = parent_[e];
+        if (f < 0 || status_[f] == kFree || !(d > T(0))) break;
+        const T ze = (fr + edge_w_[e] * z_[f] - u0 * l0 - u1 * l1) / d;
+        if (lb(e) - ze > tol || ze - ub(e) > tol) break;  // e would not stay free
+        T gf = hd_[f] * z_[f] + (e0_[f] * l0 + e1_[f] * l1);
+        if (f == sh0_) gf += g0_;
+        if (parent_[f] >= 0) gf -= edge_w_[f] * z_[parent_[f]];
+        for_each_child(f, [&](int ch) { gf -= edge_w_[ch] * (ch == e ? ze : z_[ch]); });
+        if (!(T(status_[f]) * gf < T(0)) || budget-- <= 0 || changes_ >= kChangeLog) break;
+        const T zf = z_[f];
+        log_status(f, kFree);
+        // f becomes the top, with e (and its subtree) below it.
+        const T rt = edge_w_[e] / d;
+        const T fr_e = fr;
+        d = hd_[f] - edge_w_[e] * rt;
+        u0 = e0_[f] + rt * u0;
+        u1 = e1_[f] + rt * u1;
+        fr = (f == sh0_ ? -g0_ : T(0)) + rt * fr_e;
+        absorb_children(f, e, zf);
+        e = f;
+      }
+    }
+  }
+
   // A round over the cached solve: lambda, z, the bound multipliers (the gradient H z + g + E'
   // lambda on the fixed set), and the status changes the point calls for, logged for the next
   // round. Where there are none, this point's KKT residuals and objective are measured too
@@ -606,7 +664,10 @@ class DualActiveSetSolver {
       const int p = changed_[c];
       if (status_[p] != kFree) z_[p] = status_[p] == kLower ? lb(p) : ub(p);
     }
-    if (changed) return true;
+    if (changed) {
+      extend_freed_tops(logged, l0, l1);
+      return true;
+    }
     // Clean: fixed variables sit on their bounds with mu = the gradient, so their stationarity
     // and complementarity terms are 0 by construction, and no multiplier has the wrong sign.
     KktResiduals<T> k;
