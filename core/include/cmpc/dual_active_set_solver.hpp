@@ -174,7 +174,8 @@ class DualActiveSetSolver {
   using Index16 = std::int16_t;
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
-  static constexpr int kChangeLog = 64;
+  static constexpr int kChangeLog = 64;   // changes a local update can follow (update_components)
+  static constexpr int kPathRefreshes = 8;  // changes sync_factor folds in path by path
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
   // the largest term in the stationarity rows (weights, multipliers).
   T polish_threshold() const {
@@ -365,7 +366,8 @@ class DualActiveSetSolver {
     // half way, so it is recomputed once more at the end, when all its subtrees are final.
     const bool grounding_changes =
         (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
-    if (full || count > kChangeLog || grounding_changes) return full_factor();
+    // Each path runs up to its component's top: beyond a few changes one sweep is cheaper.
+    if (full || count > kPathRefreshes || grounding_changes) return full_factor();
     // Descendants before ancestors (smaller index first), so every path sees final values below.
     for (int a = 1; a < count; ++a)
       for (int b = a; b > 0 && changed_[b - 1] > changed_[b]; --b) {
