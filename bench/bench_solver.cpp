@@ -2,7 +2,7 @@
 //
 //   BM_C1Tick<T, warm>   one C1 x-axis AxisControllerT::tick (the flight code: assembly + closed-form
 //                        feasibility + solve, the fallback when needed) at N = 100, double and
-//                        float, warm (the controller's own warm start) and cold (reset() before each
+//                        float, warm (the controller's own warm start) and cold (reset(StartFrom::Cold) before each
 //                        tick), over the ticks of the paper's sine run; the counter per_tick
 //                        is the mean time of one tick, iters the mean active-set changes per tick.
 //   BM_FileSolve<T, warm> the same solves over the QPs of a file (CMPC_BENCH_QP_FILE, e.g. a
@@ -57,11 +57,11 @@ void BM_C1Tick(benchmark::State& state) {
   }
   long iterations = 0, failures = 0;
   for (auto _ : state) {
-    ctrl->reset();  // tick 0 again: the run starts cold
+    ctrl->reset(StartFrom::Cold);  // tick 0 again: the run starts cold
     for (const SineTick& t : ticks) {
       AxisMeasurement<T> m{static_cast<T>(t.m.com), static_cast<T>(t.m.com_vel), static_cast<T>(t.m.surface_acc)};
-      // Cold: reset() forgets the warm start; with the paper's w_prev = 0 the QP is unchanged.
-      if (!Warm) ctrl->reset();
+      // Cold: reset(StartFrom::Cold) forgets the warm start; with the paper's w_prev = 0 the QP is unchanged.
+      if (!Warm) ctrl->reset(StartFrom::Cold);
       AxisTickOutput<T> out;
       if (ctrl->tick(t.k, m, out) != Status::Ok) ++failures;
       iterations += out.solve.iterations;

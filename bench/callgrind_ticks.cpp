@@ -9,7 +9,7 @@
 //     Outside valgrind the macros are no-ops.
 //   cmpc-bench-ticks --time R CSV...  wall time per tick, each the minimum of R repeats from a copy
 //     of the controller as the run left it (warm: the controller's own warm start; cold: the copy
-//     is reset() first, which with the paper's w_prev = 0 leaves the QP unchanged). One line per run:
+//     is reset(StartFrom::Cold) first, which with the paper's w_prev = 0 leaves the QP unchanged). One line per run:
 //     "ticks: run NAME warm_median_us .. warm_p99_us .. warm_max_us .. cold_median_us .. cold_max_us ..".
 // Exit: 0 done, 2 bad arguments or input, 1 a tick returned a Status other than Ok.
 #include <valgrind/callgrind.h>
@@ -40,7 +40,15 @@ template <typename Ctrl>
 int run(const bench::ReplayRun& r, int repeats) {
   auto ctrl = std::make_unique<Ctrl>();
   auto work = std::make_unique<Ctrl>();
-  if (ctrl->configure(bench::paper_params<double>(r), GaitParams<double>{}, r.axis) != Status::Ok) {
+  // configure() ends in reset(), which (current core) solves the undisturbed plan for tick 0's
+  // warm start: its cost is dumped apart, as "run NAME configure".
+  if (repeats == 0) CALLGRIND_START_INSTRUMENTATION;
+  const Status configured = ctrl->configure(bench::paper_params<double>(r), GaitParams<double>{}, r.axis);
+  if (repeats == 0) {
+    CALLGRIND_STOP_INSTRUMENTATION;
+    CALLGRIND_DUMP_STATS_AT(("run " + r.name + " configure").c_str());
+  }
+  if (configured != Status::Ok) {
     std::fprintf(stderr, "bench ticks: %s: configure failed\n", r.name.c_str());
     return 2;
   }
@@ -61,7 +69,7 @@ int run(const bench::ReplayRun& r, int repeats) {
       }
       for (int rep = 0; rep < repeats; ++rep) {
         *work = *ctrl;
-        work->reset();
+        work->reset(StartFrom::Cold);
         const auto t0 = Clock::now();
         const Status s = work->tick(t.k, m, out);
         const auto t1 = Clock::now();

@@ -12,6 +12,9 @@
 
 namespace cmpc {
 
+// Bench shim: the current core's reset() argument.
+enum class StartFrom : std::uint8_t { UndisturbedPlan, Cold };
+
 template <typename T>
 struct AxisTickOutput {
   T zmp = T(0);              // ZMP command to hold over [t_k, t_k + dt), frame S, m
@@ -37,6 +40,8 @@ class AxisControllerT {
   }
 
   // Back to tick 0: z_prev is the region centre at t = 0, the next solve starts cold.
+  // Bench shim (the API of the current core; the baseline always starts tick 0 cold).
+  void reset(StartFrom) { reset(); }
   void reset() {
     z_prev_ = formulation_.configured() ? formulation_.initial_zmp() : T(0);
     have_previous_ = false;

@@ -57,6 +57,9 @@ struct AxisCounters {
   std::uint64_t centre_holds = 0;            // ticks with TickOutcome::CentreHeld
 };
 
+// Where the first solve after reset() starts.
+enum class StartFrom : std::uint8_t { UndisturbedPlan, Cold };
+
 // Formulation is ContingencyMpc<T, N, n> or RegularMpc<T, N>.
 template <typename Formulation, typename T, int N>
 class AxisControllerT {
@@ -75,10 +78,21 @@ class AxisControllerT {
     return Status::Ok;
   }
 
-  // Back to tick 0: z_prev is the region centre at t = 0, the next solve starts cold.
-  void reset() {
+  // Back to tick 0: z_prev is the region centre at t = 0. By default the next solve starts from
+  // the undisturbed plan's active set, solved here (a cold solve, at start-up rather than in a
+  // tick): the plan the gait alone implies, CoM at rest over that centre and the surface still.
+  // StartFrom::Cold leaves tick 0 a cold solve (what the benchmarks' cold figures measure).
+  void reset(StartFrom from = StartFrom::UndisturbedPlan) {
     z_prev_ = formulation_.configured() ? formulation_.initial_zmp() : T(0);
     have_previous_ = false;
+    primed_ = false;
+    if (from != StartFrom::UndisturbedPlan || !formulation_.configured()) return;
+    AxisMeasurement<T> rest;
+    rest.com = z_prev_;
+    TickTerms<T> terms;
+    if (formulation_.assemble(0, rest, z_prev_, qp_, terms) != Status::Ok || !terms.feasibility.feasible)
+      return;
+    primed_ = solver_.solve(qp_, WarmStart::Cold).status == SolveStatus::Optimal;
   }
 
   // Tick k at t_k = k dt.
@@ -99,7 +113,10 @@ class AxisControllerT {
     }
     AxisTickOutput<T> o;
     o.terms = terms;
-    const WarmStart warm = have_previous_ ? WarmStart::Shifted : WarmStart::Cold;
+    const WarmStart warm = have_previous_ ? WarmStart::Shifted
+                           : primed_      ? WarmStart::Unshifted
+                                          : WarmStart::Cold;
+    primed_ = false;
     if (terms.feasibility.feasible) {
       o.solve = solver_.solve(qp_, warm);
       o.hard_status = o.solve.status;
@@ -148,6 +165,7 @@ class AxisControllerT {
   CondensedQp<T, N> qp_{};
   T z_prev_ = T(0);
   bool have_previous_ = false;
+  bool primed_ = false;  // the solver holds the undisturbed plan's active set for tick 0 (reset)
   bool configured_ = false;
   AxisCounters counters_{};
 
