@@ -970,17 +970,26 @@ class DualActiveSetSolver {
           x_[parent_[k]] = ratio_[k] * x_[k];
       }
     } else {
+      // Chains in ascending index, each node's parent the next one but for the tails' last
+      // entries, which hang from the root (the junction); the root is the last node.
       T carry = T(0), junction = T(0);
-      for (int i = 0; i < nv_; ++i) {
-        T v = x_[i] + carry;
-        if (i == root_) v += junction;
-        v = act_[i] ? v : T(0);
-        x_[i] = v;
-        const T c = ratio_[i] * v;
-        const bool next = parent_[i] == i + 1;
-        carry = next ? c : T(0);
-        junction += next ? T(0) : c;
+      const auto chain = [&](int lo, int hi) {  // lo .. hi - 1; the last one's share stays in carry
+        for (int i = lo; i < hi; ++i) {
+          const T v = act_[i] ? x_[i] + carry : T(0);
+          x_[i] = v;
+          carry = ratio_[i] * v;
+        }
+      };
+      for (int b = 0; b < rows_ && ntail_ > 0; ++b) {
+        chain(b * ntail_, b * ntail_ + ntail_);
+        if (parent_[b * ntail_ + ntail_ - 1] != b * ntail_ + ntail_) {
+          junction += carry;
+          carry = T(0);
+        }
       }
+      chain(sh0_, root_);
+      const T v = x_[root_] + carry + junction;
+      x_[root_] = act_[root_] ? v : T(0);
     }
     const int r = root_;
     const T r0 = fy0_[r] * inv_piv_[r], r1 = fy1_[r] * inv_piv_[r], r2 = x_[r] * inv_piv_[r];
@@ -989,21 +998,54 @@ class DualActiveSetSolver {
     x_[r] = r2;
     T s00 = e0_[r] * r0, s01 = e0_[r] * r1, s11 = e1_[r] * r1;
     T ex0 = e0_[r] * r2, ex1 = e1_[r] * r2;
-    T b0 = r0, b1 = r1, b2 = r2;  // the values of node i + 1
-    for (int i = r - 1; i >= 0; --i) {
-      const bool next = parent_[i] == i + 1;
+    // Segment by segment, in descending index (the order of the sums): the shared values below
+    // the root, then the tails, whose last entries hang from the root. Each node's parent is the
+    // next node, whose values ride in b0..b2. In tail 0 row 1 has no entry and no forward value
+    // (e1_ = fy1_ = 0), in tail 1 row 0: the terms those zeros would add are left out, which
+    // changes no bit of the result.
+    T b0 = r0, b1 = r1, b2 = r2;
+    for (int i = r - 1; i >= sh0_; --i) {
       const T inv = inv_piv_[i], rt = ratio_[i];
-      const T v0 = fy0_[i] * inv + rt * (next ? b0 : r0);
-      const T v1 = fy1_[i] * inv + rt * (next ? b1 : r1);
-      const T v2 = x_[i] * inv + rt * (next ? b2 : r2);
-      y0_[i] = b0 = v0;
-      y1_[i] = b1 = v1;
-      x_[i] = b2 = v2;
-      s00 += e0_[i] * v0;
-      s01 += e0_[i] * v1;
-      s11 += e1_[i] * v1;
-      ex0 += e0_[i] * v2;
-      ex1 += e1_[i] * v2;
+      b0 = fy0_[i] * inv + rt * b0;
+      b1 = fy1_[i] * inv + rt * b1;
+      b2 = x_[i] * inv + rt * b2;
+      y0_[i] = b0;
+      y1_[i] = b1;
+      x_[i] = b2;
+      s00 += e0_[i] * b0;
+      s01 += e0_[i] * b1;
+      s11 += e1_[i] * b1;
+      ex0 += e0_[i] * b2;
+      ex1 += e1_[i] * b2;
+    }
+    b0 = r0;
+    b1 = r1;
+    b2 = r2;
+    for (int i = sh0_ - 1; i >= ntail_; --i) {  // tail 1
+      const T inv = inv_piv_[i], rt = ratio_[i];
+      b0 = rt * b0;
+      b1 = fy1_[i] * inv + rt * b1;
+      b2 = x_[i] * inv + rt * b2;
+      y0_[i] = b0;
+      y1_[i] = b1;
+      x_[i] = b2;
+      s11 += e1_[i] * b1;
+      ex1 += e1_[i] * b2;
+    }
+    b0 = r0;
+    b1 = r1;
+    b2 = r2;
+    for (int i = ntail_ - 1; i >= 0; --i) {  // tail 0
+      const T inv = inv_piv_[i], rt = ratio_[i];
+      b0 = fy0_[i] * inv + rt * b0;
+      b1 = rt * b1;
+      b2 = x_[i] * inv + rt * b2;
+      y0_[i] = b0;
+      y1_[i] = b1;
+      x_[i] = b2;
+      s00 += e0_[i] * b0;
+      s01 += e0_[i] * b1;
+      ex0 += e0_[i] * b2;
     }
     schur_[0][0] = s00 + half_inv_rho_;
     schur_[0][1] = schur_[1][0] = s01;
