@@ -137,6 +137,21 @@ cmpc::qpio::ExpandedPoint point_of(const cmpc::DualActiveSetSolver<T, NMax>& sol
   return cmpc::qpio::expanded_point(*pd, cmpc::qpio::describe(qp));
 }
 
+// Scaled KKT residuals against verify_solve's tolerances (stationarity 1e-9 * scale, primal 1e-10,
+// complementarity 1e-10 * scale, dual sign 1e-10): <= 1 passes.
+inline double kkt_tolerance_ratio(const Kkt& k, double scale) {
+  return std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
+                   std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));
+}
+
+// The independent KKT residual of `solver`'s point on the expanded `qp`, scaled (<= 1 passes).
+template <typename T, int NMax>
+double kkt_ratio(const cmpc::DualActiveSetSolver<T, NMax>& solver, const CondensedQp<T, NMax>& qp) {
+  const cmpc_ref::DenseQp dense = dense_expansion(qp);
+  const cmpc::qpio::ExpandedPoint pt = point_of(solver, qp);
+  return kkt_tolerance_ratio(dense_kkt(dense, pt.z, pt.lambda, pt.mu), gradient_scale(dense, pt.z));
+}
+
 inline double inf_dist(const std::vector<double>& a, const std::vector<double>& b) {
   double d = a.size() == b.size() ? 0.0 : INFINITY;
   for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::fmax(d, std::fabs(a[i] - b[i]));
@@ -231,8 +246,7 @@ Verified verify_solve(const CondensedQp<double, NMax>& qp, cmpc::DualActiveSetSo
   const double obj_scale = std::fmax(std::fabs(v.ref.objective), 1e-6) + 1e10 * gradient_l1(dense, v.ref.x) * v.dist +
                            1e10 * 64 * std::numeric_limits<double>::epsilon() * quadratic_terms(dense, v.ref.x);
   v.obj_rel = std::fmax(std::fabs(f - v.ref.objective), std::fabs(r.objective - v.ref.objective)) / obj_scale;
-  v.kkt_ratio = std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
-                          std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));
+  v.kkt_ratio = kkt_tolerance_ratio(k, scale);
   v.kkt_diff = std::fmax(std::fmax(std::fabs(k.stationarity - r.kkt.stationarity), std::fabs(k.primal - r.kkt.primal)),
                          std::fabs(k.complementarity - r.kkt.complementarity)) / scale;
   // The fallback's conditioning grows with rho (slack weight vs. the difference weight): two correct

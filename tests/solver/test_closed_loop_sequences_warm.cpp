@@ -38,15 +38,6 @@ int iteration_bound(int N) { return 2 * N + 24; }
 using Solver = cmpc::DualActiveSetSolver<double, kCap>;
 using Qp = CondensedQp<double, kCap>;
 
-double kkt_ratio(const Solver& solver, const Qp& qp) {
-  const cmpc_ref::DenseQp dense = dense_expansion(qp);
-  const auto pt = point_of(solver, qp);
-  const Kkt k = dense_kkt(dense, pt.z, pt.lambda, pt.mu);
-  const double scale = gradient_scale(dense, pt.z);
-  return std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
-                   std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));
-}
-
 double env_scale() {
   const char* s = std::getenv("CMPC_SOLVER_SCALE");
   const double v = s ? std::strtod(s, nullptr) : 1.0;

@@ -24,16 +24,6 @@ struct Counters {
   int solves = 0, warm_iterations = 0, cold_iterations = 0;
 };
 
-// The independent KKT residual of `solver`'s point, scaled (verify_solve's tolerances: <= 1).
-double kkt_ratio(const Solver& solver, const Qp& qp) {
-  const cmpc_ref::DenseQp dense = dense_expansion(qp);
-  const auto pt = point_of(solver, qp);
-  const Kkt k = dense_kkt(dense, pt.z, pt.lambda, pt.mu);
-  const double scale = gradient_scale(dense, pt.z);
-  return std::fmax(std::fmax(k.stationarity / (1e-9 * scale), k.primal / 1e-10),
-                   std::fmax(k.complementarity / (1e-10 * scale), k.dual_sign / 1e-10));
-}
-
 // Solves `qp` three ways: cold against the dense reference (verify_solve), then the Shifted chain
 // and an Unshifted re-solve, each with its own KKT check and compared with the cold point.
 void solve_three_ways(const Qp& qp, Solver& chain, bool chain_warm, Solver& scratch, Counters& c,
