@@ -102,29 +102,8 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
       tr.solve_us = o.timing ? static_cast<double>(rep.compute_ns) / 1000.0 : 0.0;
       if (rep.ran[a]) {
         const AxisTickOutput<double>& out = loop->output(a);
-        tr.dcm = out.terms.dcm;
-        tr.feasible = out.feasible();
-        tr.fallback = out.fallback();
-        tr.outcome = out.outcome;
-        tr.closed_form_feasible = out.terms.feasibility.feasible;
-        tr.status = out.solve.status;
-        tr.iterations = out.solve.iterations;
-        tr.feasibility_margin = out.terms.feasibility.margin;
-        tr.b_u = out.terms.b[0];
-        tr.b_l = out.terms.b[1];
-        tr.region_lo = loop->controller(a).last_qp().lb(0);
-        tr.region_hi = loop->controller(a).last_qp().ub(0);
-        tr.kkt = out.solve.kkt.max();
-        tr.bound_violation = out.terms.bound_violation;
-        if (out.fallback()) ++r.fallback_ticks;
-        if (out.solve.status != SolveStatus::Optimal) ++r.unsolved_ticks;
-        if (tr.closed_form_feasible != tr.feasible) ++r.solver_disagreements;
-        ++r.outcome_ticks[static_cast<int>(out.outcome)];
-        if (out.fallback() && !r.failed) {
-          r.failed = true;
-          r.fail_tick = k;
-          r.fail_time = t;
-        }
+        sim::record_controller_output(tr, loop->controller(a), out);
+        (void)sim::tally_tick(out, k, t, r);
       }
       r.ticks.push_back(tr);
       r.ticks_run = k + 1;

@@ -48,21 +48,7 @@ std::unique_ptr<Controller> configured_controller(const SimConfig& c, const Axis
   return ctrl;
 }
 
-// Phase 2 of a tick: the outcome counters. True when the tick fails (the fallback ran).
-inline bool tally_tick(const AxisTickOutput<double>& out, std::int64_t k, double t, AxisRunResult& res) {
-  const bool closed_form = out.terms.feasibility.feasible;
-  if (closed_form != out.feasible()) ++res.solver_disagreements;
-  if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
-  if (out.fallback()) ++res.fallback_ticks;
-  ++res.outcome_ticks[static_cast<int>(out.outcome)];
-  const bool failing = out.fallback();
-  if (failing && !res.failed) {
-    res.failed = true;
-    res.fail_tick = k;
-    res.fail_time = t;
-  }
-  return failing;
-}
+// Phase 2 of a tick, the outcome counters: tally_tick (closed_loop.hpp).
 
 // Phase 3 of a tick: every QP solved goes to the sink (the hard one and, when used, the fallback).
 template <int N, typename Controller>
@@ -89,22 +75,9 @@ TickRecord tick_record(const Controller& ctrl, const AxisMeasurement<double>& m,
   r.zmp = out.zmp;
   r.com = m.com;
   r.com_vel = m.com_vel;
-  r.dcm = out.terms.dcm;
   r.surface_acc = m.surface_acc;
-  r.feasible = out.feasible();
-  r.fallback = out.fallback();
-  r.outcome = out.outcome;
-  r.closed_form_feasible = out.terms.feasibility.feasible;
-  r.status = out.solve.status;
-  r.iterations = out.solve.iterations;
   r.solve_us = solve_us;
-  r.feasibility_margin = out.terms.feasibility.margin;
-  r.b_u = out.terms.b[0];
-  r.b_l = out.terms.b[1];
-  r.region_lo = ctrl.last_qp().lb(0);
-  r.region_hi = ctrl.last_qp().ub(0);
-  r.kkt = out.solve.kkt.max();
-  r.bound_violation = out.terms.bound_violation;
+  record_controller_output(r, ctrl, out);
   return r;
 }
 

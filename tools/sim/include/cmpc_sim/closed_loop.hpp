@@ -86,6 +86,44 @@ struct AxisRunResult {
   std::vector<PlanSnapshot> plans;
 };
 
+// The pieces of a tick's bookkeeping that the simulator's closed loop and tools/sil's lock-step run
+// share: the outcome counters and the controller's side of the tick record.
+
+// Counts the tick's outcome into `res`. True when the tick fails (the fallback ran).
+inline bool tally_tick(const AxisTickOutput<double>& out, std::int64_t k, double t, AxisRunResult& res) {
+  const bool closed_form = out.terms.feasibility.feasible;
+  if (closed_form != out.feasible()) ++res.solver_disagreements;
+  if (out.solve.status != SolveStatus::Optimal) ++res.unsolved_ticks;
+  if (out.fallback()) ++res.fallback_ticks;
+  ++res.outcome_ticks[static_cast<int>(out.outcome)];
+  const bool failing = out.fallback();
+  if (failing && !res.failed) {
+    res.failed = true;
+    res.fail_tick = k;
+    res.fail_time = t;
+  }
+  return failing;
+}
+
+// Fills what the controller decided (everything but t, zmp, the measurement and solve_us).
+template <typename Controller>
+void record_controller_output(TickRecord& r, const Controller& ctrl, const AxisTickOutput<double>& out) {
+  r.dcm = out.terms.dcm;
+  r.feasible = out.feasible();
+  r.fallback = out.fallback();
+  r.outcome = out.outcome;
+  r.closed_form_feasible = out.terms.feasibility.feasible;
+  r.status = out.solve.status;
+  r.iterations = out.solve.iterations;
+  r.feasibility_margin = out.terms.feasibility.margin;
+  r.b_u = out.terms.b[0];
+  r.b_l = out.terms.b[1];
+  r.region_lo = ctrl.last_qp().lb(0);
+  r.region_hi = ctrl.last_qp().ub(0);
+  r.kkt = out.solve.kkt.max();
+  r.bound_violation = out.terms.bound_violation;
+}
+
 // The controller parameters of one axis: contract values from the config, bounds resolved against
 // the scenario (see sim_config.hpp).
 AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const SurfaceMotion& motion);
