@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_fw/compute_stats.hpp"
 #include "cmpc_fw/control_loop.hpp"
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
@@ -106,39 +107,10 @@ class LockstepClock final : public cmpc::hal::MonotonicClock {
   std::uint64_t timeouts_ = 0;
 };
 
-// Periods and their jitter: 10 us bins up to 1 s (a stall under emulation is far past the loop's
-// 20 ms compute histogram), one overflow bin; median and max without storing samples.
-class PeriodStats {
- public:
-  static constexpr std::size_t kBins = 100000;
-  void add(std::int64_t ns) {
-    if (ns < 0) ns = 0;
-    const auto b = static_cast<std::uint64_t>(ns / 10000);
-    ++bins_[b < kBins ? b : kBins];
-    ++count_;
-    if (ns > max_ns_) max_ns_ = ns;
-  }
-  std::int64_t max_ns() const { return max_ns_; }
-  // Upper edge of the bin holding the median (the max when that is the overflow bin or lower).
-  std::int64_t median_ns() const {
-    if (count_ == 0) return 0;
-    const std::uint64_t target = (count_ - 1) / 2 + 1;
-    std::uint64_t seen = 0;
-    for (std::size_t i = 0; i <= kBins; ++i) {
-      seen += bins_[i];
-      if (seen >= target) {
-        const auto edge = static_cast<std::int64_t>(i + 1) * 10000;
-        return i == kBins || edge > max_ns_ ? max_ns_ : edge;
-      }
-    }
-    return max_ns_;
-  }
-
- private:
-  std::uint32_t bins_[kBins + 1] = {};
-  std::uint64_t count_ = 0;
-  std::int64_t max_ns_ = 0;
-};
+// Periods and their jitter: the loop's histogram type with 10 us bins up to 1 s (a stall under
+// emulation is far past the loop's 20 ms compute histogram), one overflow bin; median and max
+// without storing samples.
+using PeriodStats = cmpc::fw::ComputeStatsT<100000, 10000>;
 
 struct RunOptions {
   double duration_s = 0.0;
@@ -202,8 +174,8 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
               static_cast<unsigned long long>(c.setpoints_sent), static_cast<unsigned long long>(c.frames_received),
               static_cast<unsigned long long>(c.frames_rejected), static_cast<double>(cs.quantile_ns(0.5)) / 1e3,
               static_cast<double>(cs.quantile_ns(0.99)) / 1e3, static_cast<double>(cs.max_ns()) / 1e3,
-              static_cast<double>(period_stats->median_ns()) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
-              static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->median_ns()) / 1e3,
+              static_cast<double>(period_stats->quantile_ns(0.5)) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
+              static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->quantile_ns(0.5)) / 1e3,
               static_cast<double>(jitter_stats->max_ns()) / 1e3, lock_note);
   return 0;
 }
