@@ -19,6 +19,7 @@
 #include "cmpc_hal/baremetal_can.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_sim/lip_plant.hpp"
+#include "image_report.hpp"
 
 namespace {
 
@@ -150,6 +151,16 @@ constexpr std::size_t kStorage = sizeof(Node<C1>) > sizeof(Node<C2>) ? sizeof(No
 alignas(16) unsigned char node_storage[kStorage];
 TargetPlant plant;
 
+// A tick's two CSV lines: the setpoint the plant received, the loop's whole tick on the x line.
+// Out of line: inlined into run(), the M4F build keeps one more register there (+8 B of stack).
+[[gnu::noinline]] void put_tick_lines(cmpc::bm::Scenario scenario, double t, const char* controller,
+                                      const cmpc::fw::TickReport& rep) {
+  for (int a = 0; a < 2; ++a)
+    cmpc::bm::put_tick_line(out, scenario, t, a, controller, plant.applied_zmp(a),
+                            rep.ran[a] && rep.outcome[a] == cmpc::TickOutcome::HardSolved,
+                            a == 0 ? static_cast<std::uint32_t>(rep.compute_ns) : 0u);
+}
+
 template <typename Controller>
 int run(cmpc::bm::Scenario scenario, const char* controller) {
   const cmpc::GaitParams<double> gait{};
@@ -178,19 +189,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
     node->loop.run_released();
     const cmpc::fw::TickReport& rep = node->loop.complete();
     plant.consume(k * period);
-    const double t = static_cast<double>(k) * dt;
-    for (int a = 0; a < 2; ++a) {
-      out.put(cmpc::bm::to_string(scenario));
-      out.put(',');
-      out.put_double(t);
-      out.put(a == 0 ? ",x," : ",y,");
-      out.put(controller);
-      out.put(',');
-      out.put_double(plant.applied_zmp(a));
-      out.put(rep.ran[a] && rep.outcome[a] == cmpc::TickOutcome::HardSolved ? ",1," : ",0,");
-      out.put_uint(a == 0 ? static_cast<std::uint32_t>(rep.compute_ns) : 0u);
-      out.put('\n');
-    }
+    put_tick_lines(scenario, static_cast<double>(k) * dt, controller, rep);
     plant.advance(k);
   }
   node->~Node<Controller>();
@@ -200,19 +199,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
 }  // namespace
 
 int main() {
-  cmpc::bm::systick_start();
-  out.put(sizeof(Real) == 8 ? "# precision,double\n" : "# precision,float\n");
-  out.put("# image,firmware-loop\n");
-  const bool calibrated = cmpc::bm::systick_calibrate(out);
-  out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
-  int status = calibrated ? 0 : 4;
-  for (cmpc::bm::Scenario s : {cmpc::bm::Scenario::Sine, cmpc::bm::Scenario::Random}) {
-    if (status == 0) status = run<C1>(s, "c1");
-    if (status == 0) status = run<C2>(s, "c2");
-  }
-  out.put("# exit_status,");
-  out.put_int(status);
-  out.put('\n');
-  out.flush();
-  return status;
+  return cmpc::bm::run_image(out, sizeof(Real) == 8, "# image,firmware-loop\n", [](cmpc::bm::Scenario s, bool c1) {
+    return c1 ? run<C1>(s, "c1") : run<C2>(s, "c2");
+  });
 }

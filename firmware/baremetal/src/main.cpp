@@ -14,6 +14,7 @@
 #include "cmpc_bm/systick.hpp"
 #include "cmpc_bm/target_scenario.hpp"
 #include "cmpc_sim/lip_plant.hpp"
+#include "image_report.hpp"
 
 #ifndef CMPC_BM_REAL
 #define CMPC_BM_REAL double
@@ -91,16 +92,8 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
       const std::uint32_t stop = cmpc::bm::systick_now();
       if (s != cmpc::Status::Ok) return 3;
       const double zmp = static_cast<double>(o.zmp);
-      out.put(cmpc::bm::to_string(scenario));
-      out.put(',');
-      out.put_double(t);
-      out.put(a == 0 ? ",x," : ",y,");
-      out.put(controller);
-      out.put(',');
-      out.put_double(zmp);
-      out.put(o.feasible() ? ",1," : ",0,");
-      out.put_uint(cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount);
-      out.put('\n');
+      cmpc::bm::put_tick_line(out, scenario, t, a, controller, zmp, o.feasible(),
+                              cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount);
       x[a] = cmpc::sim::integrate_tick(x[a], zmp, t, dt, kSubsteps, omega, motion[a]);
     }
   }
@@ -111,18 +104,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
 }  // namespace
 
 int main() {
-  cmpc::bm::systick_start();
-  out.put(sizeof(Real) == 8 ? "# precision,double\n" : "# precision,float\n");
-  const bool calibrated = cmpc::bm::systick_calibrate(out);
-  out.put("scenario,t,axis,controller,zmp,feasible,instructions\n");
-  int status = calibrated ? 0 : 4;
-  for (cmpc::bm::Scenario s : {cmpc::bm::Scenario::Sine, cmpc::bm::Scenario::Random}) {
-    if (status == 0) status = run<C1>(s, "c1");
-    if (status == 0) status = run<C2>(s, "c2");
-  }
-  out.put("# exit_status,");
-  out.put_int(status);
-  out.put('\n');
-  out.flush();
-  return status;
+  return cmpc::bm::run_image(out, sizeof(Real) == 8, nullptr, [](cmpc::bm::Scenario s, bool c1) {
+    return c1 ? run<C1>(s, "c1") : run<C2>(s, "c2");
+  });
 }
