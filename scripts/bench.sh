@@ -97,14 +97,18 @@ def us(name, key):
     b = rows.get(name)
     return "n/a" if b is None or key not in b else f"{b[key] * 1e6:.2f}"
 
+configure_ir = {"baseline": {}, "current": {}}
 def callgrind(variant):
     ticks = {}
     for f in glob.glob(os.path.join(out, "callgrind_" + variant, "cg.*")):
-        text = open(f).read()
+        text = open(f, errors="replace").read()
         m = re.search(r"^desc: Trigger: Client Request: run (\S+) tick (\d+) iterations (\d+)", text, re.M)
+        c = re.search(r"^desc: Trigger: Client Request: run (\S+) configure", text, re.M)
         t = re.search(r"^totals: (\d+)", text, re.M)
         if m and t:
             ticks.setdefault(m.group(1), []).append((int(t.group(1)), int(m.group(2)), int(m.group(3))))
+        elif c and t:
+            configure_ir[variant][c.group(1)] = int(t.group(1))
     return ticks
 
 def tick_times(variant):
@@ -172,6 +176,16 @@ if cg["current"]:
         L.append(f"| {run} | {len(a)} | {med(b)} | {med(a)} | {mean(b)} | {mean(a)} | {mx(b)} | {mx(a)} |")
     L.append("\nvia `valgrind --tool=callgrind --instr-atstart=no` with CALLGRIND_START/STOP_INSTRUMENTATION around each "
              "tick (`bench/callgrind_ticks.cpp`).\n")
+    if configure_ir["current"]:
+        L.append("`configure()` (start-up, not a tick; it ends in `reset()`, which in the current core solves the undisturbed "
+                 "plan cold so that tick 0 warm-starts from its active set), instructions:\n")
+        L.append("| run | before | after |")
+        L.append("|---|---|---|")
+        for run in sorted(configure_ir["current"]):
+            bv = configure_ir["baseline"].get(run)
+            L.append(f"| {run} | {bv:,} | {configure_ir['current'][run]:,} |" if bv is not None else
+                     f"| {run} | n/a | {configure_ir['current'][run]:,} |")
+        L.append("")
 else:
     L.append(cg_line + "\n")
 if cg["current"]:
@@ -182,7 +196,7 @@ if cg["current"]:
         return [x[0] for r, t in cg[v].items() if r.startswith(prefix) for x in t]
     for label, target, prefix, fn in (
             ("C1 sine: median Ir per tick", "<= 75,000", "sine_c1", statistics.median),
-            ("C1 sine and random: worst tick Ir (cold tick 0 included)", "<= 200,000", "", None),
+            ("C1 sine and random: worst tick Ir (tick 0 included)", "<= 200,000", "", None),
             ("C1 random: mean Ir per tick", "<= 110,000", "random_c1", statistics.mean)):
         cells = []
         for v in ("baseline", "current"):
