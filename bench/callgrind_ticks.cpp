@@ -46,7 +46,8 @@ int run(const bench::ReplayRun& r, int repeats) {
   const Status configured = ctrl->configure(bench::paper_params<double>(r), GaitParams<double>{}, r.axis);
   if (repeats == 0) {
     CALLGRIND_STOP_INSTRUMENTATION;
-    CALLGRIND_DUMP_STATS_AT(("run " + r.name + " configure").c_str());
+    const std::string label = "run " + r.name + " configure";  // alive while the request reads it
+    CALLGRIND_DUMP_STATS_AT(label.c_str());
   }
   if (configured != Status::Ok) {
     std::fprintf(stderr, "bench ticks: %s: configure failed\n", r.name.c_str());

@@ -18,10 +18,13 @@
 // sweep for the two rows and the step direction plus a few elementwise passes: O(V) time per
 // iteration, O(V) memory (fourteen vectors of 2 NMax; workspace_bytes()), no dense matrix anywhere.
 // Iterations are bounded by settings().max_iterations. The start (cold or warm from the previous
-// active set, shifted one slice) goes through at most kActiveSetRounds primal-dual active-set rounds
-// (a full refactor first, path updates after when few statuses change), which usually land on the
-// optimum; their result is then made dual feasible for the Goldfarb–Idnani loop, which carries the
-// guarantee.
+// active set, shifted one slice) goes through at most kActiveSetRounds primal-dual active-set rounds,
+// which usually land on the optimum; their result is then made dual feasible for the
+// Goldfarb–Idnani loop, which carries the guarantee. A round's equality solve is kept parametric in
+// the rows' multipliers (x_ = H^{-1} r, y = H^{-1} E' and their sums with E): the first round sweeps
+// the whole tree once, each later one recomputes only the components its status changes touch
+// (update_components) and then one pass gives z, the multipliers and the next decisions
+// (round_pass), and, in the round that changes nothing, the KKT residuals of the result.
 //
 // Linear independence of the working set (hard rows) is decided combinatorially: every A_i > 0, so
 // the rows restricted to the free set have full rank iff each row has a free variable and, for C1,
