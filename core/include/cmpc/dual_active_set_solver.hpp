@@ -295,24 +295,24 @@ class DualActiveSetSolver {
   // footholds' pattern moves with time. Freeing it instead made most ticks fix it again: on the
   // paper's sine run (C1, both axes) that cost 548 start rounds over 260 ticks, against 447.
   void shift_active_set() {
-    std::int8_t old[kMaxVars];
-    for (int i = 0; i < nv_; ++i) old[i] = status_[i];
+    // In place (no copy on the stack): the statuses the last shared slice inherits are read first;
+    // a tail moves up, so it is walked downwards, the shared slices the other way.
+    std::int8_t next = status_[sh0_ + nsh_ - 1];
+    if (ntail_ > 0) {
+      next = status_[ntail_ - 1];
+      for (int b = 1; b < rows_; ++b)
+        if (status_[b * ntail_ + ntail_ - 1] != next) next = kFree;
+    }
     // A tail is stored from its last slice down (merged index b ntail + N - 1 - s), so slice s
     // taking slice s + 1's status moves each tail's statuses one place up; shared slices (stored
     // in slice order) move one place down.
     for (int b = 0; b < rows_; ++b) {
       const int t0 = b * ntail_;
-      for (int k = ntail_ - 1; k > 0; --k) status_[t0 + k] = old[t0 + k - 1];
+      for (int k = ntail_ - 1; k > 0; --k) status_[t0 + k] = status_[t0 + k - 1];
     }
-    for (int j = 0; j + 1 < nsh_; ++j) status_[sh0_ + j] = old[sh0_ + j + 1];
+    for (int j = 0; j + 1 < nsh_; ++j) status_[sh0_ + j] = status_[sh0_ + j + 1];
     // The last shared slice inherits slice nsh's status, from every tail only where they agree
     // (C2 and n = N: it is the last slice, and keeps its own).
-    std::int8_t next = old[sh0_ + nsh_ - 1];
-    if (ntail_ > 0) {
-      next = old[ntail_ - 1];
-      for (int b = 1; b < rows_; ++b)
-        if (old[b * ntail_ + ntail_ - 1] != next) next = kFree;
-    }
     status_[sh0_ + nsh_ - 1] = next;
   }
 
@@ -440,7 +440,7 @@ class DualActiveSetSolver {
   struct Span {
     Index16 lo, hi;
   };
-  static constexpr int kMaxSpans = 64;
+  static constexpr int kMaxSpans = 24;  // on the stack: 4 B each
   // The lowest node of the chain that hangs from t through next-index parents, all free.
   int chain_bottom(int t) const {
     int k = t;
