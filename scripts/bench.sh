@@ -50,6 +50,13 @@ sizes=$(grep '^sizeof:' "$out/benchmark.err" || true)
 "$qp_tool" bench "$qpfile" --repeats 7 > "$out/cmpc_qp_bench_double.txt"
 "$qp_tool" bench "$qpfile" --repeats 7 --float > "$out/cmpc_qp_bench_float.txt"
 "$qp_tool" solve "$qpfile" > "$out/cmpc_qp_solve.txt"
+# C2's QPs of the same run (the baseline of the paper), per solve likewise.
+qpfile_c2=$out/sine_c2_n100.qp
+if [ -x "$sim" ]; then
+  "$sim" run --config config/paper.toml --set controller.kind=c2 --set scenario.kind=sine --no-timing \
+    --out "$out/sim_c2" --force --dump-qp "$qpfile_c2" > "$out/sim_c2.log"
+  "$qp_tool" bench "$qpfile_c2" --repeats 7 > "$out/cmpc_qp_bench_c2_double.txt"
+fi
 
 # ---- 5. the flight tick over recorded runs, baseline and current ---------------------------------
 runs_dir=$out/runs
@@ -138,7 +145,11 @@ L.append(f"QP sequence: `{source_cmd}` -> {instances} QPs (C1, N = 100, n = 1, t
 L.append("## Per solve, `cmpc-qp bench` (each QP's time is the minimum of 7 repeats)\n")
 L.append("| | warm median | warm p99 | warm max | cold median | cold max | iterations median / max (warm) |")
 L.append("|---|---|---|---|---|---|---|")
-for name, b in (("double", d), ("float", fl)):
+rows_qp = [("C1 double", d), ("C1 float", fl)]
+c2_path = os.path.join(out, "cmpc_qp_bench_c2_double.txt")
+if os.path.exists(c2_path):
+    rows_qp.append(("C2 double (sine_c2_n100.qp)", bench_line(c2_path)))
+for name, b in rows_qp:
     L.append(f"| {name} | {b['warm_median_us']} us | {b['warm_p99_us']} us | {b['warm_max_us']} us | "
              f"{b['cold_median_us']} us | {b['cold_max_us']} us | {b['iters_median']} / {b['iters_max']} |")
 L.append(f"\n`cmpc-qp solve` on the file: `{solve_summary}`\n")
