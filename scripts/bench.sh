@@ -65,7 +65,7 @@ run_files=()
 for scenario in sine random; do
   for ctrl in c1 c2; do
     "$sim" run --config config/paper.toml --set controller.kind=$ctrl --set scenario.kind=$scenario --no-timing \
-      --out "$runs_dir/$scenario-$ctrl" > /dev/null
+      --out "$runs_dir/$scenario-$ctrl" --force > /dev/null
     run_files+=("$runs_dir/$scenario-$ctrl/${scenario}_${ctrl}_x.csv" "$runs_dir/$scenario-$ctrl/${scenario}_${ctrl}_y.csv")
   done
 done

@@ -80,7 +80,8 @@ class AxisControllerT {
 
   // Back to tick 0: z_prev is the region centre at t = 0. By default the next solve starts from
   // the undisturbed plan's active set, solved here (a cold solve, at start-up rather than in a
-  // tick): the plan the gait alone implies, CoM at rest over that centre and the surface still.
+  // tick): the plan the gait alone implies, CoM at rest over that centre and the surface still
+  // (its soft fallback where the closed form rules the hard plan out, as tick 0 would solve it).
   // StartFrom::Cold leaves tick 0 a cold solve (what the benchmarks' cold figures measure).
   void reset(StartFrom from = StartFrom::UndisturbedPlan) {
     z_prev_ = formulation_.configured() ? formulation_.initial_zmp() : T(0);
@@ -90,8 +91,8 @@ class AxisControllerT {
     AxisMeasurement<T> rest;
     rest.com = z_prev_;
     TickTerms<T> terms;
-    if (formulation_.assemble(0, rest, z_prev_, qp_, terms) != Status::Ok || !terms.feasibility.feasible)
-      return;
+    if (formulation_.assemble(0, rest, z_prev_, qp_, terms) != Status::Ok) return;
+    if (!terms.feasibility.feasible) formulation_.make_fallback(qp_);  // as tick 0 would
     primed_ = solver_.solve(qp_, WarmStart::Cold).status == SolveStatus::Optimal;
   }
 
