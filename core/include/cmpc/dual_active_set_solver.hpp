@@ -407,32 +407,16 @@ class DualActiveSetSolver {
     }
     cache_valid_ = false;
     if (grounded_) return true;  // solve_working_set handles the null shift
-    // r = -g - H_FW z_W on free variables and e = rhs - E_W z_W, as in solve_working_set.
-    T e0 = rhs_[0], e1 = rhs_[1];
-    for (int i = root_; i >= 0; --i) {
-      const std::int8_t st = status_[i];
-      if (st != kFree) {
-        const T zi = st == kLower ? lb(i) : ub(i);
-        z_[i] = zi;
-        e0 -= e0_[i] * zi;
-        e1 -= e1_[i] * zi;
-      }
-      x_[i] = T(0);
-      if (i == root_) continue;
-      const int par = parent_[i];
-      const bool par_free = status_[par] == kFree;
-      if (st == kFree && !par_free) x_[i] += edge_w_[i] * z_[par];
-      if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
-    }
-    if (status_[sh0_] == kFree) x_[sh0_] -= g0_;
+    T e[2];
+    working_set_rhs(e);
     back_substitute(-1, T(0));
     for (int i = 0; i < nv_; ++i)
       if (status_[i] != kFree) x_[i] = z_[i];
     tot_[0] = schur_[0][0] - half_inv_rho_;
     tot_[1] = schur_[0][1];
     tot_[2] = schur_[1][1] - half_inv_rho_;
-    tot_[3] = ex_[0] + (rhs_[0] - e0);  // E x_ with the bounds: E_F x_F + E_W z_W
-    tot_[4] = ex_[1] + (rhs_[1] - e1);
+    tot_[3] = ex_[0] + (rhs_[0] - e[0]);  // E x_ with the bounds: E_F x_F + E_W z_W
+    tot_[4] = ex_[1] + (rhs_[1] - e[1]);
     cache_valid_ = true;
     return true;
   }
@@ -1103,12 +1087,11 @@ class DualActiveSetSolver {
     }
   }
 
-  // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
-  bool solve_working_set(bool refactor) {
-    cache_valid_ = false;
-    // r = -g - H_FW z_W on free variables; e = rhs - E_W z_W.
-    // One pass, parents first (every parent has a larger index): node i's own entry, then its
-    // edge to the parent, whose entry is already set.
+  // The working set's right-hand sides: x_ <- r = -g - H_FW z_W on the free variables (0 on the
+  // fixed, whose z_ becomes their bound) and e = rhs - E_W z_W. One pass, parents first (every
+  // parent has a larger index): node i's own entry, then its edge to the parent, whose entry is
+  // already set.
+  void working_set_rhs(T e[2]) {
     T e0 = rhs_[0], e1 = rhs_[1];
     for (int i = root_; i >= 0; --i) {
       const std::int8_t st = status_[i];
@@ -1126,7 +1109,15 @@ class DualActiveSetSolver {
       if (par_free && st != kFree) x_[par] += edge_w_[i] * z_[i];
     }
     if (status_[sh0_] == kFree) x_[sh0_] -= g0_;
-    T e[2] = {e0, e1};
+    e[0] = e0;
+    e[1] = e1;
+  }
+
+  // Equality-constrained optimum of the current working set: z (free), lambda, and mu (fixed).
+  bool solve_working_set(bool refactor) {
+    cache_valid_ = false;
+    T e[2];
+    working_set_rhs(e);
     if (refactor && !full_factor()) return false;
     back_substitute(-1, T(0));
     T null_shift = T(0);
