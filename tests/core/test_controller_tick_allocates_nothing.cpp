@@ -1,5 +1,6 @@
 // The whole controller tick (assembly, feasibility, solve, and the soft fallback when the hard QP
-// is infeasible) performs no heap allocation: AxisControllerT at the paper's N = 100, watched by
+// is infeasible), and reset()'s solve of the start-up plan, perform no heap allocation:
+// AxisControllerT at the paper's N = 100, watched by
 // Eigen's run-time switch and the process-wide malloc count of allocation_counter.cpp (whose
 // positive controls are in test_tick_allocates_nothing.cpp).
 #include "eigen_heap_guard.hpp"  // first: it configures Eigen
@@ -19,23 +20,27 @@ void check_ticks_allocate_nothing() {
   static Controller controller;  // static: solver workspace of a few kB
   CHECK(controller.configure(cmpc_test::paper_params_x<T>(), cmpc::GaitParams<T>{}, cmpc::Axis::X) ==
         cmpc::Status::Ok);
-  cmpc::AxisTickOutput<T> out[3];
-  cmpc::Status status[3];
+  cmpc::AxisTickOutput<T> out[4];
+  cmpc::Status status[4];
   cmpc::AxisMeasurement<T> m;
   unsigned long allocations = 0;
   {
     cmpc_test::HeapGuard guard;
-    status[0] = controller.tick(0, m, out[0]);  // cold start
+    controller.reset();                         // solves the start-up plan
+    status[0] = controller.tick(0, m, out[0]);  // warm from it
+    controller.reset(cmpc::StartFrom::Cold);
+    status[1] = controller.tick(0, m, out[1]);  // cold start
     m.surface_acc = T(0.02);
-    status[1] = controller.tick(1, m, out[1]);  // warm start
+    status[2] = controller.tick(1, m, out[2]);  // warm start
     m.com = T(3);                               // far outside every box: fallback
-    status[2] = controller.tick(2, m, out[2]);
+    status[3] = controller.tick(2, m, out[3]);
     allocations = guard.stop();
   }
   for (cmpc::Status s : status) CHECK(s == cmpc::Status::Ok);
   CHECK(out[0].feasible());
   CHECK(out[1].feasible());
-  CHECK(out[2].fallback());
+  CHECK(out[2].feasible());
+  CHECK(out[3].fallback());
   CHECK(cmpc_test::allocation_counter_installed());
   LONGS_EQUAL(0, allocations);
   LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
