@@ -431,18 +431,48 @@ class DualActiveSetSolver {
     while (k > 0 && parent_[k - 1] == k && act_[k - 1]) --k;
     return k;
   }
-  // Appends the component whose top (the free node nearest the root) is t; false when full.
-  bool add_component(int t, Span* sp, int& n) const {
-    if (n >= kMaxSpans) return false;
-    sp[n++] = Span{static_cast<Index16>(chain_bottom(t)), static_cast<Index16>(t)};
+  // Inserts [lo, hi] into the sorted list of disjoint spans, merged with every span it overlaps
+  // or touches, so the list holds as many spans as there are separate stretches; false when full.
+  // `nodes` keeps the nodes the list covers.
+  static bool add_span(Span* sp, int& n, int& nodes, int lo, int hi) {
+    int a = 0;
+    while (a < n && sp[a].hi + 1 < lo) ++a;  // spans wholly below
+    int b = a;
+    while (b < n && sp[b].lo <= hi + 1) {     // spans it overlaps or touches
+      if (sp[b].lo < lo) lo = sp[b].lo;
+      if (sp[b].hi > hi) hi = sp[b].hi;
+      nodes -= sp[b].hi - sp[b].lo + 1;
+      ++b;
+    }
+    nodes += hi - lo + 1;
+    if (a == b) {
+      if (n >= kMaxSpans) return false;
+      for (int c = n; c > a; --c) sp[c] = sp[c - 1];
+      ++n;
+    } else if (b > a + 1) {
+      for (int c = b; c < n; ++c) sp[a + 1 + c - b] = sp[c];
+      n -= b - a - 1;
+    }
+    sp[a] = Span{static_cast<Index16>(lo), static_cast<Index16>(hi)};
+    return true;
+  }
+  // Adds the component whose top (the free node nearest the root) is t; false when full.
+  bool add_component(int t, Span* sp, int& n, int& nodes) const {
+    if (!add_span(sp, n, nodes, chain_bottom(t), t)) return false;
     if (t != root_ || ntail_ == 0) return true;
     for (int b = 0; b < rows_; ++b) {  // the tails' last entries that hang from the root
       const int end = b * ntail_ + ntail_ - 1;
       if (end == root_ - 1 || !act_[end]) continue;
-      if (n >= kMaxSpans) return false;
-      sp[n++] = Span{static_cast<Index16>(chain_bottom(end)), static_cast<Index16>(end)};
+      if (!add_span(sp, n, nodes, chain_bottom(end), end)) return false;
     }
     return true;
+  }
+  // Free k inside a span: its component is in the list already (every span is made of whole
+  // components and of changed nodes, whose free neighbours' components were added with them).
+  static bool covered(const Span* sp, int n, int k) {
+    for (int a = 0; a < n; ++a)
+      if (sp[a].lo <= k && k <= sp[a].hi) return true;
+    return false;
   }
   int top_of(int k) const {
     while (parent_[k] >= 0 && act_[parent_[k]]) k = parent_[k];
@@ -452,40 +482,26 @@ class DualActiveSetSolver {
   // false (nothing changed) when they cover so much of the tree that the full sweeps are cheaper.
   bool update_components(int count) {
     Span sp[kMaxSpans];
-    int n = 0;
-    for (int c = 0; c < count; ++c) {
+    int n = 0, nodes = 0;
+    for (int c = 0; c < count && 2 * nodes <= nv_; ++c) {
       const int p = changed_[c];
-      if (n >= kMaxSpans) return false;
-      sp[n++] = Span{static_cast<Index16>(p), static_cast<Index16>(p)};
       if (act_[p]) {
-        if (!add_component(top_of(p), sp, n)) return false;
+        if (!covered(sp, n, p) && !add_component(top_of(p), sp, n, nodes)) return false;
         continue;
       }
+      if (!add_span(sp, n, nodes, p, p)) return false;
       const int par = parent_[p];
-      if (par >= 0 && act_[par] && !add_component(top_of(par), sp, n)) return false;
+      if (par >= 0 && act_[par] && !covered(sp, n, par) && !add_component(top_of(par), sp, n, nodes))
+        return false;
       bool ok = true;
       for_each_child(p, [&](int ch) {
-        if (ok && act_[ch]) ok = add_component(ch, sp, n);
+        if (ok && act_[ch] && !covered(sp, n, ch)) ok = add_component(ch, sp, n, nodes);
       });
       if (!ok) return false;
     }
-    // Sorted and merged: children before parents in the forward sweep, and each node once.
-    for (int a = 1; a < n; ++a)
-      for (int b = a; b > 0 && sp[b - 1].lo > sp[b].lo; --b) {
-        const Span t = sp[b];
-        sp[b] = sp[b - 1];
-        sp[b - 1] = t;
-      }
-    int m = 0, nodes = 0;
-    for (int a = 0; a < n; ++a) {
-      if (m > 0 && sp[a].lo <= sp[m - 1].hi + 1) {
-        if (sp[a].hi > sp[m - 1].hi) sp[m - 1].hi = sp[a].hi;
-      } else {
-        sp[m++] = sp[a];
-      }
-    }
-    for (int a = 0; a < m; ++a) nodes += sp[a].hi - sp[a].lo + 1;
     if (2 * nodes > nv_) return false;
+    // Sorted and merged (add_span): children before parents in the forward sweep, each node once.
+    const int m = n;
     // The old terms of the sums leave, the new ones join (the sums of S are of non-negative terms).
     T d[5] = {T(0), T(0), T(0), T(0), T(0)};
     for (int a = 0; a < m; ++a)
