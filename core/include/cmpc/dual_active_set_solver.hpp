@@ -110,6 +110,7 @@ class DualActiveSetSolver {
     changes_ = 0;
     cache_valid_ = false;
     start_kkt_valid_ = false;
+    stale_ = kAllChains;
     max_iterations_ = settings_.max_iterations > 0
                           ? settings_.max_iterations
                           : default_iteration_cap(qp.kind, qp.horizon, coupled_of(qp));
@@ -134,7 +135,8 @@ class DualActiveSetSolver {
       // bit, so it is kept. (A start phase cut short by the cap may leave status changes the
       // factor has not seen yet.)
       T threshold = polish_threshold();
-      if (res.kkt.max() > threshold && !(exact_ && changes_ == 0) &&
+      const bool loose = clean && start_kkt_valid_ && start_loose_;
+      if ((res.kkt.max() > threshold || loose) && !(exact_ && changes_ == 0) &&
           (changes_ == 0 || sync_factor(false)) && solve_working_set(false)) {
         compute_kkt(res, true);
         threshold = polish_threshold();
@@ -359,6 +361,7 @@ class DualActiveSetSolver {
     if (write_z && st != kFree) z_[i] = st == kLower ? lb(i) : ub(i);  // as the cache expects
     if (changes_ < kChangeLog) changed_[changes_] = static_cast<Index16>(i);
     ++changes_;
+    changed_chains_ |= chains_of(i, i);
   }
   bool sync_factor(bool full) {
     const int count = changes_;
@@ -396,16 +399,19 @@ class DualActiveSetSolver {
   bool update_cached_solve(bool first) {
     const bool grounding_changes =
         (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
-    if (!first && cache_valid_ && !grounding_changes && changes_ <= kChangeLog) {
+    const unsigned chains = changed_chains_;
+    changed_chains_ = 0;
+    if (!first && cache_valid_ && !grounding_changes) {
       const int count = changes_;
       changes_ = 0;
-      if (update_components(count)) return true;
+      if (count <= kChangeLog ? update_components(count) : update_chains(chains)) return true;
       changes_ = count;  // too wide to be worth it: the full path below
       if (!sync_factor(false)) return false;
     } else if (!sync_factor(first)) {
       return false;
     }
     cache_valid_ = false;
+    stale_ = kAllChains;
     if (grounded_) return true;  // solve_working_set handles the null shift
     T e[2];
     working_set_rhs(e);
@@ -424,7 +430,7 @@ class DualActiveSetSolver {
   struct Span {
     Index16 lo, hi;
   };
-  static constexpr int kMaxSpans = 24;  // on the stack: 4 B each
+  static constexpr int kMaxSpans = 12;  // on the stack: 4 B each
   // The lowest node of the chain that hangs from t through next-index parents, all free.
   int chain_bottom(int t) const {
     int k = t;
@@ -467,6 +473,16 @@ class DualActiveSetSolver {
     }
     return true;
   }
+  // The chains (bit 0, 1: the tails; 2: the shared values) that nodes lo..hi lie on; the root's
+  // status reaches every chain.
+  unsigned chains_of(int lo, int hi) const {
+    if (hi >= root_) return kAllChains;
+    unsigned bits = 0;
+    if (lo < ntail_) bits |= 1u;
+    if (lo < sh0_ && hi >= ntail_) bits |= 2u;
+    if (hi >= sh0_) bits |= 4u;
+    return bits;
+  }
   // Free k inside a span: its component is in the list already (every span is made of whole
   // components and of changed nodes, whose free neighbours' components were added with them).
   static bool covered(const Span* sp, int n, int k) {
@@ -500,8 +516,30 @@ class DualActiveSetSolver {
       if (!ok) return false;
     }
     if (2 * nodes > nv_) return false;
-    // Sorted and merged (add_span): children before parents in the forward sweep, each node once.
-    const int m = n;
+    return update_spans(sp, n);
+  }
+  // More changes than the log holds: with the root fixed the chains are apart, and a chain
+  // without a change keeps its values; the chains with changes are recomputed whole.
+  bool update_chains(unsigned chains) {
+    if (status_[root_] == kFree) return false;
+    Span sp[3];
+    int n = 0, nodes = 0;
+    for (int c = ntail_ > 0 ? 0 : 2; c < 3; ++c) {
+      if (!(chains & (1u << c)) || (c < 2 && c >= rows_)) continue;
+      const int lo = c < 2 ? c * ntail_ : sh0_, hi = c < 2 ? (c + 1) * ntail_ - 1 : root_;
+      sp[n++] = Span{static_cast<Index16>(lo), static_cast<Index16>(hi)};
+      nodes += hi - lo + 1;
+    }
+    if (2 * nodes > nv_) return false;
+    // Beyond the log round_pass could not give every newly fixed variable its bound.
+    for (int a = 0; a < n; ++a)
+      for (int i = sp[a].lo; i <= sp[a].hi; ++i)
+        if (status_[i] != kFree) z_[i] = status_[i] == kLower ? lb(i) : ub(i);
+    return update_spans(sp, n);
+  }
+  // The factor and the cached solves on the spans (sorted, disjoint, each made of whole
+  // components: children before parents in the forward sweep, each node once).
+  bool update_spans(const Span* sp, int m) {
     // The old terms of the sums leave, the new ones join (the sums of S are of non-negative terms).
     T d[5] = {T(0), T(0), T(0), T(0), T(0)};
     for (int a = 0; a < m; ++a)
@@ -515,10 +553,32 @@ class DualActiveSetSolver {
     // Forward: pivots, the factor towards the parent, L^{-1} E' and L^{-1} r (into x_).
     for (int a = 0; a < m; ++a)
       for (int i = sp[a].lo; i <= sp[a].hi; ++i) {
+        const int par = parent_[i];
+        if (par == i + 1 && i > 0 && parent_[i - 1] == i && i != sh0_) {
+          // Inside a chain: the one child is i - 1 (recompute_node and the general case below,
+          // term for term).
+          if (!act_[i]) {
+            inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = T(0);
+            continue;
+          }
+          const int ch = i - 1;
+          const T rc = ratio_[ch];
+          const T piv = hd_[i] - edge_w_[ch] * rc;
+          if (!(piv > T(0))) return false;
+          const T inv = T(1) / piv;
+          inv_piv_[i] = inv;
+          ratio_[i] = act_[par] ? edge_w_[i] * inv : T(0);
+          fy0_[i] = e0_[i] + rc * fy0_[ch];
+          fy1_[i] = e1_[i] + rc * fy1_[ch];
+          T r = T(0);
+          if (status_[par] != kFree) r += edge_w_[i] * z_[par];
+          if (status_[ch] != kFree) r += edge_w_[ch] * z_[ch];
+          x_[i] = r + rc * x_[ch];
+          continue;
+        }
         if (!recompute_node(i)) return false;  // a nonpositive pivot: only a full sweep decides
         if (!act_[i]) continue;  // its x_ gets the bound in the backward sweep
         T r = i == sh0_ ? -g0_ : T(0), f = T(0);
-        const int par = parent_[i];
         if (par >= 0 && status_[par] != kFree) r += edge_w_[i] * z_[par];
         for_each_child(i, [&](int ch) {
           if (status_[ch] != kFree) r += edge_w_[ch] * z_[ch];
@@ -544,6 +604,7 @@ class DualActiveSetSolver {
         d[4] += e1_[i] * v2;
       }
     for (int q = 0; q < 5; ++q) tot_[q] += d[q];
+    for (int a = 0; a < m; ++a) stale_ |= chains_of(sp[a].lo, sp[a].hi);
     return true;
   }
 
@@ -629,39 +690,75 @@ class DualActiveSetSolver {
     start_kkt_valid_ = false;
     const T l0 = lambda_[0], l1 = lambda_[1];
     const int nv = nv_;
+    // A tail whose values the last update left alone, hanging from a fixed root, with its row's
+    // multiplier unchanged to the bit, has this pass's z and multipliers already: a soft fallback
+    // with one branch's box saturated keeps that whole tail fixed, round after round.
+    bool skip[2] = {false, false};
+    const bool root_fixed = status_[root_] != kFree;
+    for (int b = 0; b < rows_ && ntail_ > 0; ++b)
+      skip[b] = root_fixed && !(stale_ & (1u << b)) && lambda_[b] == pass_l_[b];
+    pass_l_[0] = l0;
+    pass_l_[1] = l1;
+    stale_ = 0;
+    const auto chain_lo = [&](int c) { return c < 2 ? c * ntail_ : sh0_; };
+    const auto chain_hi = [&](int c) { return c < 2 ? (c + 1) * ntail_ : nv; };
+    const int first_chain = ntail_ > 0 ? 0 : 2;
+    const auto live = [&](int c) { return c == 2 || (c < rows_ && !skip[c]); };
     T check = T(0);  // NaN or infinity anywhere makes the sum non-finite
-    for (int i = 0; i < nv; ++i) {
-      const T zi = x_[i] - y0_[i] * l0 - y1_[i] * l1;  // the bound where fixed
-      z_[i] = zi;
-      check += zi;
-    }
+    for (int c = first_chain; c < 3; ++c)
+      if (live(c))
+        for (int i = chain_lo(c); i < chain_hi(c); ++i) {
+          const T zi = x_[i] - y0_[i] * l0 - y1_[i] * l1;  // the bound where fixed
+          z_[i] = zi;
+          check += zi;
+        }
     // The decisions read this round's z_: a newly fixed variable gets its bound after the loop.
     changed = false;
     const int logged = changes_;
     T worst_viol = T(0);
-    for (int i = 0; i < nv; ++i) {
+    for (int c = first_chain; c < 3; ++c) {
+      if (!live(c)) {
+        if (c < rows_ && chain_viol_[c] > worst_viol) worst_viol = chain_viol_[c];
+        continue;
+      }
+      const T viol_before = worst_viol;
+      if (c < 2) worst_viol = T(0);
+      const int lo = chain_lo(c), hi = chain_hi(c);
+    for (int i = lo; i < hi; ++i) {
       const std::int8_t st = status_[i];
       if (st == kFree) {
         mu_[i] = T(0);
-        const T zi = z_[i], lo = lb(i) - zi, hi = zi - ub(i);
-        if (lo > worst_viol) worst_viol = lo;
-        if (hi > worst_viol) worst_viol = hi;
-        if (lo > tol) {
+        const T zi = z_[i], below = lb(i) - zi, above = zi - ub(i);
+        if (below > worst_viol) worst_viol = below;
+        if (above > worst_viol) worst_viol = above;
+        if (below > tol) {
           log_status(i, kLower, false);
           changed = true;
-        } else if (hi > tol) {
+        } else if (above > tol) {
           log_status(i, kUpper, false);
           changed = true;
         }
         continue;
       }
-      const T m = T(st) * gradient(i, l0, l1);  // status_: +1 lower, -1 upper
+      // Inside a chain node i's parent is i + 1 and its child i - 1 (as gradient() has it, term
+      // for term); a chain's ends (a tail's hangs from the root, the shared chain starts at q0's
+      // node and ends at the root) take the general form.
+      const T gr = i > lo && i + 1 < hi
+                       ? hd_[i] * z_[i] + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[i + 1] -
+                             edge_w_[i - 1] * z_[i - 1]
+                       : gradient(i, l0, l1);
+      const T m = T(st) * gr;  // status_: +1 lower, -1 upper
       mu_[i] = m;
       check += m;
       if (m < T(0)) {
         log_status(i, kFree, false);
         mu_[i] = T(0);
         changed = true;
+      }
+    }
+      if (c < 2) {
+        chain_viol_[c] = worst_viol;
+        if (viol_before > worst_viol) worst_viol = viol_before;
       }
     }
     if (!is_finite(check)) return false;
@@ -677,11 +774,13 @@ class DualActiveSetSolver {
     // and complementarity terms are 0 by construction, and no multiplier has the wrong sign.
     KktResiduals<T> k;
     k.primal = worst_viol;
-    T row[2] = {T(0), T(0)}, obj = T(0);
+    T row[2] = {T(0), T(0)}, row_scale[2] = {T(0), T(0)}, obj = T(0);
     for (int i = 0; i < nv; ++i) {
       const T zi = z_[i];
       row[0] += e0_[i] * zi;
       row[1] += e1_[i] * zi;
+      row_scale[0] += std::fabs(e0_[i] * zi);
+      row_scale[1] += std::fabs(e1_[i] * zi);
       const int par = parent_[i];
       if (par >= 0) {
         const T d = z_[par] - zi;
@@ -689,9 +788,15 @@ class DualActiveSetSolver {
       }
       if (status_[i] == kFree) k.stationarity = max_abs(k.stationarity, gradient(i, l0, l1));
     }
+    // The local updates' sums (tot_) round more than a sweep's: where a row's residual shows it
+    // beyond a few ulps of the row's own terms, solve() re-solves the working set.
+    start_loose_ = false;
     for (int r = 0; r < rows_; ++r) {
       const T sl = soft_ ? -lambda_[r] * half_inv_rho_ : T(0);
-      k.primal = max_abs(k.primal, row[r] + sl - rhs_[r]);
+      const T res = row[r] + sl - rhs_[r];
+      k.primal = max_abs(k.primal, res);
+      const T scale = row_scale[r] + std::fabs(sl) + std::fabs(rhs_[r]);
+      if (std::fabs(res) > T(64) * std::numeric_limits<T>::epsilon() * scale) start_loose_ = true;
     }
     const T zs = z_[sh0_];
     obj += T(0.5) * T(branches_) * qp_->h0 * zs * zs + g0_ * zs;
@@ -1274,6 +1379,12 @@ class DualActiveSetSolver {
   T tot_[5] = {T(0), T(0), T(0), T(0), T(0)};  // S = E Y (00, 01, 11) and E x_ of the cache
   bool cache_valid_ = false;       // x_, y0_, y1_, tot_ are the working set's (update_cached_solve)
   bool start_kkt_valid_ = false;   // start_kkt_ measures the start's final point
+  bool start_loose_ = false;       // ... and its row residuals are beyond rounding (round_pass)
+  static constexpr unsigned kAllChains = 7u;
+  unsigned changed_chains_ = 0;    // chains_of the status changes since the cache was updated
+  unsigned stale_ = kAllChains;    // chains whose cached values changed since the last round_pass
+  T pass_l_[2] = {T(0), T(0)};     // lambda of the last round_pass
+  T chain_viol_[2] = {T(0), T(0)}; // each tail's worst bound violation in its last round_pass
   KktResiduals<T> start_kkt_{};
   T start_objective_ = T(0);
   T schur_[2][2] = {{T(0), T(0)}, {T(0), T(0)}};
