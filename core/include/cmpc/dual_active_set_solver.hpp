@@ -135,8 +135,7 @@ class DualActiveSetSolver {
       // bit, so it is kept. (A start phase cut short by the cap may leave status changes the
       // factor has not seen yet.)
       T threshold = polish_threshold();
-      const bool loose = clean && start_kkt_valid_ && start_loose_;
-      if ((res.kkt.max() > threshold || loose) && !(exact_ && changes_ == 0) &&
+      if (res.kkt.max() > threshold && !(exact_ && changes_ == 0) &&
           (changes_ == 0 || sync_factor(false)) && solve_working_set(false)) {
         compute_kkt(res, true);
         threshold = polish_threshold();
@@ -401,21 +400,28 @@ class DualActiveSetSolver {
         (semidefinite_ && free_[0] + free_[1] + free_[2] == nv_) != grounded_;
     const unsigned chains = changed_chains_;
     changed_chains_ = 0;
-    if (!first && cache_valid_ && !grounding_changes) {
+    bool refactor = first || grounding_changes || !cache_valid_;
+    if (!refactor) {
       const int count = changes_;
       changes_ = 0;
       if (count <= kChangeLog ? update_components(count) : update_chains(chains)) return true;
       changes_ = count;  // too wide to be worth it: the full path below
-      if (!sync_factor(false)) return false;
-    } else if (!sync_factor(first)) {
-      return false;
+      refactor = count > kPathRefreshes;  // as sync_factor would decide
     }
     cache_valid_ = false;
     stale_ = kAllChains;
-    if (grounded_) return true;  // solve_working_set handles the null shift
     T e[2];
-    working_set_rhs(e);
-    back_substitute(-1, T(0));
+    if (refactor) {  // the factor, the right-hand sides and L^{-1} r in one sweep
+      changes_ = 0;
+      if (!factor_forward(e)) return false;
+      if (grounded_) return true;  // solve_working_set handles the null shift
+      back_substitute(-1, T(0), true);
+    } else {
+      if (!sync_factor(false)) return false;
+      if (grounded_) return true;
+      working_set_rhs(e);
+      back_substitute(-1, T(0));
+    }
     for (int i = 0; i < nv_; ++i)
       if (status_[i] != kFree) x_[i] = z_[i];
     tot_[0] = schur_[0][0] - half_inv_rho_;
@@ -423,14 +429,30 @@ class DualActiveSetSolver {
     tot_[2] = schur_[1][1] - half_inv_rho_;
     tot_[3] = ex_[0] + (rhs_[0] - e[0]);  // E x_ with the bounds: E_F x_F + E_W z_W
     tot_[4] = ex_[1] + (rhs_[1] - e[1]);
+    sums_updated_ = false;
     cache_valid_ = true;
     return true;
+  }
+
+  // The cache's sums from its values, as a sweep sums them (x_ holds the bounds on fixed variables,
+  // where y0_, y1_ are 0).
+  void resum_cache() {
+    T s[5] = {T(0), T(0), T(0), T(0), T(0)};
+    for (int i = 0; i < nv_; ++i) {
+      s[0] += e0_[i] * y0_[i];
+      s[1] += e0_[i] * y1_[i];
+      s[2] += e1_[i] * y1_[i];
+      s[3] += e0_[i] * x_[i];
+      s[4] += e1_[i] * x_[i];
+    }
+    for (int q = 0; q < 5; ++q) tot_[q] = s[q];
+    sums_updated_ = false;
   }
 
   struct Span {
     Index16 lo, hi;
   };
-  static constexpr int kMaxSpans = 12;  // on the stack: 4 B each
+  static constexpr int kMaxSpans = 16;  // on the stack: 4 B each
   // The lowest node of the chain that hangs from t through next-index parents, all free.
   int chain_bottom(int t) const {
     int k = t;
@@ -604,6 +626,7 @@ class DualActiveSetSolver {
         d[4] += e1_[i] * v2;
       }
     for (int q = 0; q < 5; ++q) tot_[q] += d[q];
+    if (m > 0) sums_updated_ = true;
     for (int a = 0; a < m; ++a) stale_ |= chains_of(sp[a].lo, sp[a].hi);
     return true;
   }
@@ -788,15 +811,17 @@ class DualActiveSetSolver {
       }
       if (status_[i] == kFree) k.stationarity = max_abs(k.stationarity, gradient(i, l0, l1));
     }
-    // The local updates' sums (tot_) round more than a sweep's: where a row's residual shows it
-    // beyond a few ulps of the row's own terms, solve() re-solves the working set.
+    // The local updates' sums (tot_) round more than a sweep's (each update adds the rounding of
+    // E x_ over its spans): where a row's residual shows it beyond a few ulps of the row's own
+    // terms, the start sums the cache afresh and runs one more round.
     start_loose_ = false;
     for (int r = 0; r < rows_; ++r) {
       const T sl = soft_ ? -lambda_[r] * half_inv_rho_ : T(0);
       const T res = row[r] + sl - rhs_[r];
       k.primal = max_abs(k.primal, res);
       const T scale = row_scale[r] + std::fabs(sl) + std::fabs(rhs_[r]);
-      if (std::fabs(res) > T(64) * std::numeric_limits<T>::epsilon() * scale) start_loose_ = true;
+      if (sums_updated_ && std::fabs(res) > T(64) * std::numeric_limits<T>::epsilon() * scale)
+        start_loose_ = true;
     }
     const T zs = z_[sh0_];
     obj += T(0.5) * T(branches_) * qp_->h0 * zs * zs + g0_ * zs;
@@ -825,6 +850,10 @@ class DualActiveSetSolver {
       if (cache_valid_) {
         if (!round_pass(changed)) return SolveStatus::NumericalFailure;
         if (!changed) {
+          if (start_loose_) {  // one more round, from sums summed afresh
+            resum_cache();
+            continue;
+          }
           clean = true;
           return SolveStatus::Optimal;
         }
@@ -1050,6 +1079,70 @@ class DualActiveSetSolver {
     return true;
   }
 
+  // full_factor, working_set_rhs and the forward half of back_substitute(-1) in one ascending
+  // sweep: a node's right-hand side takes its fixed neighbours' bounds (a parent's read from its
+  // status, as it comes later), and its forward value rides to the parent with the factor's.
+  bool factor_forward(T e[2]) {
+    update_grounding();
+    T e0 = rhs_[0], e1 = rhs_[1];
+    T carry_d = T(0), carry0 = T(0), carry1 = T(0), carry_x = T(0);
+    T junction_d = T(0), junction0 = T(0), junction1 = T(0), junction_x = T(0);
+    for (int i = 0; i < nv_; ++i) {
+      T d = hd_[i] - carry_d, u0 = e0_[i] + carry0, u1 = e1_[i] + carry1, v = carry_x;
+      if (i == root_) {
+        d -= junction_d;
+        u0 += junction0;
+        u1 += junction1;
+        v += junction_x;
+      }
+      carry_d = carry0 = carry1 = carry_x = T(0);
+      const int par = parent_[i];
+      const std::int8_t st = status_[i];
+      if (st != kFree) {
+        const T zi = st == kLower ? lb(i) : ub(i);
+        z_[i] = zi;
+        e0 -= e0_[i] * zi;
+        e1 -= e1_[i] * zi;
+        inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
+        if (par >= 0 && status_[par] == kFree) {  // the bound's term in the parent's r
+          if (par == i + 1)
+            carry_x = edge_w_[i] * zi;
+          else
+            junction_x += edge_w_[i] * zi;
+        }
+        continue;
+      }
+      if (!act_[i]) {  // the grounded root
+        inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
+        continue;
+      }
+      if (!(d > T(0))) return false;
+      const T inv = T(1) / d;
+      const T rt = par >= 0 && act_[par] ? edge_w_[i] * inv : T(0);
+      inv_piv_[i] = inv;
+      ratio_[i] = rt;
+      fy0_[i] = u0;
+      fy1_[i] = u1;
+      if (i == sh0_) v -= g0_;
+      if (par >= 0 && status_[par] != kFree) v += edge_w_[i] * (status_[par] == kLower ? lb(par) : ub(par));
+      x_[i] = v;
+      if (par == i + 1) {
+        carry_d = edge_w_[i] * rt;
+        carry0 = rt * u0;
+        carry1 = rt * u1;
+        carry_x = rt * v;
+      } else if (par >= 0) {
+        junction_d += edge_w_[i] * rt;
+        junction0 += rt * u0;
+        junction1 += rt * u1;
+        junction_x += rt * v;
+      }
+    }
+    e[0] = e0;
+    e[1] = e1;
+    return true;
+  }
+
   // Node j's activity changed: its children's factors towards it, then j and its active ancestors.
   bool update_activity(int j) {
     for_each_child(j, [&](int c) { ratio_[c] = act_[j] ? edge_w_[c] * inv_piv_[c] : T(0); });
@@ -1069,8 +1162,9 @@ class DualActiveSetSolver {
   // With the factor current: Y_r = H^{-1} E_r', x_ = H^{-1} r for a third right-hand side
   // (p >= 0: sign e_p; p < 0: x_ as given on free variables), S = E Y + D and E x_. A node's
   // parent is the next node or, for a tail's last entry, the root, so both ride in registers.
-  void back_substitute(int p, T sign) {
-    if (p >= 0) {
+  void back_substitute(int p, T sign, bool forward_done = false) {
+    if (forward_done) {
+    } else if (p >= 0) {
       for (int i = 0; i < nv_; ++i) x_[i] = T(0);
       if (act_[p]) {  // forward values of e_p live on p's path to the first inactive ancestor
         x_[p] = sign;
@@ -1379,7 +1473,8 @@ class DualActiveSetSolver {
   T tot_[5] = {T(0), T(0), T(0), T(0), T(0)};  // S = E Y (00, 01, 11) and E x_ of the cache
   bool cache_valid_ = false;       // x_, y0_, y1_, tot_ are the working set's (update_cached_solve)
   bool start_kkt_valid_ = false;   // start_kkt_ measures the start's final point
-  bool start_loose_ = false;       // ... and its row residuals are beyond rounding (round_pass)
+  bool sums_updated_ = false;      // tot_ carries local updates since its last sweep
+  bool start_loose_ = false;       // ... but its row residuals are beyond rounding (round_pass)
   static constexpr unsigned kAllChains = 7u;
   unsigned changed_chains_ = 0;    // chains_of the status changes since the cache was updated
   unsigned stale_ = kAllChains;    // chains whose cached values changed since the last round_pass
