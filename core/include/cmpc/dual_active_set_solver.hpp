@@ -16,15 +16,18 @@
 // Complexity: a status change refactors only the changed variable's path to its first fixed
 // ancestor (the divisions, which form a serial chain); each iteration then does one backward
 // sweep for the two rows and the step direction plus a few elementwise passes: O(V) time per
-// iteration, O(V) memory (fourteen vectors of 2 NMax; workspace_bytes()), no dense matrix anywhere.
+// iteration, O(V) memory (thirteen vectors of 2 NMax; workspace_bytes()), no dense matrix anywhere.
 // Iterations are bounded by settings().max_iterations. The start (cold or warm from the previous
 // active set, shifted one slice) goes through at most kActiveSetRounds primal-dual active-set rounds,
 // which usually land on the optimum; their result is then made dual feasible for the
 // Goldfarb–Idnani loop, which carries the guarantee. A round's equality solve is kept parametric in
 // the rows' multipliers (x_ = H^{-1} r, y = H^{-1} E' and their sums with E): the first round sweeps
-// the whole tree once, each later one recomputes only the components its status changes touch
-// (update_components) and then one pass gives z, the multipliers and the next decisions
-// (round_pass), and, in the round that changes nothing, the KKT residuals of the result.
+// the whole tree once (factor_forward, then back_substitute), each later one recomputes only the
+// components its status changes touch (update_components; beyond the change log, with the root
+// fixed, the chains that had changes: update_chains) and then one pass gives z, the multipliers and
+// the next decisions (round_pass), and, in the round that changes nothing, the KKT residuals of the
+// result. A pass leaves out a tail that nothing touched since the last one, whose row multiplier is
+// unchanged: in a soft fallback one branch's box often holds its whole tail fixed, round after round.
 //
 // Linear independence of the working set (hard rows) is decided combinatorially: every A_i > 0, so
 // the rows restricted to the free set have full rank iff each row has a free variable and, for C1,
@@ -932,14 +935,17 @@ class DualActiveSetSolver {
         kkt_multipliers(zero_, sign, dl, null_shift);
         if (dependent) null_shift = T(0);
         // dz (0 on fixed variables) and (H dz + E' dl) into x_, parents before children so that
-        // each edge sees both ends' dz; then the multipliers' rates dmu_q = side_q x_q.
-        dz_[root_] = step(root_, dl, null_shift, dependent);
+        // each edge sees both ends' dz; then the multipliers' rates dmu_q = side_q x_q. dz takes
+        // y0_'s place: step(i) reads y0_[i] before dz[i] is written, and the next
+        // back_substitute writes all of y0_ again.
+        T* const dz = y0_;
+        dz[root_] = step(root_, dl, null_shift, dependent);
         x_[root_] = rows_times(root_, dl);
         for (int i = root_ - 1; i >= 0; --i) {
           const int par = parent_[i];
           const T dzi = step(i, dl, null_shift, dependent);
-          dz_[i] = dzi;
-          x_[i] = rows_times(i, dl) - edge_w_[i] * dz_[par];
+          dz[i] = dzi;
+          x_[i] = rows_times(i, dl) - edge_w_[i] * dz[par];
           x_[par] -= edge_w_[i] * dzi;
         }
         // Dual step: the first active bound whose multiplier reaches zero.
@@ -956,16 +962,16 @@ class DualActiveSetSolver {
         // Primal step: the added bound becomes active.
         T t1 = std::numeric_limits<T>::infinity();
         if (!dependent) {
-          const T dzp = dz_[p];
+          const T dzp = dz[p];
           if (!(sign * dzp > T(0))) return SolveStatus::NumericalFailure;
           t1 = (target - z_[p]) / dzp;
         }
         if (dependent && q_block < 0) return SolveStatus::Infeasible;
         const bool full = t1 <= t2;
         const T t = full ? t1 : t2;
-        // dz_ is 0 on fixed variables and the rates in x_ are 0 on free ones.
+        // dz is 0 on fixed variables and the rates in x_ are 0 on free ones.
         for (int i = 0; i < nv_; ++i) {
-          z_[i] += t * dz_[i];
+          z_[i] += t * dz[i];
           mu_[i] += t * x_[i];
         }
         for (int row = 0; row < rows_; ++row) lambda_[row] += t * dl[row];
@@ -1497,7 +1503,6 @@ class DualActiveSetSolver {
   T inv_piv_[kMaxVars];  // 1 / LDL' pivot
   T ratio_[kMaxVars];    // edge_w / pivot: the LDL' factor towards the parent, sign flipped
   mutable T x_[kMaxVars];  // right-hand sides and solutions; compute_kkt's scratch
-  T dz_[kMaxVars];       // on fixed variables: rate of the multiplier in the current direction
   T fy0_[kMaxVars];      // forward values (L^{-1} E')
   T fy1_[kMaxVars];
   T y0_[kMaxVars];       // H^{-1} E'
