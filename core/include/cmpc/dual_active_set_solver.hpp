@@ -801,18 +801,27 @@ class DualActiveSetSolver {
     KktResiduals<T> k;
     k.primal = worst_viol;
     T row[2] = {T(0), T(0)}, row_scale[2] = {T(0), T(0)}, obj = T(0);
-    for (int i = 0; i < nv; ++i) {
-      const T zi = z_[i];
-      row[0] += e0_[i] * zi;
-      row[1] += e1_[i] * zi;
-      row_scale[0] += std::fabs(e0_[i] * zi);
-      row_scale[1] += std::fabs(e1_[i] * zi);
-      const int par = parent_[i];
-      if (par >= 0) {
-        const T d = z_[par] - zi;
-        obj += T(0.5) * edge_w_[i] * d * d;
+    for (int c = first_chain; c < 3; ++c) {
+      if (c < 2 && c >= rows_) continue;
+      const int lo = chain_lo(c), hi = chain_hi(c);
+      for (int i = lo; i < hi; ++i) {
+        const T zi = z_[i];
+        row[0] += e0_[i] * zi;
+        row[1] += e1_[i] * zi;
+        row_scale[0] += std::fabs(e0_[i] * zi);
+        row_scale[1] += std::fabs(e1_[i] * zi);
+        const int par = parent_[i];
+        if (par >= 0) {
+          const T d = z_[par] - zi;
+          obj += T(0.5) * edge_w_[i] * d * d;
+        }
+        if (status_[i] != kFree) continue;
+        const T gr = i > lo && i + 1 < hi
+                         ? hd_[i] * zi + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[i + 1] -
+                               edge_w_[i - 1] * z_[i - 1]
+                         : gradient(i, l0, l1);
+        k.stationarity = max_abs(k.stationarity, gr);
       }
-      if (status_[i] == kFree) k.stationarity = max_abs(k.stationarity, gradient(i, l0, l1));
     }
     // The local updates' sums (tot_) round more than a sweep's (each update adds the rounding of
     // E x_ over its spans): where a row's residual shows it beyond a few ulps of the row's own
