@@ -143,6 +143,8 @@ L.append("Produced by `scripts/bench.sh` (release preset, `-O2`), on: " + bj["co
 L.append(f"QP sequence: `{source_cmd}` -> {instances} QPs (C1, N = 100, n = 1, the paper's sine run; "
          "the simulator's dump holds the x axis's ticks, then the y axis's).\n")
 L.append("## Per solve, `cmpc-qp bench` (each QP's time is the minimum of 7 repeats)\n")
+L.append("Warm: the solves warm-started from their predecessor in the file's sequence (the dump holds two, "
+         "the x axis's ticks and the y axis's, each starting cold); cold: every instance.\n")
 L.append("| | warm median | warm p99 | warm max | cold median | cold max | iterations median / max (warm) |")
 L.append("|---|---|---|---|---|---|---|")
 rows_qp = [("C1 double", d), ("C1 float", fl)]
@@ -150,7 +152,8 @@ c2_path = os.path.join(out, "cmpc_qp_bench_c2_double.txt")
 if os.path.exists(c2_path):
     rows_qp.append(("C2 double (sine_c2_n100.qp)", bench_line(c2_path)))
 for name, b in rows_qp:
-    L.append(f"| {name} | {b['warm_median_us']} us | {b['warm_p99_us']} us | {b['warm_max_us']} us | "
+    L.append(f"| {name} ({b.get('warm', '?')} warm of {b['instances']}) | {b['warm_median_us']} us | "
+             f"{b['warm_p99_us']} us | {b['warm_max_us']} us | "
              f"{b['cold_median_us']} us | {b['cold_max_us']} us | {b['iters_median']} / {b['iters_max']} |")
 L.append(f"\n`cmpc-qp solve` on the file: `{solve_summary}`\n")
 L.append("## One C1 tick, assembly + solve (Google Benchmark, mean over the 130 ticks of the x run)\n")

@@ -26,8 +26,13 @@ awk '/^x /{ $2 = $2 + 0.5 } { print }' "$dir/r.qp" > "$dir/bad_ref.qp"
 
 "$tool" gen -o "$dir/sine.qp" --sine x --horizon 20 || fail "gen --sine"
 bench=$("$tool" bench "$dir/sine.qp" --repeats 5 | tail -n 1)
-echo "$bench" | grep -Eq '^bench: instances 26 warm_median_us [0-9.e+-]+ warm_p99_us [0-9.e+-]+ warm_max_us [0-9.e+-]+ cold_median_us [0-9.e+-]+ cold_max_us [0-9.e+-]+ iters_median [0-9]+ iters_max [0-9]+$' \
+echo "$bench" | grep -Eq '^bench: instances 26 sequences 1 warm 25 warm_median_us [0-9.e+-]+ warm_p99_us [0-9.e+-]+ warm_max_us [0-9.e+-]+ cold_median_us [0-9.e+-]+ cold_max_us [0-9.e+-]+ iters_median [0-9]+ iters_max [0-9]+$' \
   || fail "bench line: $bench"
+# Two sequences in one file (as a simulator dump holds the x axis's ticks, then the y axis's): each
+# starts cold, and only the warm-started solves count as warm.
+{ head -n -1 "$dir/sine.qp"; tail -n +2 "$dir/sine.qp" | head -n -1; echo "count 52"; } > "$dir/two.qp"
+bench=$("$tool" bench "$dir/two.qp" --repeats 5 | tail -n 1)
+echo "$bench" | grep -Eq '^bench: instances 52 sequences 2 warm 50 ' || fail "two-sequence bench line: $bench"
 "$tool" solve "$dir/sine.qp" --float | tail -n 1 | grep -q '^summary: instances 26 optimal 26 ' || fail "float solve"
 
 # Bad input: one line on stderr, exit 2.

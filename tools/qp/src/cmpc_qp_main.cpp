@@ -229,8 +229,14 @@ int run_bench(const Loaded& in, int repeats, bool verbose) {
   auto work = std::make_unique<DualActiveSetSolver<T, NMax>>();
   std::vector<double> warm_us, cold_us, iters;
   bool previous_optimal = false;
+  std::size_t sequence_starts = 0;
   for (std::size_t i = 0; i < qps.size(); ++i) {
-    const WarmStart warm = previous_optimal ? WarmStart::Shifted : WarmStart::Cold;
+    // A file may hold several sequences (a simulator dump: the x axis's ticks, then the y axis's):
+    // an instance whose index does not follow its predecessor's starts one, and is solved cold.
+    // Only the solves that are warm-started count as warm.
+    const bool starts_sequence = i == 0 || in.sparse[i].index != in.sparse[i - 1].index + 1;
+    if (starts_sequence) ++sequence_starts;
+    const WarmStart warm = previous_optimal && !starts_sequence ? WarmStart::Shifted : WarmStart::Cold;
     double best_warm = std::numeric_limits<double>::infinity();
     double best_cold = best_warm;
     SolveResult<T> r{};
@@ -251,18 +257,21 @@ int run_bench(const Loaded& in, int repeats, bool verbose) {
     // Advance the chain with the warm solve (the cold solves above used `work`, not the chain).
     const SolveResult<T> rw = chain->solve(*qps[i], warm);
     previous_optimal = rw.status == SolveStatus::Optimal;
-    warm_us.push_back(best_warm);
+    if (warm == WarmStart::Shifted) {
+      warm_us.push_back(best_warm);
+      iters.push_back(r.iterations);
+    }
     cold_us.push_back(best_cold);
-    iters.push_back(r.iterations);
     if (verbose)
       std::printf("instance %lld status %s warm_us %s cold_us %s iterations %d\n",
                   static_cast<long long>(in.sparse[i].index), to_string(r.status), g(best_warm).c_str(),
                   g(best_cold).c_str(), r.iterations);
   }
   const double it_max = iters.empty() ? 0.0 : *std::max_element(iters.begin(), iters.end());
-  std::printf("bench: instances %zu warm_median_us %s warm_p99_us %s warm_max_us %s cold_median_us %s "
-              "cold_max_us %s iters_median %d iters_max %d\n",
-              qps.size(), g(percentile(warm_us, 0.5)).c_str(), g(percentile(warm_us, 0.99)).c_str(),
+  std::printf("bench: instances %zu sequences %zu warm %zu warm_median_us %s warm_p99_us %s warm_max_us %s "
+              "cold_median_us %s cold_max_us %s iters_median %d iters_max %d\n",
+              qps.size(), sequence_starts, warm_us.size(), g(percentile(warm_us, 0.5)).c_str(),
+              g(percentile(warm_us, 0.99)).c_str(),
               g(percentile(warm_us, 1.0)).c_str(), g(percentile(cold_us, 0.5)).c_str(),
               g(percentile(cold_us, 1.0)).c_str(),
               iters.empty() ? 0 : static_cast<int>(percentile(iters, 0.5)), static_cast<int>(it_max));
