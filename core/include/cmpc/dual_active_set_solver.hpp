@@ -109,6 +109,7 @@ class DualActiveSetSolver {
     if (reuse && warm == WarmStart::Shifted) shift_active_set();
     if (!reuse)
       for (int i = 0; i < nv_; ++i) status_[i] = kFree;
+    cold_start_ = !reuse;
     count_free();
     changes_ = 0;
     cache_valid_ = false;
@@ -182,6 +183,7 @@ class DualActiveSetSolver {
   static constexpr std::int8_t kFree = 0, kLower = 1, kUpper = -1;
   static constexpr int kActiveSetRounds = 12;
   static constexpr int kChangeLog = 64;   // changes a local update can follow (update_components)
+  static constexpr int kWideChanges = 16;  // see update_cached_solve
   static constexpr int kPathRefreshes = 8;  // changes sync_factor folds in path by path
   // KKT residual above which the final point is recomputed from the working set: a few ulps of
   // the largest term in the stationarity rows (weights, multipliers).
@@ -407,7 +409,11 @@ class DualActiveSetSolver {
     if (!refactor) {
       const int count = changes_;
       changes_ = 0;
-      if (count <= kChangeLog ? update_components(count) : update_chains(chains)) return true;
+      // In a cold start's first rounds many changes while most variables are free touch more
+      // than half the tree: not worth finding out component by component. (Warm starts meet that
+      // mix too, in stretches a local update does pay for.)
+      const bool wide = cold_start_ && count > kWideChanges && 2 * (free_[0] + free_[1] + free_[2]) > nv_;
+      if (!wide && (count <= kChangeLog ? update_components(count) : update_chains(chains))) return true;
       changes_ = count;  // too wide to be worth it: the full path below
       refactor = count > kPathRefreshes;  // as sync_factor would decide
     }
@@ -1100,57 +1106,65 @@ class DualActiveSetSolver {
   bool factor_forward(T e[2]) {
     update_grounding();
     T e0 = rhs_[0], e1 = rhs_[1];
-    T carry_d = T(0), carry0 = T(0), carry1 = T(0), carry_x = T(0);
     T junction_d = T(0), junction0 = T(0), junction1 = T(0), junction_x = T(0);
-    for (int i = 0; i < nv_; ++i) {
-      T d = hd_[i] - carry_d, u0 = e0_[i] + carry0, u1 = e1_[i] + carry1, v = carry_x;
-      if (i == root_) {
-        d -= junction_d;
-        u0 += junction0;
-        u1 += junction1;
-        v += junction_x;
-      }
-      carry_d = carry0 = carry1 = carry_x = T(0);
-      const int par = parent_[i];
-      const std::int8_t st = status_[i];
-      if (st != kFree) {
-        const T zi = st == kLower ? lb(i) : ub(i);
-        z_[i] = zi;
-        e0 -= e0_[i] * zi;
-        e1 -= e1_[i] * zi;
-        inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
-        if (par >= 0 && status_[par] == kFree) {  // the bound's term in the parent's r
-          if (par == i + 1)
-            carry_x = edge_w_[i] * zi;
-          else
-            junction_x += edge_w_[i] * zi;
+    // Chain by chain (the tails, then the shared values): inside a chain node i's parent is i + 1;
+    // a tail's last node hangs from the root (the junction), the shared chain ends at the root.
+    const int chains = ntail_ > 0 ? rows_ + 1 : 1;
+    for (int c = 0; c < chains; ++c) {
+      const bool shared = c + 1 == chains;
+      const int lo = shared ? sh0_ : c * ntail_, hi = shared ? nv_ : lo + ntail_;
+      T carry_d = T(0), carry0 = T(0), carry1 = T(0), carry_x = T(0);
+      for (int i = lo; i < hi; ++i) {
+        const bool last = i + 1 == hi;
+        const int par = last ? (shared ? -1 : root_) : i + 1;
+        T d = hd_[i] - carry_d, u0 = e0_[i] + carry0, u1 = e1_[i] + carry1, v = carry_x;
+        if (shared && last) {
+          d -= junction_d;
+          u0 += junction0;
+          u1 += junction1;
+          v += junction_x;
         }
-        continue;
-      }
-      if (!act_[i]) {  // the grounded root
-        inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
-        continue;
-      }
-      if (!(d > T(0))) return false;
-      const T inv = T(1) / d;
-      const T rt = par >= 0 && act_[par] ? edge_w_[i] * inv : T(0);
-      inv_piv_[i] = inv;
-      ratio_[i] = rt;
-      fy0_[i] = u0;
-      fy1_[i] = u1;
-      if (i == sh0_) v -= g0_;
-      if (par >= 0 && status_[par] != kFree) v += edge_w_[i] * (status_[par] == kLower ? lb(par) : ub(par));
-      x_[i] = v;
-      if (par == i + 1) {
-        carry_d = edge_w_[i] * rt;
-        carry0 = rt * u0;
-        carry1 = rt * u1;
-        carry_x = rt * v;
-      } else if (par >= 0) {
-        junction_d += edge_w_[i] * rt;
-        junction0 += rt * u0;
-        junction1 += rt * u1;
-        junction_x += rt * v;
+        carry_d = carry0 = carry1 = carry_x = T(0);
+        const std::int8_t st = status_[i];
+        if (st != kFree) {
+          const T zi = st == kLower ? lb(i) : ub(i);
+          z_[i] = zi;
+          e0 -= e0_[i] * zi;
+          e1 -= e1_[i] * zi;
+          inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
+          if (par >= 0 && status_[par] == kFree) {  // the bound's term in the parent's r
+            if (last)
+              junction_x += edge_w_[i] * zi;
+            else
+              carry_x = edge_w_[i] * zi;
+          }
+          continue;
+        }
+        if (!act_[i]) {  // the grounded root
+          inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
+          continue;
+        }
+        if (!(d > T(0))) return false;
+        const T inv = T(1) / d;
+        const T rt = par >= 0 && act_[par] ? edge_w_[i] * inv : T(0);
+        inv_piv_[i] = inv;
+        ratio_[i] = rt;
+        fy0_[i] = u0;
+        fy1_[i] = u1;
+        if (shared && i == lo) v -= g0_;  // q0 acts on the first shared value
+        if (par >= 0 && status_[par] != kFree) v += edge_w_[i] * (status_[par] == kLower ? lb(par) : ub(par));
+        x_[i] = v;
+        if (!last) {
+          carry_d = edge_w_[i] * rt;
+          carry0 = rt * u0;
+          carry1 = rt * u1;
+          carry_x = rt * v;
+        } else if (par >= 0) {
+          junction_d += edge_w_[i] * rt;
+          junction0 += rt * u0;
+          junction1 += rt * u1;
+          junction_x += rt * v;
+        }
       }
     }
     e[0] = e0;
@@ -1488,6 +1502,7 @@ class DualActiveSetSolver {
   T tot_[5] = {T(0), T(0), T(0), T(0), T(0)};  // S = E Y (00, 01, 11) and E x_ of the cache
   bool cache_valid_ = false;       // x_, y0_, y1_, tot_ are the working set's (update_cached_solve)
   bool start_kkt_valid_ = false;   // start_kkt_ measures the start's final point
+  bool cold_start_ = false;        // this solve started from nothing fixed
   bool sums_updated_ = false;      // tot_ carries local updates since its last sweep
   bool start_loose_ = false;       // ... but its row residuals are beyond rounding (round_pass)
   static constexpr unsigned kAllChains = 7u;
