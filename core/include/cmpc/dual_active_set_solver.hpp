@@ -283,6 +283,16 @@ class DualActiveSetSolver {
   }
   T lb(int i) const { return qp_->lb(slice_[i]); }
   T ub(int i) const { return qp_->ub(slice_[i]); }
+  // The bound a fixed variable sits on.
+  T bound(int i) const { return status_[i] == kLower ? lb(i) : ub(i); }
+  // A fixed variable onto its bound, its terms out of e = rhs - E_W z_W; returns the bound.
+  T fix_on_bound(int i, T& e0, T& e1) {
+    const T zi = bound(i);
+    z_[i] = zi;
+    e0 -= e0_[i] * zi;
+    e1 -= e1_[i] * zi;
+    return zi;
+  }
   // E' l at variable i.
   T rows_times(int i, const T l[2]) const { return e0_[i] * l[0] + e1_[i] * l[1]; }
 
@@ -362,7 +372,7 @@ class DualActiveSetSolver {
   // factor one path at a time (refresh) than to refactor; many are not.
   void log_status(int i, std::int8_t st, bool write_z = true) {
     set_status(i, st);
-    if (write_z && st != kFree) z_[i] = st == kLower ? lb(i) : ub(i);  // as the cache expects
+    if (write_z && st != kFree) z_[i] = bound(i);  // as the cache expects
     if (changes_ < kChangeLog) changed_[changes_] = static_cast<Index16>(i);
     ++changes_;
     changed_chains_ |= chains_of(i, i);
@@ -565,7 +575,7 @@ class DualActiveSetSolver {
     // Beyond the log round_pass could not give every newly fixed variable its bound.
     for (int a = 0; a < n; ++a)
       for (int i = sp[a].lo; i <= sp[a].hi; ++i)
-        if (status_[i] != kFree) z_[i] = status_[i] == kLower ? lb(i) : ub(i);
+        if (status_[i] != kFree) z_[i] = bound(i);
     return update_spans(sp, n);
   }
   // The factor and the cached solves on the spans (sorted, disjoint, each made of whole
@@ -796,7 +806,7 @@ class DualActiveSetSolver {
     if (!is_finite(check)) return false;
     for (int c = logged; c < changes_ && c < kChangeLog; ++c) {
       const int p = changed_[c];
-      if (status_[p] != kFree) z_[p] = status_[p] == kLower ? lb(p) : ub(p);
+      if (status_[p] != kFree) z_[p] = bound(p);
     }
     if (changed) {
       extend_freed_tops(logged, l0, l1);
@@ -1127,10 +1137,7 @@ class DualActiveSetSolver {
         carry_d = carry0 = carry1 = carry_x = T(0);
         const std::int8_t st = status_[i];
         if (st != kFree) {
-          const T zi = st == kLower ? lb(i) : ub(i);
-          z_[i] = zi;
-          e0 -= e0_[i] * zi;
-          e1 -= e1_[i] * zi;
+          const T zi = fix_on_bound(i, e0, e1);
           inv_piv_[i] = ratio_[i] = fy0_[i] = fy1_[i] = x_[i] = T(0);
           if (par >= 0 && status_[par] == kFree) {  // the bound's term in the parent's r
             if (last)
@@ -1152,7 +1159,7 @@ class DualActiveSetSolver {
         fy0_[i] = u0;
         fy1_[i] = u1;
         if (shared && i == lo) v -= g0_;  // q0 acts on the first shared value
-        if (par >= 0 && status_[par] != kFree) v += edge_w_[i] * (status_[par] == kLower ? lb(par) : ub(par));
+        if (par >= 0 && status_[par] != kFree) v += edge_w_[i] * bound(par);
         x_[i] = v;
         if (!last) {
           carry_d = edge_w_[i] * rt;
@@ -1339,12 +1346,7 @@ class DualActiveSetSolver {
     T e0 = rhs_[0], e1 = rhs_[1];
     for (int i = root_; i >= 0; --i) {
       const std::int8_t st = status_[i];
-      if (st != kFree) {
-        const T zi = st == kLower ? lb(i) : ub(i);
-        z_[i] = zi;
-        e0 -= e0_[i] * zi;
-        e1 -= e1_[i] * zi;
-      }
+      if (st != kFree) fix_on_bound(i, e0, e1);
       x_[i] = T(0);  // -g lives on one node only: added after the pass
       if (i == root_) continue;
       const int par = parent_[i];
