@@ -422,8 +422,10 @@ class DualActiveSetSolver {
       // In a cold start's first rounds many changes while most variables are free touch more
       // than half the tree: not worth finding out component by component. (Warm starts meet that
       // mix too, in stretches a local update does pay for.)
-      const bool wide = cold_start_ && count > kWideChanges && 2 * (free_[0] + free_[1] + free_[2]) > nv_;
-      if (!wide && (count <= kChangeLog ? update_components(count) : update_chains(chains))) return true;
+      const bool wide =
+          cold_start_ && count > kWideChanges && 2 * (free_[0] + free_[1] + free_[2]) > nv_;
+      if (!wide && (count <= kChangeLog ? update_components(count) : update_chains(chains)))
+        return true;
       changes_ = count;  // too wide to be worth it: the full path below
       refactor = count > kPathRefreshes;  // as sync_factor would decide
     }
@@ -766,38 +768,38 @@ class DualActiveSetSolver {
       const T viol_before = worst_viol;
       if (c < 2) worst_viol = T(0);
       const int lo = chain_lo(c), hi = chain_hi(c);
-    for (int i = lo; i < hi; ++i) {
-      const std::int8_t st = status_[i];
-      if (st == kFree) {
-        mu_[i] = T(0);
-        const T zi = z_[i], below = lb(i) - zi, above = zi - ub(i);
-        if (below > worst_viol) worst_viol = below;
-        if (above > worst_viol) worst_viol = above;
-        if (below > tol) {
-          log_status(i, kLower, false);
-          changed = true;
-        } else if (above > tol) {
-          log_status(i, kUpper, false);
+      for (int i = lo; i < hi; ++i) {
+        const std::int8_t st = status_[i];
+        if (st == kFree) {
+          mu_[i] = T(0);
+          const T zi = z_[i], below = lb(i) - zi, above = zi - ub(i);
+          if (below > worst_viol) worst_viol = below;
+          if (above > worst_viol) worst_viol = above;
+          if (below > tol) {
+            log_status(i, kLower, false);
+            changed = true;
+          } else if (above > tol) {
+            log_status(i, kUpper, false);
+            changed = true;
+          }
+          continue;
+        }
+        // Inside a chain node i's parent is i + 1 and its child i - 1 (as gradient() has it, term
+        // for term); a chain's ends (a tail's hangs from the root, the shared chain starts at q0's
+        // node and ends at the root) take the general form.
+        const T gr = i > lo && i + 1 < hi
+                         ? hd_[i] * z_[i] + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[i + 1] -
+                               edge_w_[i - 1] * z_[i - 1]
+                         : gradient(i, l0, l1);
+        const T m = T(st) * gr;  // status_: +1 lower, -1 upper
+        mu_[i] = m;
+        check += m;
+        if (m < T(0)) {
+          log_status(i, kFree, false);
+          mu_[i] = T(0);
           changed = true;
         }
-        continue;
       }
-      // Inside a chain node i's parent is i + 1 and its child i - 1 (as gradient() has it, term
-      // for term); a chain's ends (a tail's hangs from the root, the shared chain starts at q0's
-      // node and ends at the root) take the general form.
-      const T gr = i > lo && i + 1 < hi
-                       ? hd_[i] * z_[i] + (e0_[i] * l0 + e1_[i] * l1) - edge_w_[i] * z_[i + 1] -
-                             edge_w_[i - 1] * z_[i - 1]
-                       : gradient(i, l0, l1);
-      const T m = T(st) * gr;  // status_: +1 lower, -1 upper
-      mu_[i] = m;
-      check += m;
-      if (m < T(0)) {
-        log_status(i, kFree, false);
-        mu_[i] = T(0);
-        changed = true;
-      }
-    }
       if (c < 2) {
         chain_viol_[c] = worst_viol;
         if (viol_before > worst_viol) worst_viol = viol_before;
