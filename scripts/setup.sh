@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   libeigen3-dev cpputest libbenchmark-dev valgrind
   libtomlplusplus-dev libcli11-dev
   clang-14 libclang-rt-14-dev   # libFuzzer harnesses (tests/hal, tests/sim)

@@ -74,6 +74,13 @@ constexpr const char* to_string(LoopStatus s) {
   return "unknown";
 }
 
+// How the loop stops the robot when it must (the firmware configuration's safety.safe_stop_policy).
+enum class SafeStopPolicy : std::uint8_t {
+  FreezeGait = 0,  // the gait clock freezes at entry; the ZMP slews to the current support's centre
+  FollowPlan = 1,  // the old behaviour, only on explicit request: the current region's centre
+                   // while the plan clock runs on
+};
+
 struct LoopSettings {
   AxisControllerParams<double> axis[2]{};  // x, y
   GaitParams<double> gait{};
@@ -88,6 +95,13 @@ struct LoopSettings {
   std::uint32_t bus_recovery_every = 10;  // ticks between recover() calls while bus-off
   std::uint32_t counters_every = 10;    // ControllerCounters every this many ticks (100 ms)
   bool start_enabled = true;            // false: wait for a supervisor Enable
+  // Safety settings of the firmware configuration (firmware/include/cmpc_fw/robot_config.hpp maps
+  // its safety section onto these; the state machine reads them).
+  std::int64_t state_max_age_ns = 0;    // a robot state older than this is stale; 0: 1.5 periods
+  std::int64_t heartbeat_timeout_ns = 100 * 1000 * 1000;  // supervisor heartbeat silent this long
+  SafeStopPolicy safe_stop_policy = SafeStopPolicy::FreezeGait;
+  double zmp_slew_m_per_s = 0.5;        // m/s: the most a setpoint transition moves per second
+  std::uint8_t timeout_periods = 3;     // a periodic message is stale after this many periods
 };
 
 struct LoopCounters {
