@@ -44,14 +44,15 @@ void on_signal(int) { g_stop = 1; }
 // the tick's nominal time.
 class LockstepBus final : public cmpc::hal::CanBus {
  public:
-  LockstepBus(cmpc::hal::SocketCanBus& bus, std::uint32_t trigger_id) : bus_(bus), trigger_id_(trigger_id) {}
+  LockstepBus(cmpc::hal::SocketCanBus& bus, const cmpc::proto::ProtocolConfig& protocol)
+      : bus_(bus), protocol_(protocol) {}
   // Reads the socket into the buffer until the trigger frame or the deadline (real clock), or a stop.
   bool wait_burst(const cmpc::hal::LinuxMonotonicClock& real, std::int64_t deadline_ns) {
     for (;;) {
       cmpc::hal::TimestampedFrame f;
       while (count_ < buf_.size() && bus_.receive(f) == cmpc::hal::ReceiveResult::Frame) {
         buf_[(head_ + count_++) % buf_.size()] = f;
-        if (!f.frame.extended() && f.frame.id == trigger_id_) return true;
+        if (cmpc::proto::is_burst_end(protocol_, f.frame)) return true;
       }
       if (count_ == buf_.size()) return true;  // a full buffer: let the loop drain it
       const std::int64_t left = deadline_ns - real.now_ns();
@@ -77,7 +78,7 @@ class LockstepBus final : public cmpc::hal::CanBus {
 
  private:
   cmpc::hal::SocketCanBus& bus_;
-  std::uint32_t trigger_id_;
+  cmpc::proto::ProtocolConfig protocol_;
   std::array<cmpc::hal::TimestampedFrame, 256> buf_{};
   std::size_t head_ = 0, count_ = 0;
   std::int64_t now_ns_ = 0;
@@ -121,7 +122,7 @@ struct RunOptions {
 template <typename Controller>
 int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, const RunOptions& ro) {
   cmpc::hal::LinuxMonotonicClock real;
-  LockstepBus lockstep_bus(socket_bus, cmpc::proto::can_id(hc.loop.protocol, cmpc::proto::Message::RobotStateY));
+  LockstepBus lockstep_bus(socket_bus, hc.loop.protocol);
   LockstepClock lockstep_clock(lockstep_bus, ro.lockstep_timeout_ns);
   cmpc::hal::CanBus& bus = ro.lockstep ? static_cast<cmpc::hal::CanBus&>(lockstep_bus) : socket_bus;
   cmpc::hal::MonotonicClock& clock = ro.lockstep ? static_cast<cmpc::hal::MonotonicClock&>(lockstep_clock) : real;
@@ -164,13 +165,13 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
   const auto& c = loop->counters();
   const auto& sc = loop->schedule();
   const auto& cs = loop->compute();
-  std::printf("cmpc-fw: ticks %llu, missed periods %llu, overruns %llu, fault ticks %llu (flags 0x%04x), safe-mode "
+  std::printf("cmpc-fw: ticks %llu, missed periods %llu, overruns %llu, fault ticks %llu (flags 0x%04x), safe-stop "
               "entries %llu, setpoints %llu, frames in %llu rejected %llu, tick compute median %.1f us p99 %.1f us max "
               "%.1f us; period median %.1f us max %.1f us (dt %.1f us), jitter |period - dt| median %.1f us max %.1f "
               "us%s\n",
               static_cast<unsigned long long>(c.ticks), static_cast<unsigned long long>(sc.missed_periods),
               static_cast<unsigned long long>(sc.overruns), static_cast<unsigned long long>(fault_ticks),
-              static_cast<unsigned>(flags_seen), static_cast<unsigned long long>(c.safe_mode_entries),
+              static_cast<unsigned>(flags_seen), static_cast<unsigned long long>(c.safe_stop_entries),
               static_cast<unsigned long long>(c.setpoints_sent), static_cast<unsigned long long>(c.frames_received),
               static_cast<unsigned long long>(c.frames_rejected), static_cast<double>(cs.quantile_ns(0.5)) / 1e3,
               static_cast<double>(cs.quantile_ns(0.99)) / 1e3, static_cast<double>(cs.max_ns()) / 1e3,

@@ -6,6 +6,8 @@ cmpc_add_suite(firmware_fusion test_fusion.cpp)
 target_link_libraries(firmware_fusion PRIVATE cmpc::firmware)
 cmpc_add_suite(firmware_int_math test_int_math.cpp)
 target_link_libraries(firmware_int_math PRIVATE cmpc::firmware)
+cmpc_add_suite(firmware_loop_state test_loop_state.cpp)
+target_link_libraries(firmware_loop_state PRIVATE cmpc::firmware)
 
 if(NOT TARGET cmpc_sil_lib)
   return()
@@ -19,6 +21,8 @@ endfunction()
 
 cmpc_add_fw_suite(firmware_sil_matches_sim test_sil_matches_sim.cpp)
 cmpc_add_fw_suite(firmware_degradations test_degradations.cpp)
+cmpc_add_fw_suite(firmware_handshake test_handshake.cpp)
+cmpc_add_fw_suite(firmware_safe_stop test_safe_stop.cpp)
 cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
 # Counts every malloc of its process: one executable of its own, with tests/core's counter.
 cmpc_add_fw_suite(firmware_loop_allocates_nothing test_loop_allocates_nothing.cpp ${PROJECT_SOURCE_DIR}/tests/core/allocation_counter.cpp)

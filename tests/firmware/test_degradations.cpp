@@ -53,19 +53,26 @@ TEST_GROUP(Degradations){
 };
 
 TEST(Degradations, NoFreshAccelerationUsesTheFullBounds) {
+  // The walk does not start without the accelerometers; once it is on, their loss degrades it:
+  // they go silent at tick 1 (tick 1 still has tick 0's, 10 ms old).
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  cmpc::sil::SilOptions never = cmpc_fw_test::quiet();
+  never.events = {event(0, SilEvent::Kind::Accelerometers, 0)};
+  const cmpc::sil::SilResult n = cmpc::sil::run_sil(hc, ControllerKind::Contingency, never);
+  for (const fw::TickReport& t : n.reports) CHECK(t.state == fw::LoopState::WaitingForState);
+  CHECK_EQUAL(0u, n.loop.setpoints_sent);
+
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
-  o.faults.target = only(proto::Message::SurfaceAccel0);
-  o.faults.rate(hal::FaultKind::Drop) = 1000000;  // the only accelerometer never gets through
+  o.events = {event(1, SilEvent::Kind::Accelerometers, 0)};
   const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
-  LONGS_EQUAL(static_cast<long>(r.ticks), static_cast<long>(r.bus.faults[0]));
-  CHECK_EQUAL(static_cast<std::uint64_t>(2 * r.ticks), r.loop.accel_unknown_ticks);
-  for (const fw::TickReport& t : r.reports) {
+  CHECK_EQUAL(static_cast<std::uint64_t>(2 * (r.ticks - 2)), r.loop.accel_unknown_ticks);
+  for (std::size_t k = 2; k < r.reports.size(); ++k) {
+    const fw::TickReport& t = r.reports[k];
     CHECK((t.flags & fw::kFaultAccelUnknown) != 0);
     CHECK(t.measurement[0].surface_acc_unknown);
     LONGS_EQUAL(0, t.sources_used[0]);
     CHECK(t.setpoint_sent);
-    CHECK(t.mode == proto::ControllerMode::Degraded);
+    CHECK(t.state == fw::LoopState::Running);
   }
   // C1's stability terms are those of a flat envelope at a_max (upper) and a_min (lower).
   for (int a = 0; a < 2; ++a) {
@@ -109,56 +116,56 @@ TEST(Degradations, CorruptedOrOutlyingAccelerometersAreExcluded) {
   CHECK_EQUAL(0u, r.loop.accel_unknown_ticks);
 }
 
-TEST(Degradations, StaleStateHoldsThenSafeModeUntilReset) {
-  // The plant goes silent for 100 ms at tick 40; the loop holds its last setpoint, enters the
-  // safe mode after 50 ms and stays there after the plant is back, until ResetFaults at tick 90.
+TEST(Degradations, StaleStateHoldsThenSafeStopUntilReset) {
+  // The plant goes silent for 100 ms at tick 40; the loop holds its last setpoint once the state
+  // is older than 1.5 periods, enters the safe stop once it is older than 50 ms and stays there
+  // after the plant is back, until ResetFaults at tick 90.
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {event(40, SilEvent::Kind::StopPlant, 100 * kMs),
               supervisor(90, proto::SupervisorCommand::ResetFaults)};
   const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   const auto& rep = r.reports;
-  CHECK_FALSE(rep[39].flags & fw::kFaultStateStale);
-  // Holding: the setpoint of tick 39 while the state is missing, before the safe mode.
-  CHECK(rep[40].flags & fw::kFaultStateStale);
-  DOUBLES_EQUAL(rep[39].zmp[0], rep[40].zmp[0], 0.0);
-  DOUBLES_EQUAL(rep[39].zmp[1], rep[43].zmp[1], 0.0);
-  CHECK_FALSE(rep[43].flags & fw::kFaultSafeMode);
-  std::int64_t entered = -1;
-  for (std::size_t k = 40; k < rep.size(); ++k)
-    if (rep[k].flags & fw::kFaultSafeMode) {
-      entered = static_cast<std::int64_t>(k);
-      break;
-    }
-  // Last state at 39 * 10 ms; stale more than 50 ms at tick 45.
-  LONGS_EQUAL(45, entered);
+  // Tick 40 has tick 39's state, 10 ms old: still fresh (an age, not "a frame since the last tick").
+  CHECK_FALSE(rep[40].flags & fw::kFaultStateStale);
+  CHECK(rep[40].ran[0]);
+  // Holding: the setpoint of tick 40 while the state is missing, before the safe stop.
+  for (std::size_t k = 41; k < 45; ++k) {
+    CHECK(rep[k].flags & fw::kFaultStateStale);
+    CHECK(rep[k].state == fw::LoopState::Holding);
+    DOUBLES_EQUAL(rep[40].zmp[0], rep[k].zmp[0], 0.0);
+    DOUBLES_EQUAL(rep[40].zmp[1], rep[k].zmp[1], 0.0);
+  }
+  // Last state at 39 * 10 ms; older than 50 ms at tick 45.
   for (std::size_t k = 45; k < 90; ++k) {
-    CHECK(rep[k].mode == proto::ControllerMode::Faulted);
-    CHECK(rep[k].flags & fw::kFaultSafeByState);
+    CHECK(rep[k].state == fw::LoopState::SafeStop);
+    CHECK(rep[k].latched & proto::kLatchedStateLost);
     CHECK_FALSE(rep[k].ran[0]);
   }
   CHECK(rep[60].setpoint_sent);
-  CHECK_FALSE(rep[60].flags & fw::kFaultStateStale);  // the plant is back: safe mode is latched
-  CHECK(rep[90].mode != proto::ControllerMode::Faulted);
-  CHECK(rep[91].ran[0]);
-  CHECK_FALSE(rep[91].flags & fw::kFaultSafeMode);
-  CHECK_EQUAL(1u, r.loop.safe_mode_entries);
+  CHECK_FALSE(rep[60].flags & fw::kFaultStateStale);  // the plant is back: the safe stop is latched
+  CHECK(rep[90].state == fw::LoopState::Running);
+  CHECK(rep[90].ran[0]);
+  CHECK_EQUAL(0, rep[90].latched);
+  CHECK_EQUAL(1u, r.loop.safe_stop_entries);
   CHECK_EQUAL(1u, r.loop.resets);
-  CHECK_EQUAL(45u, r.loop.safe_mode_ticks);
-  CHECK(r.loop.state_stale_ticks >= 2 * 10);
+  CHECK_EQUAL(45u, r.loop.safe_stop_ticks);
+  CHECK_EQUAL(4u, r.loop.holding_ticks);
+  CHECK_EQUAL(9u, r.loop.state_stale_ticks);  // ticks 41..49
 }
 
-TEST(Degradations, SafeModeCommandsTheRegionCentre) {
-  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+TEST(Degradations, FollowPlanCommandsTheRegionCentre) {
+  cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  hc.loop.safe_stop_policy = fw::SafeStopPolicy::FollowPlan;
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
   o.events = {event(20, SilEvent::Kind::StopPlant, 200 * kMs)};
   const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Regular, o);
-  // The centre of the gait's support region at t_k, from core's plan.
+  // The centre of the gait's support region at t_k, from core's plan, once the slew caught up.
   cmpc::RegularAxisController<double, 100> ref;
   CHECK(ref.configure(hc.loop.axis[1], hc.loop.gait, cmpc::Axis::Y, hc.loop.solver) == cmpc::Status::Ok);
   int checked = 0;
   for (const fw::TickReport& t : r.reports)
-    if (t.flags & fw::kFaultSafeMode) {
+    if (t.state == fw::LoopState::SafeStop && !(t.flags & fw::kFaultSlewing)) {
       DOUBLES_EQUAL(ref.formulation().region_centre(t.k), t.zmp[1], 0.0);
       ++checked;
     }
@@ -175,7 +182,7 @@ TEST(Degradations, InfeasibleQpUsesTheFallbackFlagged) {
       if (t.ran[a] && t.outcome[a] != cmpc::TickOutcome::HardSolved) {
         ++fallbacks;
         CHECK(t.flags & fw::kFaultFallback);
-        CHECK(t.mode == proto::ControllerMode::Degraded);
+        CHECK(t.state == fw::LoopState::Running);
       }
   CHECK(fallbacks > 0);
   CHECK_EQUAL(fallbacks, r.loop.fallback_ticks);
@@ -185,7 +192,7 @@ TEST(Degradations, InfeasibleQpUsesTheFallbackFlagged) {
   CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks), r.axis_counters[0].ticks);
 }
 
-TEST(Degradations, OverrunsInARowEnterTheSafeMode) {
+TEST(Degradations, OverrunsInARowEnterTheSafeStop) {
   // Ticks 10, 11 and 30, 31, 32 take 12 ms of a 10 ms period (on the schedule's clock). Each starts
   // late by the previous one's excess, none by a whole period: overruns, no missed periods.
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine", "firmware.overrun_limit=3"});
@@ -196,13 +203,14 @@ TEST(Degradations, OverrunsInARowEnterTheSafeMode) {
   const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   CHECK_EQUAL(5u, r.schedule.overruns);
   CHECK_EQUAL(0u, r.schedule.missed_periods);
-  CHECK_EQUAL(1u, r.loop.safe_mode_entries);
+  CHECK_EQUAL(1u, r.loop.safe_stop_entries);
   // Two in a row (ticks 10, 11) are not enough; the third of 30..32 is.
-  CHECK_FALSE(r.reports[20].flags & fw::kFaultSafeMode);
+  CHECK(r.reports[20].state == fw::LoopState::Running);
   CHECK(r.reports[11].flags & fw::kFaultOverrun);  // reported on the tick after the late one
-  CHECK(r.reports[33].flags & fw::kFaultSafeMode);
-  CHECK(r.reports[33].flags & fw::kFaultSafeByOverruns);
-  CHECK(r.reports.back().mode == proto::ControllerMode::Faulted);
+  CHECK(r.reports[32].state == fw::LoopState::Running);
+  CHECK(r.reports[33].state == fw::LoopState::SafeStop);
+  CHECK(r.reports[33].latched & proto::kLatchedOverruns);
+  CHECK(r.reports.back().state == fw::LoopState::SafeStop);
 }
 
 TEST(Degradations, BusOffIsRecoveredAndFlagged) {
@@ -224,17 +232,18 @@ TEST(Degradations, BusOffIsRecoveredAndFlagged) {
 TEST(Degradations, DisableStopsSetpointsNotStatus) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
-  o.events = {supervisor(10, proto::SupervisorCommand::Disable), supervisor(30, proto::SupervisorCommand::Enable)};
+  o.events = {supervisor(10, proto::SupervisorCommand::Disable), event(25, SilEvent::Kind::EnableRequest, 0),
+              event(30, SilEvent::Kind::EnableRequest, 1)};
   const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
   for (std::size_t k = 10; k < 30; ++k) {
     CHECK_FALSE(r.reports[k].setpoint_sent);
-    CHECK(r.reports[k].mode == proto::ControllerMode::Disabled);
-    CHECK(r.reports[k].flags & fw::kFaultDisabled);
+    CHECK(r.reports[k].state == (k < 25 ? fw::LoopState::Disabled : fw::LoopState::Standby));
   }
   CHECK(r.reports[30].setpoint_sent);
   CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks), r.loop.status_sent);
   CHECK_EQUAL(static_cast<std::uint64_t>(r.ticks - 20), r.loop.setpoints_sent);
-  CHECK_EQUAL(2u, r.loop.supervisor_commands);
+  CHECK_EQUAL(1u, r.loop.supervisor_commands);
+  CHECK_EQUAL(15u, r.loop.disabled_ticks);
 }
 
 TEST(Degradations, RandomFaultsAreAllAccountedFor) {
@@ -324,10 +333,48 @@ TEST(Degradations, CountersAndRecoveryCadences) {
   bus.state_ = hal::BusState::Down;
   run(2);  // a new bus-off spell: recover() at once again
   CHECK_EQUAL(4u, bus.recover_calls);
-  // Reconfigured mid-run: the phase follows the tick count (42 ticks, every 4 -> next at 44).
-  hc.loop.counters_every = 4;
-  bus.state_ = hal::BusState::Active;
+  // Configured before start() only.
+  CHECK(loop->configure(hc.loop) == fw::LoopStatus::AlreadyStarted);
+}
+
+// N = 20 (T_c = 1 s: a 50 ms period): the bus's timeouts are 3 x 50 ms, so a dropped state frame
+// is a skipped counter (one frame lost), not a stale message and a resync.
+TEST(Degradations, FiftyMillisecondPeriodCountsASkippedCounter) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine", "horizon.N=20"});
+  CHECK_EQUAL(50 * kMs, hc.loop.protocol.period_ns);
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.faults.seed = 11;
+  o.faults.target = only(proto::Message::RobotStateX);
+  o.faults.rate(hal::FaultKind::Drop) = 200000;
+  o.faults.min_gap_frames = 2;
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, o);
+  const std::uint64_t drops = r.bus.faults[static_cast<std::size_t>(hal::FaultKind::Drop)];
+  const proto::E2eCounters& e = r.fw_e2e[proto::index(proto::Message::RobotStateX)];
+  CHECK(drops > 2);
+  CHECK_EQUAL(drops, e.lost);
+  CHECK_EQUAL(drops, e.skipped);
+  CHECK_EQUAL(0u, e.stale_events);
+  CHECK_EQUAL(1u, e.resyncs);
+  // A protocol configured for another period is refused.
+  cmpc::sil::HostConfig wrong = hc;
+  wrong.loop.protocol.period_ns = 10 * kMs;
+  hal::FakeClock clock(0);
+  StubBus bus;
+  auto loop = std::make_unique<fw::ControlLoop<cmpc::ContingencyAxisController<double, 20, 1>>>(bus, clock, clock);
+  CHECK(loop->configure(wrong.loop) == fw::LoopStatus::BadProtocol);
   CHECK(loop->configure(hc.loop) == fw::LoopStatus::Ok);
-  run(2);  // ticks 43, 44
-  CHECK_EQUAL(4u, loop->counters().counters_sent);
+}
+
+// BoundViolations counts fused accelerations outside [a_min, a_max] by more than the signal's
+// resolution: the paper's sine reaches its bound, 0.22 m/s^2, exactly -- 22000 x 1e-5 =
+// 0.22000000000000003 after the wire -- which core's plain comparison counts and the loop must not.
+TEST(Degradations, BoundViolationsAllowTheWiresResolution) {
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
+  const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, ControllerKind::Contingency, cmpc_fw_test::quiet());
+  CHECK(r.axis_counters[0].bound_violations + r.axis_counters[1].bound_violations > 0);
+  CHECK_EQUAL(0u, r.loop.bound_violations);
+  // A sensor 0.01 m/s^2 off is outside by far more than 1e-5: counted.
+  const cmpc::sil::HostConfig biased = cmpc_fw_test::paper({"scenario.kind=sine", "plant.bias0=0.01"});
+  const cmpc::sil::SilResult b = cmpc::sil::run_sil(biased, ControllerKind::Contingency, cmpc_fw_test::quiet());
+  CHECK(b.loop.bound_violations > 0);
 }

@@ -37,8 +37,13 @@ void check(const std::string& scenario, cmpc::sim::ControllerKind id, bool fault
     e.kind = cmpc::sil::SilEvent::Kind::Supervisor;
     e.command = cmpc::proto::SupervisorCommand::Disable;
     o.events.push_back(e);
+    // The supervisor withdraws its enable and renews it: the walk goes on from tick 60.
+    e.k = 55;
+    e.kind = cmpc::sil::SilEvent::Kind::EnableRequest;
+    e.param = 0;
+    o.events.push_back(e);
     e.k = 60;
-    e.command = cmpc::proto::SupervisorCommand::Enable;
+    e.param = 1;
     o.events.push_back(e);
   }
   const cmpc::sil::SilResult sil = cmpc::sil::run_sil(hc, id, o);
@@ -77,10 +82,9 @@ cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
   std::filesystem::remove_all(dir);
   CHECK(sil.loop.setpoints_sent > 50);
   const cmpc::proto::ProtocolConfig& pc = hc.loop.protocol;
-  const std::uint32_t state_y = cmpc::proto::can_id(pc, cmpc::proto::Message::RobotStateY);
   long bursts = 0;
   for (std::size_t i = 0; i < log.size(); ++i) {
-    if (log[i].frame.id != state_y) continue;
+    if (!cmpc::proto::is_burst_end(pc, log[i].frame)) continue;
     if (bursts++ == drop_state_at) {
       log.erase(log.begin() + static_cast<long>(i));
       --i;
@@ -109,15 +113,15 @@ TEST(ReplayReproducesSil, SineC1) { check("sine", cmpc::sim::ControllerKind::Con
 TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerKind::Regular, false); }
 TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerKind::Contingency, true); }
 
-// cmpc-sil has no waiting tick, so the log's alive counters run one behind those of a lock-step
-// replay (whose first tick is cmpc-fw --lockstep's waiting one): setpoints compared by position.
+// A lock-step replay's first tick is cmpc-fw --lockstep's waiting one (no frame yet: no
+// setpoint), its last the stop tick: setpoints compared by position.
 double lockstep_difference(const cmpc::sil::ReplayResult& r) {
   CHECK(r.logged.size() > 50);
-  CHECK_EQUAL(r.logged.size() + 2, r.replayed.size());  // + the waiting tick and the stop tick
+  CHECK_EQUAL(r.logged.size() + 1, r.replayed.size());  // + the stop tick
   double d = 0.0;
-  for (std::size_t i = 0; i < r.logged.size() && i + 1 < r.replayed.size(); ++i) {
-    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i + 1].x));
-    d = std::fmax(d, std::fabs(r.logged[i].y - r.replayed[i + 1].y));
+  for (std::size_t i = 0; i < r.logged.size() && i < r.replayed.size(); ++i) {
+    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i].x));
+    d = std::fmax(d, std::fabs(r.logged[i].y - r.replayed[i].y));
   }
   return d;
 }
@@ -127,9 +131,9 @@ TEST(ReplayReproducesSil, LockstepSineC1) { DOUBLES_EQUAL(0.0, lockstep_differen
 // A burst lost from the log shifts every later tick: the replay must show it.
 TEST(ReplayReproducesSil, LockstepNoticesALostBurst) {
   const cmpc::sil::ReplayResult r = lockstep_replay(40);
-  CHECK_EQUAL(r.logged.size() + 1, r.replayed.size());
+  CHECK_EQUAL(r.logged.size(), r.replayed.size());
   double d = 0.0;
-  for (std::size_t i = 0; i < r.logged.size() && i + 1 < r.replayed.size(); ++i)
-    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i + 1].x) + std::fabs(r.logged[i].y - r.replayed[i + 1].y));
+  for (std::size_t i = 0; i < r.logged.size() && i < r.replayed.size(); ++i)
+    d = std::fmax(d, std::fabs(r.logged[i].x - r.replayed[i].x) + std::fabs(r.logged[i].y - r.replayed[i].y));
   CHECK(d > 1e-6);
 }

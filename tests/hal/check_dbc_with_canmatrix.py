@@ -13,6 +13,7 @@
 Usage: check_dbc_with_canmatrix.py CMPC_CAN DBC WORKDIR. Exit 0 pass, 1 mismatch, 2 setup.
 """
 import os
+import re
 import subprocess
 import sys
 from decimal import Decimal
@@ -21,6 +22,18 @@ from decimal import Decimal
 def fail(msg, code=1):
     print("check_dbc_with_canmatrix: " + msg, file=sys.stderr)
     sys.exit(code)
+
+
+# ControllerDiagnostics' pages, as the DBC's Page value table names them (read from the DBC below).
+PAGES = {}
+
+
+def number(text):
+    """The number at the front of a decoded value: "0.000019[m]", "2(running)", "20(a|b)" or "7"."""
+    m = re.match(r"-?[0-9]+(\.[0-9]+)?", text)
+    if not m:
+        fail("not a number in the project's decode: " + text)
+    return m.group(0)
 
 
 def main():
@@ -38,6 +51,14 @@ def main():
     subprocess.run([tool, "sample", "-o", log, "--seed", "7", "--count", "500"], check=True)
     out = subprocess.run([tool, "decode", log], check=True, capture_output=True, text=True).stdout.splitlines()
 
+    db = canmatrix.formats.loadp_flat(dbc_path)
+    if db is None or not db.frames:
+        fail("canmatrix read no frames from " + dbc_path)
+    diag = db.frame_by_name("ControllerDiagnostics")
+    if diag is None or diag.signal_by_name("Page") is None or not diag.signal_by_name("Page").is_multiplexer:
+        fail("the DBC has no multiplexed ControllerDiagnostics (Page M)")
+    PAGES.update({int(k): v for k, v in diag.signal_by_name("Page").values.items()})
+
     ours = []  # (id, message, {signal: value})
     for line in out:
         if line.startswith("summary:"):
@@ -45,14 +66,13 @@ def main():
         fields = line.split()
         if fields[3] != "ok":
             fail("the project's decoder rejected its own sample frame: " + line)
-        values = dict(f.split("=", 1) for f in fields[5:])
-        ours.append((int(fields[2], 16), fields[4], {k: Decimal(v) for k, v in values.items()}))
+        values = {k: Decimal(number(v)) for k, v in (f.split("=", 1) for f in fields[5:])}
+        if "Page" in values and "Value" in values:  # the DBC names a multiplexed signal per page
+            values["Value_" + PAGES[int(values["Page"])]] = values.pop("Value")
+        ours.append((int(fields[2], 16), fields[4], values))
     if not ours:
         fail("the sample log decoded to nothing")
 
-    db = canmatrix.formats.loadp_flat(dbc_path)
-    if db is None or not db.frames:
-        fail("canmatrix read no frames from " + dbc_path)
     scale = {}
     for frame in db.frames:
         if frame.size != 8:

@@ -163,7 +163,7 @@ TEST(CodecLimits, FramesThatAreNotOursAreRejected) {
 }
 
 TEST(CodecLimits, ReservedBitsAreRejected) {
-  const std::int64_t raw[] = {1};
+  const std::int64_t raw[] = {2};
   DecodedFrame d;
   CHECK(decode(kConfig, raw_frame(Message::SupervisorCommand, raw, 0), d) == DecodeStatus::Ok);
   for (int bit : {12, 15, 24, 40, 63}) {
@@ -176,14 +176,14 @@ TEST(CodecLimits, BaseIdentifierIsConfigurableWithinElevenBits) {
   ProtocolConfig top{static_cast<std::uint16_t>(0x7FF - kMaxIdOffset)};
   CHECK(valid(top));
   CanFrame f;
-  ControllerCountersMsg counters{7, 9};
-  CHECK(encode(top, counters, 0, f) == EncodeStatus::Ok);
+  ControllerDiagnosticsMsg diag{DiagnosticPage::Ticks, 9};  // the highest offset
+  CHECK(encode(top, diag, 0, f) == EncodeStatus::Ok);
   CHECK_EQUAL(0x7FFu, f.id);
   DecodedFrame d;
   CHECK(decode(top, f, d) == DecodeStatus::Ok);
   ProtocolConfig too_high{static_cast<std::uint16_t>(0x7FF - kMaxIdOffset + 1)};
   CHECK_FALSE(valid(too_high));
-  CHECK(encode(too_high, counters, 0, f) == EncodeStatus::BadConfig);
+  CHECK(encode(too_high, diag, 0, f) == EncodeStatus::BadConfig);
   CHECK(decode(too_high, f, d) == DecodeStatus::BadConfig);
 }
 
@@ -215,15 +215,44 @@ TEST(CodecLimits, TypedMessagesRoundTrip) {
   SurfaceAccelMsg fifth{4, 0.0, 0.0};
   CHECK(encode(kConfig, fifth, 0, f) == EncodeStatus::BadMessage);
 
-  ControllerStatusMsg status{ControllerMode::Degraded, 0xA55A, 10000, 2000000};
+  ControllerStatusMsg status{LoopState::Holding, 0xA55A, 0x9, 10000, 2000000};
   CHECK(encode(kConfig, status, 1, f) == EncodeStatus::Ok);
   CHECK(decode(kConfig, f, d) == DecodeStatus::Ok);
   ControllerStatusMsg status_back;
   CHECK(unpack(d, status_back));
-  CHECK(status_back.mode == ControllerMode::Degraded);
+  CHECK(status_back.state == LoopState::Holding);
   CHECK_EQUAL(0xA55A, status_back.fault_flags);
-  CHECK_EQUAL(4095u, status_back.iterations);        // saturated
-  CHECK_EQUAL(1000000u, status_back.solve_time_us);  // saturated
+  CHECK_EQUAL(0x9, status_back.latched);
+  CHECK_EQUAL(4095u, status_back.iterations);      // saturated
+  CHECK_EQUAL(65535u, status_back.tick_time_us);   // saturated
+  status.state = static_cast<LoopState>(kLoopStateCount);
+  CHECK(encode(kConfig, status, 1, f) == EncodeStatus::OutOfRange);
+
+  ZmpSetpointMsg held{0.25, -0.125, true, false};
+  CHECK(encode(kConfig, held, 5, f) == EncodeStatus::Ok);
+  CHECK(decode(kConfig, f, d) == DecodeStatus::Ok);
+  ZmpSetpointMsg held_back;
+  CHECK(unpack(d, held_back));
+  CHECK(held_back.hold);
+  CHECK_FALSE(held_back.stop);
+  DOUBLES_EQUAL(-0.125, held_back.y_m, 0.5e-6);
+
+  SupervisorHeartbeatMsg hb{true};
+  CHECK(encode(kConfig, hb, 7, f) == EncodeStatus::Ok);
+  CHECK(decode(kConfig, f, d) == DecodeStatus::Ok);
+  SupervisorHeartbeatMsg hb_back;
+  CHECK(unpack(d, hb_back));
+  CHECK(hb_back.enable_request);
+
+  ControllerDiagnosticsMsg diag{DiagnosticPage::E2eWrongSequence, 0x1FFFFFFFFull};
+  CHECK(encode(kConfig, diag, 0, f) == EncodeStatus::Ok);
+  CHECK(decode(kConfig, f, d) == DecodeStatus::Ok);
+  ControllerDiagnosticsMsg diag_back;
+  CHECK(unpack(d, diag_back));
+  CHECK(diag_back.page == DiagnosticPage::E2eWrongSequence);
+  CHECK_EQUAL(0xFFFFFFFFull, diag_back.value);  // saturated
+  diag.page = static_cast<DiagnosticPage>(kDiagnosticPageCount);
+  CHECK(encode(kConfig, diag, 0, f) == EncodeStatus::BadMessage);
 
   SupervisorCommandMsg cmd{SupervisorCommand::ResetFaults};
   CHECK(encode(kConfig, cmd, 2, f) == EncodeStatus::Ok);
@@ -233,15 +262,18 @@ TEST(CodecLimits, TypedMessagesRoundTrip) {
   CHECK(cmd_back.command == SupervisorCommand::ResetFaults);
   cmd.command = static_cast<SupervisorCommand>(0);
   CHECK(encode(kConfig, cmd, 2, f) == EncodeStatus::OutOfRange);
+  cmd.command = static_cast<SupervisorCommand>(1);  // the old one-off Enable: the heartbeat's now
+  CHECK(encode(kConfig, cmd, 2, f) == EncodeStatus::OutOfRange);
 }
 
 TEST(CodecLimits, ResolutionMeetsTheRequirement) {
   // positions 1 um or finer, velocities 1 um/s, accelerations 1e-4 m/s^2, ranges of tens of metres
+  // (the ZMP setpoint's +-16 m, the COM's +-32 m)
   for (const SignalSpec& s : kSignals) {
     const char* u = s.unit;
     if (u[0] == 'm' && u[1] == '\0') {
       CHECK(s.scale <= 1e-6);
-      CHECK(s.max() >= 30.0 && s.min() <= -30.0);
+      CHECK(s.max() >= 16.0 && s.min() <= -16.0);
     }
     if (u[0] == 'm' && u[1] == '/' && u[2] == 's' && u[3] == '\0') CHECK(s.scale <= 1e-6);
     if (u[0] == 'm' && u[1] == '/' && u[2] == 's' && u[3] == '^') CHECK(s.scale <= 1e-4);

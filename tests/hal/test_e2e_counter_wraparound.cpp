@@ -15,12 +15,12 @@ constexpr std::int64_t kTimeout = 3 * kPeriod;
 }  // namespace
 
 TEST_GROUP(E2eCounter) {
-  E2eMonitor monitor{kTimeout};
+  E2eMonitor monitor{kTimeout, kTimeout};
   std::int64_t t = 0;
   std::uint8_t lost = 0;
   RxClass feed(std::uint8_t counter, bool crc_ok = true) {
     t += kPeriod;
-    return monitor.on_frame(crc_ok, counter, t, lost);
+    return crc_ok ? monitor.on_frame(counter, t, lost) : monitor.on_corrupted(t);
   }
 };
 
@@ -46,9 +46,10 @@ TEST(E2eCounter, RepeatedAndOld) {
   CHECK(feed(3) == RxClass::Ok);
   CHECK(feed(3) == RxClass::Repeated);
   CHECK(feed(4) == RxClass::Ok);
-  CHECK(feed(2) == RxClass::Repeated);  // behind the last accepted: old data
-  CHECK(feed(5) == RxClass::Ok);        // the repeats did not move the reference
-  CHECK_EQUAL(2u, monitor.counters().repeated);
+  CHECK(feed(2) == RxClass::WrongSequence);  // behind the last accepted: old data, out of sequence
+  CHECK(feed(5) == RxClass::Ok);             // neither moved the reference
+  CHECK_EQUAL(1u, monitor.counters().repeated);
+  CHECK_EQUAL(1u, monitor.counters().wrong_sequence);
 }
 
 TEST(E2eCounter, SkippedCountsLostAcrossTheWrap) {
@@ -62,9 +63,9 @@ TEST(E2eCounter, SkippedCountsLostAcrossTheWrap) {
   CHECK_EQUAL(static_cast<std::uint64_t>(2 + kMaxCounterJump - 1), monitor.counters().lost);
 }
 
-TEST(E2eCounter, JumpBeyondTheMaximumReadsAsOld) {
+TEST(E2eCounter, JumpBeyondTheMaximumIsAWrongSequence) {
   CHECK(feed(0) == RxClass::Ok);
-  CHECK(feed(kMaxCounterJump + 1) == RxClass::Repeated);
+  CHECK(feed(kMaxCounterJump + 1) == RxClass::WrongSequence);  // a big forward jump, not "repeated"
 }
 
 TEST(E2eCounter, CorruptedIsNotTrusted) {
@@ -93,7 +94,36 @@ TEST(E2eCounter, StaleAfterTimeoutThenResync) {
 }
 
 TEST(E2eCounter, SporadicMessageNeverStale) {
-  E2eMonitor sporadic(0);
+  E2eMonitor sporadic(0, 0);
   sporadic.reset(0);
   CHECK_FALSE(sporadic.poll(1000000000000));
+}
+
+// A sender that restarts within the timeout: its first frame reads as a wrong sequence, the
+// second (one after it) resynchronises; a reordered old frame does not.
+TEST(E2eCounter, ARestartedSenderIsFollowedAfterTwoFrames) {
+  for (std::uint8_t c = 0; c < 5; ++c) CHECK(feed(c) == RxClass::Ok);
+  CHECK(feed(0) == RxClass::WrongSequence);  // restarted: 0 after 4
+  CHECK(feed(1) == RxClass::Ok);             // continues the new sequence: resync
+  CHECK(feed(2) == RxClass::Ok);
+  CHECK_EQUAL(1u, monitor.counters().wrong_sequence);
+  CHECK_EQUAL(2u, monitor.counters().resyncs);
+  CHECK_EQUAL(0u, monitor.counters().repeated);
+  // Reordered: 4 arrives before 3; the late 3 is out of sequence and does not move the reference.
+  CHECK(feed(4) == RxClass::Skipped);
+  CHECK(feed(3) == RxClass::WrongSequence);
+  CHECK(feed(5) == RxClass::Ok);
+}
+
+// A sporadic message (never stale): after its counter timeout any counter is accepted -- libcanard's
+// transfer-ID timeout. Before it, the restarted sender's first command is not obeyed.
+TEST(E2eCounter, ASporadicSenderResynchronisesAfterTheCounterTimeout) {
+  E2eMonitor sporadic(0, 1000 * 1000000ll);
+  sporadic.reset(0);
+  std::uint8_t n = 0;
+  for (std::uint8_t c = 0; c < 5; ++c) CHECK(sporadic.on_frame(c, 100000000ll * c, n) == RxClass::Ok);
+  CHECK(sporadic.on_frame(0, 1400000000ll, n) == RxClass::WrongSequence);  // 1.0 s after the last
+  CHECK(sporadic.on_frame(0, 2500000000ll, n) == RxClass::Ok);             // 1.1 s after the last good one
+  CHECK_EQUAL(2u, sporadic.counters().resyncs);
+  CHECK_FALSE(sporadic.stale());
 }

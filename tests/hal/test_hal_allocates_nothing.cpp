@@ -59,7 +59,7 @@ TEST(HalAllocatesNothing, CodecReceiverAndBus) {
       if (rx.receive(in, d).usable() && unpack(d, back)) ++usable;
     }
     (void)rx.poll(clock.now_ns());
-    clock.advance(kControlPeriodNs);
+    clock.advance(kDefaultPeriodNs);
   }
   const unsigned long allocations = cmpc_test::stop_counting_allocations();
   CHECK_EQUAL(0ul, allocations);

@@ -18,7 +18,7 @@ using namespace cmpc::hal;
 
 namespace {
 
-constexpr std::int64_t kPeriod = kControlPeriodNs;
+constexpr std::int64_t kPeriod = kDefaultPeriodNs;
 constexpr std::size_t kSenders = 3;
 constexpr Message kSent[kSenders] = {Message::SurfaceAccel0, Message::SurfaceAccel1, Message::RobotStateX};
 constexpr std::size_t kController = kSenders;  // the receiving node
@@ -30,6 +30,7 @@ struct Outcome {
   std::uint64_t lost = 0;
   std::uint64_t corrupted = 0;
   std::uint64_t repeated = 0;
+  std::uint64_t wrong_sequence = 0;
   std::uint64_t stale = 0;
   std::uint64_t rejected = 0;
   std::uint64_t swallowed = 0;
@@ -92,6 +93,7 @@ Outcome run_campaign(const FaultConfig& fc, int ticks) {
     o.lost += c.lost;
     o.corrupted += c.corrupted;
     o.repeated += c.repeated;
+    o.wrong_sequence += c.wrong_sequence;
     o.stale += c.stale_events;
     o.rejected += c.rejected;
   }
@@ -110,7 +112,8 @@ std::uint64_t n(const Outcome& o, FaultKind k) { return o.faults[static_cast<std
 void check_detected(const Outcome& o) {
   using K = FaultKind;
   CHECK_EQUAL(n(o, K::Corrupt), o.corrupted);
-  CHECK_EQUAL(n(o, K::Duplicate) + n(o, K::Reorder), o.repeated);
+  CHECK_EQUAL(n(o, K::Duplicate), o.repeated);
+  CHECK_EQUAL(n(o, K::Reorder), o.wrong_sequence);  // the late frame: behind the last accepted
   CHECK_EQUAL(n(o, K::Drop) + n(o, K::Corrupt) + n(o, K::Reorder), o.lost);
   CHECK_EQUAL(n(o, K::Delay) + n(o, K::SenderStopped) + n(o, K::BusOff), o.stale);
   CHECK_EQUAL(n(o, K::BusOff), o.bus_off_events);
@@ -142,7 +145,7 @@ TEST_GROUP(MemoryBusFaults){};
 TEST(MemoryBusFaults, DropIsSkipped) { campaign(FaultKind::Drop); }
 TEST(MemoryBusFaults, CorruptIsCorrupted) { campaign(FaultKind::Corrupt); }
 TEST(MemoryBusFaults, DuplicateIsRepeated) { campaign(FaultKind::Duplicate); }
-TEST(MemoryBusFaults, ReorderIsSkippedThenRepeated) { campaign(FaultKind::Reorder); }
+TEST(MemoryBusFaults, ReorderIsSkippedThenWrongSequence) { campaign(FaultKind::Reorder); }
 TEST(MemoryBusFaults, DelayIsStale) { campaign(FaultKind::Delay); }
 TEST(MemoryBusFaults, StoppedSenderIsStale) { campaign(FaultKind::SenderStopped); }
 TEST(MemoryBusFaults, BusOffIsStale) { campaign(FaultKind::BusOff); }

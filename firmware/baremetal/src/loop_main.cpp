@@ -72,10 +72,16 @@ class TargetPlant {
   }
   const cmpc::bm::TargetSurfaceMotion& motion(int a) const { return motion_[a]; }
 
+  // The supervisor's heartbeat first (the plant node doubles as the supervisor: the walk starts
+  // at tick 0, when the heartbeat, the state and the acceleration arrive together).
   bool publish(std::int64_t k) {
     const double t = static_cast<double>(k) * dt_;
     bool ok = true;
     cmpc::hal::CanFrame f;
+    cmpc::proto::SupervisorHeartbeatMsg hb;
+    hb.enable_request = true;
+    ok = cmpc::proto::encode(protocol_, hb, tx_.take(cmpc::proto::Message::SupervisorHeartbeat), f) ==
+             cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
     for (int a = 0; a < 2; ++a) {
       cmpc::proto::RobotStateMsg m;
       m.axis = a == 0 ? cmpc::proto::Axis::X : cmpc::proto::Axis::Y;

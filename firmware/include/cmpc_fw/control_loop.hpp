@@ -1,192 +1,78 @@
-// The fixed-rate control loop: what runs on the robot. Each tick at t_k = start + k dt it drains
-// the bus, checks (E2E) and decodes every frame, fuses the accelerometers, runs core's controller
-// on both axes and sends the ZMP setpoint and the status frame, and records its compute time.
+// The fixed-rate control loop: what runs on the robot. Each tick at t_k = start + k dt it
+//   ingest()  drains the bus, checks (E2E) and decodes every frame, fuses the accelerometers;
+//   decide()  turns the tick's inputs into events, the state machine's next state
+//             (loop_state.hpp, the transition table) and each axis's target setpoint (core's
+//             controller while running, the held setpoint while holding, the safe stop's);
+//   actuate() rate-limits the target and sends the ZMP setpoint (in the states that send one);
+//   report()  sends the status (state, faults, latched causes), the counters and one
+//             diagnostics page, and records its compute time.
+// Worst case per tick: 256 frames drained (each O(signals)), fusion O(16), two controller ticks
+// bounded by the solver's max_iterations, four sends. ros2_control's read/update/write.
 //
 // Portable to bare metal: it sees only hal::CanBus and hal::MonotonicClock, allocates nothing,
 // throws nothing and names no OS. `Controller` is core's AxisControllerT (C1 or C2, any N).
 //
-// Degradations (each flagged in the status frame's FaultFlags):
+// States and what each sends (proto::LoopState; the table in loop_state.hpp):
+//   WaitingForState, Standby, Disabled -> status only, no setpoint
+//   Running  -> core's setpoint on both axes
+//   Holding  -> the last setpoint, ZmpSetpoint.Hold set (a robot state older than state_max_age_ns)
+//   SafeStop -> policy FreezeGait (default): the gait clock frozen at entry, the ZMP slewed to the
+//               centre of the support at that instant and kept there, balancing the DCM on fresh
+//               states (safe_stop.hpp), the centre held without them; ZmpSetpoint.Stop set.
+//               Policy FollowPlan: the current region's centre while the plan clock runs on.
+// Degradations (flagged in FaultFlags, proto/fault_flags.hpp):
 //   no fresh surface acceleration on an axis -> C1's envelope starts at [a_min, a_max] (core's
-//     surface_acc_unknown), a_k the last good value; kFaultAccelUnknown
-//   no fresh robot state -> the last setpoint is held; kFaultStateStale; after
-//     safe_after_stale_ns without one -> safe mode (armed once the axis's first state arrived)
-//   infeasible QP -> the formulation's fallback (core); kFaultFallbackX/Y, kFaultCentreHeld
-//   deadline overruns -> counted; overrun_limit in a row -> safe mode
-//   bus off / down -> recover() every bus_recovery_every ticks; kFaultBusOff
-//   supervisor Disable -> setpoints stop, status frames go on
-// Safe mode commands the centre of the current support region on both axes and is left only by
-// a supervisor ResetFaults.
-// Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first tick with a robot
-// state on both axes; until then the loop holds the plan's initial ZMP. In a lock-step run the
-// state arrives at tick 0, so the origins coincide.
+//     surface_acc_unknown), a_k the last good value; accel_unknown (the walk cannot start so)
+//   robot state older than state_max_age_ns -> Holding; older than safe_after_stale_ns -> SafeStop
+//   heartbeat silent for heartbeat_timeout_ns while walking -> SafeStop
+//   infeasible QP -> the formulation's fallback (core); fallback_x/y, centre_held
+//   deadline overruns -> counted; overrun_limit in a row -> SafeStop
+//   bus off / down -> recover() every bus_recovery_every ticks; bus_off
+//   supervisor Disable -> Disabled: setpoints stop, status frames go on
+// Every change of the setpoint's source (holding -> running, safe stop -> running after a reset,
+// disabled -> running, the entry to a safe stop) and every safe-stop setpoint is rate-limited to
+// zmp_slew_m_per_s; the first setpoint of a run is the controller's own (nothing to slew from).
+// Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first running tick; the
+// gait clock runs in Running and Holding (and SafeStop under FollowPlan) and stands still
+// otherwise. In a lock-step run the state, the accelerometers and the heartbeat arrive at tick 0,
+// so the walk starts at tick 0.
 #pragma once
 #include <cstdint>
 
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_fw/compute_stats.hpp"
-#include "cmpc_fw/int_math.hpp"
 #include "cmpc_fw/fusion.hpp"
+#include "cmpc_fw/int_math.hpp"
+#include "cmpc_fw/loop_counters.hpp"
+#include "cmpc_fw/loop_settings.hpp"
+#include "cmpc_fw/loop_state.hpp"
+#include "cmpc_fw/safe_stop.hpp"
 #include "cmpc_fw/scheduler.hpp"
 #include "cmpc_hal/can_bus.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_hal/clock.hpp"
+#include "cmpc_hal/fault_flags.hpp"
 
 namespace cmpc::fw {
 
-// Bits of the status frame's FaultFlags (16 bits on the wire).
-enum FaultFlag : std::uint16_t {
-  kFaultAccelUnknown = 1u << 0,     // an axis had no fresh acceleration: full-bounds envelope
-  kFaultAccelExcluded = 1u << 1,    // a source was excluded this tick (stale, E2E, range, band)
-  kFaultStateStale = 1u << 2,       // no fresh robot state on an axis: last setpoint held
-  kFaultSafeMode = 1u << 3,         // safe mode: region centre commanded until ResetFaults
-  kFaultFallbackX = 1u << 4,        // the x axis used the formulation's fallback
-  kFaultFallbackY = 1u << 5,        // the y axis used the formulation's fallback
-  kFaultOverrun = 1u << 6,          // the previous tick overran or periods were missed
-  kFaultBusOff = 1u << 7,           // bus off or down: recovery attempted
-  kFaultSendFailed = 1u << 8,       // a frame could not be sent this tick
-  kFaultRxRejected = 1u << 9,       // frames failed decode / E2E this tick
-  kFaultSafeByState = 1u << 10,     // latched: safe mode entered for a stale state
-  kFaultSafeByOverruns = 1u << 11,  // latched: safe mode entered for overruns
-  kFaultNonFinite = 1u << 12,       // core refused a measurement: last setpoint held
-  kFaultDisabled = 1u << 13,        // supervisor disabled: no setpoints
-  kFaultCentreHeld = 1u << 14,      // an axis's fallback failed too: box centre held
-  kFaultWaiting = 1u << 15,         // no robot state yet on some axis: the walk has not started
-};
-constexpr std::uint16_t kFaultFallback = kFaultFallbackX | kFaultFallbackY;
-constexpr std::uint16_t fallback_flag(int axis) { return axis == 0 ? kFaultFallbackX : kFaultFallbackY; }
-
-enum class LoopStatus : std::uint8_t {
-  Ok = 0,
-  ControllerRefused = 1,  // core's configure() failed (controller_status() says why)
-  BadPeriod = 2,          // the axes' dt differ, or dt is not a whole number of ns
-  BadProtocol = 3,        // base identifier too high
-  BadSettings = 4,        // accel_sources not in 1..4, a negative time, a non-finite band
-};
-
-constexpr const char* to_string(LoopStatus s) {
-  switch (s) {
-    case LoopStatus::Ok: return "ok";
-    case LoopStatus::ControllerRefused: return "controller refused its parameters";
-    case LoopStatus::BadPeriod: return "bad period (both axes need the same T_c / N)";
-    case LoopStatus::BadProtocol: return "bad protocol base identifier";
-    case LoopStatus::BadSettings: return "bad loop settings";
-  }
-  return "unknown";
-}
-
-// How the loop stops the robot when it must (the firmware configuration's safety.safe_stop_policy).
-enum class SafeStopPolicy : std::uint8_t {
-  FreezeGait = 0,  // the gait clock freezes at entry; the ZMP slews to the current support's centre
-  FollowPlan = 1,  // the old behaviour, only on explicit request: the current region's centre
-                   // while the plan clock runs on
-};
-
-struct LoopSettings {
-  AxisControllerParams<double> axis[2]{};  // x, y
-  GaitParams<double> gait{};
-  SolverSettings<double> solver{};
-  proto::ProtocolConfig protocol{};
-  std::uint8_t accel_sources = 1;       // SurfaceAccel0 .. accel_sources - 1
-  FusionSettings fusion{};
-  std::int64_t accel_max_age_ns = 0;    // older is stale; 0: 1.5 periods
-  std::int64_t safe_after_stale_ns = 50 * 1000 * 1000;  // stale state this long -> safe mode
-  std::uint32_t overrun_limit = 3;      // consecutive overruns -> safe mode (0: never)
-  std::int64_t budget_ns = 0;           // a tick overruns past release + budget; 0: the period
-  std::uint32_t bus_recovery_every = 10;  // ticks between recover() calls while bus-off
-  std::uint32_t counters_every = 10;    // ControllerCounters every this many ticks (100 ms)
-  bool start_enabled = true;            // false: wait for a supervisor Enable
-  // Safety settings of the firmware configuration (firmware/include/cmpc_fw/robot_config.hpp maps
-  // its safety section onto these; the state machine reads them).
-  std::int64_t state_max_age_ns = 0;    // a robot state older than this is stale; 0: 1.5 periods
-  std::int64_t heartbeat_timeout_ns = 100 * 1000 * 1000;  // supervisor heartbeat silent this long
-  SafeStopPolicy safe_stop_policy = SafeStopPolicy::FreezeGait;
-  double zmp_slew_m_per_s = 0.5;        // m/s: the most a setpoint transition moves per second
-  std::uint8_t timeout_periods = 3;     // a periodic message is stale after this many periods
-};
-
-struct LoopCounters {
-  std::uint64_t ticks = 0;
-  std::uint64_t frames_received = 0;
-  std::uint64_t frames_usable = 0;
-  std::uint64_t frames_rejected = 0;    // decode or E2E failed (corrupted, repeated, unknown, ...)
-  std::uint64_t receive_errors = 0;
-  std::uint64_t state_stale_ticks = 0;  // axis-ticks with no fresh state (setpoint held)
-  std::uint64_t accel_unknown_ticks = 0;  // axis-ticks with no fresh acceleration
-  std::uint64_t non_finite_ticks = 0;
-  std::uint64_t fallback_ticks = 0;     // axis-ticks with a fallback outcome
-  std::uint64_t centre_hold_ticks = 0;
-  std::uint64_t safe_mode_entries = 0;
-  std::uint64_t safe_mode_ticks = 0;
-  std::uint64_t disabled_ticks = 0;
-  std::uint64_t setpoints_sent = 0;
-  std::uint64_t status_sent = 0;
-  std::uint64_t counters_sent = 0;
-  std::uint64_t send_failures = 0;
-  std::uint64_t encode_failures = 0;
-  std::uint64_t bus_off_ticks = 0;
-  std::uint64_t recovery_attempts = 0;
-  std::uint64_t recoveries = 0;
-  std::uint64_t supervisor_commands = 0;
-  std::uint64_t resets = 0;
-};
-
-// What the last tick did.
-struct TickReport {
-  std::int64_t k = 0;           // the controllers' tick (0 at the first robot state)
-  std::int64_t release_ns = 0;
-  std::int64_t compute_ns = 0;  // on the timing clock: drain, decode, fuse, both axes, encode, send
-  double zmp[2] = {0.0, 0.0};   // commanded (sent when setpoint_sent)
-  bool ran[2] = {false, false};  // the controller ticked this axis
-  TickOutcome outcome[2] = {TickOutcome::HardSolved, TickOutcome::HardSolved};
-  AxisMeasurement<double> measurement[2]{};
-  std::uint8_t sources_used[2] = {0, 0};
-  std::uint16_t flags = 0;
-  proto::ControllerMode mode = proto::ControllerMode::Disabled;
-  bool setpoint_sent = false;
-};
-
-namespace detail {
-// The loop's settings are double (the wire and the config are); a float controller (a board with
-// a single-precision FPU) gets them converted once, at configure().
-template <typename T>
-AxisControllerParams<T> cast(const AxisControllerParams<double>& p) {
-  AxisControllerParams<T> q;
-  q.model.g = static_cast<T>(p.model.g);
-  q.model.l = static_cast<T>(p.model.l);
-  q.horizon_time = static_cast<T>(p.horizon_time);
-  q.tail = p.tail;
-  q.w_prev = static_cast<T>(p.w_prev);
-  q.bounds.a_min = static_cast<T>(p.bounds.a_min);
-  q.bounds.a_max = static_cast<T>(p.bounds.a_max);
-  q.bounds.j_min = static_cast<T>(p.bounds.j_min);
-  q.bounds.j_max = static_cast<T>(p.bounds.j_max);
-  q.rho_scale = static_cast<T>(p.rho_scale);
-  return q;
-}
-template <typename T>
-GaitParams<T> cast(const GaitParams<double>& g) {
-  GaitParams<T> h;
-  h.s_x = static_cast<T>(g.s_x);
-  h.s_y = static_cast<T>(g.s_y);
-  h.d_x = static_cast<T>(g.d_x);
-  h.d_y = static_cast<T>(g.d_y);
-  h.steps = g.steps;
-  h.T_ss = static_cast<T>(g.T_ss);
-  h.T_ds = static_cast<T>(g.T_ds);
-  h.T_init = static_cast<T>(g.T_init);
-  h.init_region = g.init_region;
-  h.plan_end = g.plan_end;
-  h.first = g.first;
-  return h;
-}
-template <typename T>
-SolverSettings<T> cast(const SolverSettings<double>& s) {
-  SolverSettings<T> t;
-  t.max_iterations = s.max_iterations;
-  t.feasibility_tol = static_cast<T>(s.feasibility_tol);
-  return t;
-}
-}  // namespace detail
+// The wire's fault bits (hal/protocol) under the firmware's names.
+using proto::fallback_flag;
+using proto::FaultFlag;
+using proto::kFaultAccelExcluded;
+using proto::kFaultAccelUnknown;
+using proto::kFaultBusOff;
+using proto::kFaultCentreHeld;
+using proto::kFaultEncodeFailed;
+using proto::kFaultFallback;
+using proto::kFaultFallbackX;
+using proto::kFaultFallbackY;
+using proto::kFaultHeartbeatStale;
+using proto::kFaultNonFinite;
+using proto::kFaultOverrun;
+using proto::kFaultRxRejected;
+using proto::kFaultSendFailed;
+using proto::kFaultSlewing;
+using proto::kFaultStateStale;
 
 // Stats: the compute-time histogram (compute_stats.hpp), a compile-time choice of storage.
 template <typename Controller, typename Stats = ComputeStats>
@@ -200,19 +86,21 @@ class ControlLoop {
   ControlLoop(hal::CanBus& bus, hal::MonotonicClock& clock, const hal::MonotonicClock& timing)
       : bus_(bus), clock_(clock), timing_(timing) {}
 
+  // Before start() only.
   [[nodiscard]] LoopStatus configure(const LoopSettings& s) {
+    if (started_) return LoopStatus::AlreadyStarted;
     configured_ = false;
-    if (s.accel_sources < 1 || s.accel_sources > kMaxAccelSources) return LoopStatus::BadSettings;
-    if (s.accel_max_age_ns < 0 || s.safe_after_stale_ns < 0 || s.budget_ns < 0) return LoopStatus::BadSettings;
-    if (!(s.fusion.band >= 0.0) || !(s.fusion.limit > 0.0)) return LoopStatus::BadSettings;
-    if (!proto::valid(s.protocol)) return LoopStatus::BadProtocol;
+    if (!settings_valid(s)) return LoopStatus::BadSettings;
     if (!(s.axis[0].horizon_time == s.axis[1].horizon_time)) return LoopStatus::BadPeriod;
-    const double period_s = s.axis[0].horizon_time / kHorizon;
-    const double period_ns = period_s * 1e9;
+    const double period_ns = s.axis[0].horizon_time / kHorizon * 1e9;
     if (!(period_ns >= 1.0) || !(period_ns < 1e12)) return LoopStatus::BadPeriod;
     const auto rounded = static_cast<std::int64_t>(period_ns + 0.5);
     const double err = period_ns - static_cast<double>(rounded);
     if (err > 1e-3 || err < -1e-3) return LoopStatus::BadPeriod;
+    // The bus's timeouts follow the loop's own period: a table for another period is refused.
+    proto::ProtocolConfig pc = s.protocol;
+    pc.timeout_periods = s.timeout_periods;
+    if (pc.period_ns != rounded || !proto::valid(pc)) return LoopStatus::BadProtocol;
     for (int a = 0; a < 2; ++a) {
       // A float controller's feasibility tolerance comes from the settings as given: set it for
       // float (about 1e-6 m), the double default would ask for what float cannot resolve.
@@ -222,11 +110,15 @@ class ControlLoop {
     }
     if (!sched_.configure(rounded, s.budget_ns)) return LoopStatus::BadPeriod;
     settings_ = s;
+    settings_.protocol = pc;
     if (settings_.accel_max_age_ns == 0) settings_.accel_max_age_ns = rounded + rounded / 2;
+    if (settings_.state_max_age_ns == 0) settings_.state_max_age_ns = rounded + rounded / 2;
+    if (settings_.heartbeat_timeout_ns == 0) settings_.heartbeat_timeout_ns = s.timeout_periods * rounded;
     if (settings_.counters_every == 0) settings_.counters_every = 1;
-    // Keeps "ticks % counters_every == 0" as a phase so that the tick divides nothing in 64 bits.
-    counters_phase_ = static_cast<std::uint32_t>(divmod_u64(counters_.ticks, settings_.counters_every).remainder);
-    rx_ = proto::ProtocolReceiver(s.protocol);
+    omega_ = ctrl_[0].formulation().omega();
+    if (!(settings_.safe_stop_gain > 0.0)) settings_.safe_stop_gain = static_cast<double>(omega_);
+    slew_step_ = settings_.zmp_slew_m_per_s * static_cast<double>(rounded) * 1e-9;
+    rx_ = proto::ProtocolReceiver(pc);
     configured_ = true;
     return LoopStatus::Ok;
   }
@@ -236,17 +128,25 @@ class ControlLoop {
   void start_at(std::int64_t t0_ns) {
     rx_.reset(t0_ns);
     sched_.start(t0_ns);
-    enabled_ = settings_.start_enabled;
-    safe_ = false;
+    started_ = true;
+    state_ = LoopState::WaitingForState;
     latched_ = 0;
+    pending_events_ = 0;
     pending_flags_ = 0;
-    origin_ = -1;
+    counters_phase_ = 0;
+    diag_page_ = 0;
+    walk_started_ = false;
+    gait_k_ = 0;
+    last_k_ = 0;
+    ever_sent_ = false;
+    slewing_ = false;
+    heartbeat_ = HeartbeatSlot{};
     for (int a = 0; a < 2; ++a) {
       ctrl_[a].reset();
-      last_cmd_[a] = static_cast<double>(ctrl_[a].previous_zmp());
+      target_[a] = static_cast<double>(ctrl_[a].previous_zmp());
+      sent_[a] = target_[a];
       last_acc_[a] = 0.0;
-      state_[a] = StateSlot{};
-      state_[a].rx_ns = t0_ns;
+      state_slot_[a] = StateSlot{};
     }
     for (AccelSlot& s : accel_) s = AccelSlot{};
   }
@@ -273,11 +173,12 @@ class ControlLoop {
     compute_.add(report_.compute_ns);
     prev_compute_ns_ = report_.compute_ns;
   }
+  // Overruns in a row reach the state machine on the next tick.
   const TickReport& complete() {
     if (sched_.finish(clock_.now_ns())) {
       pending_flags_ |= kFaultOverrun;
       if (settings_.overrun_limit > 0 && sched_.counters().consecutive_overruns >= settings_.overrun_limit)
-        enter_safe(kFaultSafeByOverruns);
+        pending_events_ |= kEventOverruns;
     }
     return report_;
   }
@@ -292,44 +193,67 @@ class ControlLoop {
   const proto::ProtocolReceiver& receiver() const { return rx_; }
   const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
   const AxisTickOutput<Scalar>& output(int axis) const { return out_[axis & 1]; }
+  const LoopSettings& settings() const { return settings_; }
   std::int64_t period_ns() const { return sched_.period_ns(); }
-  bool safe_mode() const { return safe_; }
-  bool enabled() const { return enabled_; }
-  std::uint16_t latched_flags() const { return latched_; }
+  LoopState state() const { return state_; }
+  std::uint8_t latched() const { return latched_; }
+  // The support a FreezeGait safe stop brings the ZMP to (valid in SafeStop).
+  const Interval<double>& stop_support(int axis) const { return stop_support_[axis & 1]; }
 
  private:
   struct StateSlot {
     double com = 0.0, com_vel = 0.0;
     std::int64_t rx_ns = 0;
-    bool fresh = false;  // a usable frame since the previous tick
-    bool seen = false;   // a usable frame ever
+    bool seen = false;  // a usable frame ever
   };
   struct AccelSlot {
     double value[2] = {0.0, 0.0};
     std::int64_t rx_ns = 0;
-    bool present = false;
+    bool present = false;  // a usable frame ever
     bool e2e_failed = false;
   };
+  struct HeartbeatSlot {
+    std::int64_t rx_ns = 0;
+    bool seen = false;
+    bool enable = false;
+  };
 
-  void enter_safe(std::uint16_t cause) {
-    latched_ |= cause;
-    if (!safe_) ++counters_.safe_mode_entries;
-    safe_ = true;
+  static bool settings_valid(const LoopSettings& s) {
+    if (s.accel_sources < 1 || s.accel_sources > kMaxAccelSources) return false;
+    if (s.accel_max_age_ns < 0 || s.safe_after_stale_ns < 0 || s.budget_ns < 0) return false;
+    if (s.state_max_age_ns < 0 || s.heartbeat_timeout_ns < 0) return false;
+    if (!(s.fusion.band >= 0.0) || !(s.fusion.limit > 0.0)) return false;
+    if (!(s.zmp_slew_m_per_s > 0.0) || !(s.zmp_slew_m_per_s < 1e6)) return false;
+    if (!(s.safe_stop_gain >= 0.0) || !(s.safe_stop_gain < 1e6)) return false;
+    if (s.timeout_periods < 2 || s.timeout_periods > proto::kMaxCounterJump + 1) return false;
+    return s.safe_stop_policy == SafeStopPolicy::FreezeGait || s.safe_stop_policy == SafeStopPolicy::FollowPlan;
   }
 
-  void on_supervisor(proto::SupervisorCommand c, std::int64_t now) {
-    ++counters_.supervisor_commands;
-    switch (c) {
-      case proto::SupervisorCommand::Enable: enabled_ = true; break;
-      case proto::SupervisorCommand::Disable: enabled_ = false; break;
-      case proto::SupervisorCommand::ResetFaults:
-        safe_ = false;
-        latched_ = 0;
-        sched_.clear_consecutive();
-        for (StateSlot& st : state_) st.rx_ns = now;  // the stale timer restarts
-        ++counters_.resets;
-        break;
+  // ---- ingest: the bus, the frames, the accelerometers ----
+
+  void ingest(std::int64_t now, std::uint16_t& flags) {
+    bus_health(flags);
+    drain(now, flags);
+    fuse_accelerometers(now, flags);
+  }
+
+  // A bus-off controller gets its recovery attempts whatever else happens.
+  void bus_health(std::uint16_t& flags) {
+    const hal::BusState bs = bus_.state();
+    if (bs != hal::BusState::BusOff && bs != hal::BusState::Down) {
+      recovery_wait_ = 0;
+      return;
     }
+    flags |= kFaultBusOff;
+    // Every bus_recovery_every-th bus-off tick, the first one included (a countdown: no division).
+    if (recovery_wait_ == 0) {
+      recovery_wait_ = settings_.bus_recovery_every > 0 ? settings_.bus_recovery_every - 1 : 0;
+      ++counters_.recovery_attempts;
+      if (bus_.recover()) ++counters_.recoveries;
+    } else {
+      --recovery_wait_;
+    }
+    ++counters_.bus_off_ticks;
   }
 
   void drain(std::int64_t now, std::uint16_t& flags) {
@@ -346,44 +270,349 @@ class ControlLoop {
       proto::DecodedFrame d;
       const proto::RxVerdict v = rx_.receive(f, d);
       if (!v.usable()) {
-        ++counters_.frames_rejected;
-        flags |= kFaultRxRejected;
-        // A corrupted accelerometer frame taints its source until its next good frame.
-        proto::Message m;
-        if (v.status == proto::DecodeStatus::CrcMismatch && proto::message_for_id(settings_.protocol, f.frame.id, m) &&
-            proto::index(m) >= proto::index(proto::Message::SurfaceAccel0) &&
-            proto::index(m) < proto::index(proto::Message::SurfaceAccel0) + kMaxAccelSources)
-          accel_[proto::index(m) - proto::index(proto::Message::SurfaceAccel0)].e2e_failed = true;
+        reject(f, v, flags);
         continue;
       }
       ++counters_.frames_usable;
-      proto::RobotStateMsg st;
-      proto::SurfaceAccelMsg ac;
-      proto::SupervisorCommandMsg sc;
-      if (proto::unpack(d, st)) {
-        StateSlot& s = state_[st.axis == proto::Axis::X ? 0 : 1];
-        s.com = st.com_position_m;
-        s.com_vel = st.com_velocity_mps;
-        s.rx_ns = f.rx_time_ns;
-        s.fresh = true;
-        s.seen = true;
-      } else if (proto::unpack(d, ac)) {
-        if (ac.sensor < kMaxAccelSources) {
-          AccelSlot& s = accel_[ac.sensor];
-          s.value[0] = ac.accel_x_mps2;
-          s.value[1] = ac.accel_y_mps2;
-          s.rx_ns = f.rx_time_ns;
-          s.present = true;
-          s.e2e_failed = false;
-        }
-      } else if (proto::unpack(d, sc)) {
-        on_supervisor(sc.command, now);
-      }
+      accept(d, f.rx_time_ns);
     }
     rx_.poll(now);
   }
 
-  bool send(const hal::CanFrame& f, std::uint16_t& flags) {
+  void reject(const hal::TimestampedFrame& f, const proto::RxVerdict& v, std::uint16_t& flags) {
+    ++counters_.frames_rejected;
+    flags |= kFaultRxRejected;
+    // A corrupted accelerometer frame taints its source until its next good frame.
+    proto::Message m;
+    if (v.status == proto::DecodeStatus::CrcMismatch && proto::message_for_id(settings_.protocol, f.frame.id, m) &&
+        proto::index(m) >= proto::index(proto::Message::SurfaceAccel0) &&
+        proto::index(m) < proto::index(proto::Message::SurfaceAccel0) + kMaxAccelSources)
+      accel_[proto::index(m) - proto::index(proto::Message::SurfaceAccel0)].e2e_failed = true;
+  }
+
+  void accept(const proto::DecodedFrame& d, std::int64_t rx_ns) {
+    proto::RobotStateMsg st;
+    proto::SurfaceAccelMsg ac;
+    proto::SupervisorCommandMsg sc;
+    proto::SupervisorHeartbeatMsg hb;
+    if (proto::unpack(d, st)) {
+      StateSlot& s = state_slot_[st.axis == proto::Axis::X ? 0 : 1];
+      s.com = st.com_position_m;
+      s.com_vel = st.com_velocity_mps;
+      s.rx_ns = rx_ns;
+      s.seen = true;
+    } else if (proto::unpack(d, ac)) {
+      if (ac.sensor < kMaxAccelSources) {
+        AccelSlot& s = accel_[ac.sensor];
+        s.value[0] = ac.accel_x_mps2;
+        s.value[1] = ac.accel_y_mps2;
+        s.rx_ns = rx_ns;
+        s.present = true;
+        s.e2e_failed = false;
+      }
+    } else if (proto::unpack(d, hb)) {
+      ++counters_.heartbeats;
+      heartbeat_.rx_ns = rx_ns;
+      heartbeat_.seen = true;
+      heartbeat_.enable = hb.enable_request;
+    } else if (proto::unpack(d, sc)) {
+      ++counters_.supervisor_commands;
+      pending_events_ |= sc.command == proto::SupervisorCommand::Disable ? kEventDisable : kEventReset;
+    }
+  }
+
+  void fuse_accelerometers(std::int64_t now, std::uint16_t& flags) {
+    for (int a = 0; a < 2; ++a) {
+      AccelSample samples[kMaxAccelSources];
+      for (std::size_t i = 0; i < settings_.accel_sources; ++i) {
+        const AccelSlot& s = accel_[i];
+        samples[i].present = true;  // a configured source that never spoke is stale
+        samples[i].value = s.value[a];
+        samples[i].fresh = s.present && now - s.rx_ns <= settings_.accel_max_age_ns;
+        samples[i].e2e_failed = s.e2e_failed;
+      }
+      const FusionResult fr = fuse(samples, settings_.accel_sources, settings_.fusion, fusion_counters_[a]);
+      if (fr.excluded > 0) flags |= kFaultAccelExcluded;
+      report_.sources_used[a] = fr.used;
+      AxisMeasurement<double>& m = report_.measurement[a];
+      m.com = state_slot_[a].com;
+      m.com_vel = state_slot_[a].com_vel;
+      accel_fresh_[a] = fr.ok();
+      if (fr.ok()) {
+        m.surface_acc = fr.value;
+        last_acc_[a] = fr.value;
+      } else {
+        m.surface_acc = last_acc_[a];
+        m.surface_acc_unknown = true;
+        flags |= kFaultAccelUnknown;
+        ++counters_.accel_unknown_ticks;
+      }
+    }
+  }
+
+  // ---- decide: events, the state machine, the targets ----
+
+  std::uint16_t events(std::int64_t now, std::uint16_t& flags) {
+    std::uint16_t ev = pending_events_;
+    pending_events_ = 0;
+    bool fresh = true, timed_out = false;
+    for (const StateSlot& s : state_slot_) {
+      fresh = fresh && s.seen && now - s.rx_ns <= settings_.state_max_age_ns;
+      timed_out = timed_out || !s.seen || now - s.rx_ns > settings_.safe_after_stale_ns;
+    }
+    if (fresh) ev |= kEventStateFresh;
+    else flags |= kFaultStateStale;
+    if (fresh && accel_fresh_[0] && accel_fresh_[1]) ev |= kEventInputsFresh;
+    if (timed_out) ev |= kEventStateTimedOut;
+    const bool alive = settings_.start_enabled ||
+                       (heartbeat_.seen && now - heartbeat_.rx_ns <= settings_.heartbeat_timeout_ns);
+    if (!alive) {
+      ev |= kEventHeartbeatLost;
+      flags |= kFaultHeartbeatStale;
+    }
+    if (settings_.start_enabled || (alive && heartbeat_.enable)) ev |= kEventEnable;
+    if (latched_ != 0) ev |= kEventLatched;
+    return ev;
+  }
+
+  void decide(std::int64_t k, std::int64_t now, std::uint16_t& flags) {
+    const std::uint16_t ev = events(now, flags);
+    const LoopState before = state_;
+    // The gait clock ran over the interval since the last tick if the walk was on then.
+    if (walk_started_ && clock_runs(before)) gait_k_ += k - last_k_;
+    last_k_ = k;
+    const Transition t = next_state(before, ev);
+    if (t.clear_latched) {
+      latched_ = 0;
+      sched_.clear_consecutive();
+      if (before == LoopState::SafeStop) ++counters_.resets;
+    }
+    latched_ = static_cast<std::uint8_t>(latched_ | t.latch);
+    state_ = t.next;
+    report_.events = ev;
+    if (state_ == LoopState::Running && !walk_started_) {
+      walk_started_ = true;
+      gait_k_ = 0;
+    }
+    if (state_ != before) on_transition(before);
+    report_.k = gait_k_;
+    for (int a = 0; a < 2; ++a) target_[a] = target_for(a, flags);
+  }
+
+  bool clock_runs(LoopState s) const {
+    return s == LoopState::Running || s == LoopState::Holding ||
+           (s == LoopState::SafeStop && settings_.safe_stop_policy == SafeStopPolicy::FollowPlan);
+  }
+
+  void on_transition(LoopState before) {
+    if (state_ == LoopState::SafeStop) {
+      ++counters_.safe_stop_entries;
+      const double t = static_cast<double>(gait_k_) * static_cast<double>(sched_.period_ns()) * 1e-9;
+      for (int a = 0; a < 2; ++a)
+        stop_support_[a] = fw::stop_support(ctrl_[a].formulation().plan(), t, a == 0 ? Axis::X : Axis::Y);
+    }
+    // A new source of setpoints after some were sent: rate-limited until it is caught up with.
+    // Running -> Holding keeps the setpoint where it is: no step to limit.
+    if (ever_sent_ && sends_setpoint(state_) && !(before == LoopState::Running && state_ == LoopState::Holding))
+      slewing_ = true;
+  }
+
+  double target_for(int a, std::uint16_t& flags) {
+    switch (state_) {
+      case LoopState::Running: return run_controller(a, flags);
+      case LoopState::SafeStop: return safe_stop_target(a);
+      default: return target_[a];  // held (Holding), or not sent
+    }
+  }
+
+  double run_controller(int a, std::uint16_t& flags) {
+    const AxisMeasurement<double>& m = report_.measurement[a];
+    AxisMeasurement<Scalar> ms;
+    ms.com = static_cast<Scalar>(m.com);
+    ms.com_vel = static_cast<Scalar>(m.com_vel);
+    ms.surface_acc = static_cast<Scalar>(m.surface_acc);
+    ms.surface_acc_unknown = m.surface_acc_unknown;
+    count_bound_violation(a, m);
+    AxisTickOutput<Scalar> out;
+    if (ctrl_[a].tick(gait_k_, ms, out) != Status::Ok) {
+      flags |= kFaultNonFinite;
+      ++counters_.non_finite_ticks;
+      return target_[a];
+    }
+    out_[a] = out;
+    report_.ran[a] = true;
+    report_.outcome[a] = out.outcome;
+    if (out.fallback()) {
+      flags |= fallback_flag(a);
+      ++counters_.fallback_ticks;
+    }
+    if (out.outcome == TickOutcome::CentreHeld) {
+      flags |= kFaultCentreHeld;
+      ++counters_.centre_hold_ticks;
+    }
+    return static_cast<double>(out.zmp);
+  }
+
+  // A fused acceleration at the bound after the wire's quantisation (22000 x 1e-5 =
+  // 0.22000000000000003) is no violation: the comparison allows the signal's resolution.
+  void count_bound_violation(int a, const AxisMeasurement<double>& m) {
+    if (m.surface_acc_unknown) return;
+    const double res = proto::signal(proto::Message::SurfaceAccel0, 0).scale;
+    const auto& b = settings_.axis[a].bounds;
+    if (m.surface_acc < b.a_min - res || m.surface_acc > b.a_max + res) ++counters_.bound_violations;
+  }
+
+  double safe_stop_target(int a) const {
+    if (settings_.safe_stop_policy == SafeStopPolicy::FollowPlan)
+      return static_cast<double>(ctrl_[a].formulation().region_centre(gait_k_));
+    if ((report_.events & kEventStateFresh) == 0) return stop_support_[a].centre();
+    const AxisMeasurement<double>& m = report_.measurement[a];
+    return balance_zmp(m.com, m.com_vel, m.surface_acc, static_cast<double>(omega_), settings_.safe_stop_gain,
+                       stop_support_[a]);
+  }
+
+  // ---- actuate: the rate limit and the setpoint ----
+
+  void actuate(std::uint16_t& flags) {
+    report_.target[0] = target_[0];
+    report_.target[1] = target_[1];
+    if (!sends_setpoint(state_)) {
+      report_.zmp[0] = sent_[0];
+      report_.zmp[1] = sent_[1];
+      return;
+    }
+    // A FreezeGait safe stop is rate-limited throughout; FollowPlan (the old behaviour) only until
+    // it has caught up with the plan after its entry.
+    const bool limit =
+        slewing_ || (state_ == LoopState::SafeStop && settings_.safe_stop_policy == SafeStopPolicy::FreezeGait);
+    bool caught_up = true;
+    for (int a = 0; a < 2; ++a) {
+      const double z = limit ? slew(sent_[a], target_[a], slew_step_) : target_[a];
+      caught_up = caught_up && z == target_[a];
+      report_.zmp[a] = z;
+    }
+    if (!caught_up) {
+      flags |= kFaultSlewing;
+      ++counters_.slewing_ticks;
+    } else {
+      slewing_ = false;
+    }
+    proto::ZmpSetpointMsg sp;
+    sp.x_m = report_.zmp[0];
+    sp.y_m = report_.zmp[1];
+    sp.hold = state_ == LoopState::Holding;
+    sp.stop = state_ == LoopState::SafeStop;
+    report_.setpoint_sent = send(sp, proto::Message::ZmpSetpoint, flags);
+    if (report_.setpoint_sent) {
+      ++counters_.setpoints_sent;
+      ever_sent_ = true;
+    }
+    // What the robot was told last (or, when the frame failed, what it will be told from).
+    sent_[0] = report_.zmp[0];
+    sent_[1] = report_.zmp[1];
+  }
+
+  // ---- report: status, counters, diagnostics ----
+
+  void report(std::uint16_t& flags) {
+    count_state();
+    report_.state = state_;
+    report_.latched = latched_;
+    report_.flags = flags;  // what the status frame carries; send failures below are added after
+    proto::ControllerStatusMsg status;
+    status.state = state_;
+    status.fault_flags = flags;
+    status.latched = latched_;
+    const int it0 = report_.ran[0] ? out_[0].solve.iterations : 0;
+    const int it1 = report_.ran[1] ? out_[1].solve.iterations : 0;
+    status.iterations = static_cast<std::uint32_t>(it0 > it1 ? it0 : it1);
+    status.tick_time_us = static_cast<std::uint32_t>(last_compute_us());
+    if (send(status, proto::Message::ControllerStatus, flags)) ++counters_.status_sent;
+    if (counters_phase_ == 0) {
+      proto::ControllerCountersMsg cm;
+      cm.deadline_overruns = saturate32(sched_.counters().overruns);
+      cm.bound_violations = saturate32(counters_.bound_violations);
+      if (send(cm, proto::Message::ControllerCounters, flags)) ++counters_.counters_sent;
+    }
+    proto::ControllerDiagnosticsMsg dm;
+    dm.page = static_cast<proto::DiagnosticPage>(diag_page_);
+    dm.value = diagnostic(dm.page);
+    if (++diag_page_ >= proto::kDiagnosticPageCount) diag_page_ = 0;
+    if (send(dm, proto::Message::ControllerDiagnostics, flags)) ++counters_.diagnostics_sent;
+    report_.flags = flags;
+  }
+
+  void count_state() {
+    switch (state_) {
+      case LoopState::SafeStop: ++counters_.safe_stop_ticks; break;
+      case LoopState::Holding: ++counters_.holding_ticks; break;
+      case LoopState::Disabled: ++counters_.disabled_ticks; break;
+      default: break;
+    }
+    if ((report_.events & kEventStateFresh) == 0) ++counters_.state_stale_ticks;
+    if ((report_.events & kEventHeartbeatLost) != 0) ++counters_.heartbeat_stale_ticks;
+  }
+
+  // The E2E counters summed over the messages the controller receives.
+  template <typename Field>
+  std::uint64_t e2e_sum(Field field) const {
+    std::uint64_t sum = 0;
+    for (const proto::MessageSpec& m : proto::kMessages)
+      if (proto::received_by_controller(m.message)) sum += rx_.monitor(m.message).counters().*field;
+    return sum;
+  }
+  template <typename Field>
+  std::uint64_t fusion_sum(Field field) const {
+    return fusion_counters_[0].*field + fusion_counters_[1].*field;
+  }
+  template <typename Field>
+  std::uint64_t axis_sum(Field field) const {
+    return ctrl_[0].counters().*field + ctrl_[1].counters().*field;
+  }
+
+  std::uint64_t diagnostic(proto::DiagnosticPage p) const {
+    using P = proto::DiagnosticPage;
+    using E = proto::E2eCounters;
+    switch (p) {
+      case P::Ticks: return counters_.ticks;
+      case P::FramesReceived: return counters_.frames_received;
+      case P::FramesRejected: return counters_.frames_rejected;
+      case P::E2eCorrupted: return e2e_sum(&E::corrupted);
+      case P::E2eRepeated: return e2e_sum(&E::repeated);
+      case P::E2eWrongSequence: return e2e_sum(&E::wrong_sequence);
+      case P::E2eLost: return e2e_sum(&E::lost);
+      case P::E2eStaleEvents: return e2e_sum(&E::stale_events);
+      case P::E2eRejected: return e2e_sum(&E::rejected);
+      case P::FusionExcludedStale: return fusion_sum(&FusionCounters::excluded_stale);
+      case P::FusionExcludedE2e: return fusion_sum(&FusionCounters::excluded_e2e);
+      case P::FusionExcludedBand: return fusion_sum(&FusionCounters::excluded_band);
+      case P::FusionExcludedRange: return fusion_sum(&FusionCounters::excluded_range);
+      case P::DeadlineOverruns: return sched_.counters().overruns;
+      case P::MissedPeriods: return sched_.counters().missed_periods;
+      case P::HardSolvedTicks: return axis_sum(&AxisCounters::ticks) - counters_.fallback_ticks;
+      case P::FallbackTicks: return counters_.fallback_ticks;
+      case P::CentreHoldTicks: return counters_.centre_hold_ticks;
+      case P::IterationCapHits: return axis_sum(&AxisCounters::iteration_cap_hits);
+      case P::NonFiniteTicks: return counters_.non_finite_ticks;
+      case P::SafeStopEntries: return counters_.safe_stop_entries;
+      case P::StateStaleTicks: return counters_.state_stale_ticks;
+      case P::BusOffTicks: return counters_.bus_off_ticks;
+      case P::BusErrorFrames: return bus_.stats().error_frames;
+      case P::BusRxOverflows: return bus_.stats().rx_overflows;
+      case P::SendFailures: return counters_.send_failures;
+      case P::EncodeFailures: return counters_.encode_failures;
+    }
+    return 0;
+  }
+
+  template <typename Msg>
+  bool send(const Msg& msg, proto::Message m, std::uint16_t& flags) {
+    hal::CanFrame f;
+    if (proto::encode(settings_.protocol, msg, tx_.take(m), f) != proto::EncodeStatus::Ok) {
+      ++counters_.encode_failures;
+      flags |= kFaultEncodeFailed;
+      return false;
+    }
     if (bus_.send(f) == hal::SendResult::Sent) return true;
     ++counters_.send_failures;
     flags |= kFaultSendFailed;
@@ -397,147 +626,10 @@ class ControlLoop {
     pending_flags_ = 0;
     report_ = TickReport{};
     report_.release_ns = sched_.release_ns(k);
-
-    // Bus health first: a bus-off controller gets its recovery attempts whatever else happens.
-    const hal::BusState bs = bus_.state();
-    if (bs == hal::BusState::BusOff || bs == hal::BusState::Down) {
-      flags |= kFaultBusOff;
-      // Every bus_recovery_every-th bus-off tick, the first one included (a countdown: no division).
-      if (recovery_wait_ == 0) {
-        recovery_wait_ = settings_.bus_recovery_every > 0 ? settings_.bus_recovery_every - 1 : 0;
-        ++counters_.recovery_attempts;
-        if (bus_.recover()) ++counters_.recoveries;
-      } else {
-        --recovery_wait_;
-      }
-      ++counters_.bus_off_ticks;
-    } else {
-      recovery_wait_ = 0;
-    }
-
-    drain(now, flags);
-
-    if (origin_ < 0 && state_[0].seen && state_[1].seen) origin_ = k;
-    const bool started = origin_ >= 0;
-    if (!started) flags |= kFaultWaiting;
-    const std::int64_t kc = started ? k - origin_ : 0;  // the controllers' tick
-    report_.k = kc;
-    for (int a = 0; a < 2; ++a) {
-      // Fusion.
-      AccelSample samples[kMaxAccelSources];
-      for (std::size_t i = 0; i < settings_.accel_sources; ++i) {
-        const AccelSlot& s = accel_[i];
-        samples[i].present = true;  // a configured source that never spoke is stale
-        samples[i].value = s.value[a];
-        samples[i].fresh = s.present && now - s.rx_ns <= settings_.accel_max_age_ns;
-        samples[i].e2e_failed = s.e2e_failed;
-      }
-      const FusionResult fr = fuse(samples, settings_.accel_sources, settings_.fusion, fusion_counters_[a]);
-      if (fr.excluded > 0) flags |= kFaultAccelExcluded;
-      report_.sources_used[a] = fr.used;
-      AxisMeasurement<double> m;
-      m.com = state_[a].com;
-      m.com_vel = state_[a].com_vel;
-      if (fr.ok()) {
-        m.surface_acc = fr.value;
-        last_acc_[a] = fr.value;
-      } else {
-        m.surface_acc = last_acc_[a];
-        m.surface_acc_unknown = true;
-        flags |= kFaultAccelUnknown;
-        ++counters_.accel_unknown_ticks;
-      }
-      report_.measurement[a] = m;
-
-      // Robot state and the controller.
-      double cmd = last_cmd_[a];
-      if (!state_[a].fresh || !started) {
-        flags |= kFaultStateStale;
-        ++counters_.state_stale_ticks;
-        if (state_[a].seen && now - state_[a].rx_ns > settings_.safe_after_stale_ns) enter_safe(kFaultSafeByState);
-      } else if (!safe_) {
-        AxisTickOutput<Scalar> out;
-        AxisMeasurement<Scalar> ms;
-        ms.com = static_cast<Scalar>(m.com);
-        ms.com_vel = static_cast<Scalar>(m.com_vel);
-        ms.surface_acc = static_cast<Scalar>(m.surface_acc);
-        ms.surface_acc_unknown = m.surface_acc_unknown;
-        const Status st = ctrl_[a].tick(kc, ms, out);
-        if (st == Status::Ok) {
-          out_[a] = out;
-          report_.ran[a] = true;
-          report_.outcome[a] = out.outcome;
-          cmd = static_cast<double>(out.zmp);
-          if (out.fallback()) {
-            flags |= fallback_flag(a);
-            ++counters_.fallback_ticks;
-          }
-          if (out.outcome == TickOutcome::CentreHeld) {
-            flags |= kFaultCentreHeld;
-            ++counters_.centre_hold_ticks;
-          }
-        } else {
-          flags |= kFaultNonFinite;
-          ++counters_.non_finite_ticks;
-        }
-      }
-      state_[a].fresh = false;
-      if (safe_) cmd = static_cast<double>(ctrl_[a].formulation().region_centre(kc));
-      last_cmd_[a] = cmd;
-      report_.zmp[a] = cmd;
-    }
-    if (safe_) {
-      flags |= kFaultSafeMode;
-      ++counters_.safe_mode_ticks;
-    }
-    if (!enabled_) {
-      flags |= kFaultDisabled;
-      ++counters_.disabled_ticks;
-    }
-    flags |= latched_;
-
-    hal::CanFrame f;
-    if (enabled_) {
-      proto::ZmpSetpointMsg sp;
-      sp.x_m = report_.zmp[0];
-      sp.y_m = report_.zmp[1];
-      if (proto::encode(settings_.protocol, sp, tx_.take(proto::Message::ZmpSetpoint), f) == proto::EncodeStatus::Ok) {
-        report_.setpoint_sent = send(f, flags);
-        if (report_.setpoint_sent) ++counters_.setpoints_sent;
-      } else {
-        ++counters_.encode_failures;
-      }
-    }
-    report_.flags = flags;
-    report_.mode = !enabled_ ? proto::ControllerMode::Disabled
-                   : safe_   ? proto::ControllerMode::Faulted
-                   : (flags & ~(kFaultRxRejected | kFaultAccelExcluded)) != 0 ? proto::ControllerMode::Degraded
-                                                                                : proto::ControllerMode::Enabled;
-    proto::ControllerStatusMsg status;
-    status.mode = report_.mode;
-    status.fault_flags = flags;
-    const int it0 = report_.ran[0] ? out_[0].solve.iterations : 0;
-    const int it1 = report_.ran[1] ? out_[1].solve.iterations : 0;
-    status.iterations = static_cast<std::uint32_t>(it0 > it1 ? it0 : it1);
-    status.solve_time_us = static_cast<std::uint32_t>(last_compute_us());
-    if (proto::encode(settings_.protocol, status, tx_.take(proto::Message::ControllerStatus), f) ==
-        proto::EncodeStatus::Ok) {
-      if (send(f, flags)) ++counters_.status_sent;
-    } else {
-      ++counters_.encode_failures;
-    }
-    if (counters_phase_ == 0) {
-      proto::ControllerCountersMsg cm;
-      cm.deadline_overruns = saturate32(sched_.counters().overruns);
-      cm.bound_violations = saturate32(ctrl_[0].counters().bound_violations + ctrl_[1].counters().bound_violations);
-      if (proto::encode(settings_.protocol, cm, tx_.take(proto::Message::ControllerCounters), f) ==
-          proto::EncodeStatus::Ok) {
-        if (send(f, flags)) ++counters_.counters_sent;
-      } else {
-        ++counters_.encode_failures;
-      }
-    }
-    report_.flags = flags;
+    ingest(now, flags);
+    decide(k, now, flags);
+    actuate(flags);
+    report(flags);
   }
 
   // The status frame carries the previous tick's compute time (this one's is not over yet).
@@ -557,24 +649,36 @@ class ControlLoop {
   proto::ProtocolReceiver rx_{};
   proto::SenderCounters tx_{};
   FixedRateScheduler sched_{};
-  StateSlot state_[2]{};
+  StateSlot state_slot_[2]{};
   AccelSlot accel_[kMaxAccelSources]{};
-  double last_cmd_[2] = {0.0, 0.0};
+  HeartbeatSlot heartbeat_{};
+  Interval<double> stop_support_[2]{};
+  double target_[2] = {0.0, 0.0};  // this tick's target (the held one while holding)
+  double sent_[2] = {0.0, 0.0};    // the last setpoint sent
   double last_acc_[2] = {0.0, 0.0};
+  double slew_step_ = 0.0;         // m per tick
+  Scalar omega_ = Scalar(1);
   FusionCounters fusion_counters_[2]{};
   LoopCounters counters_{};
   Stats compute_{};
   TickReport report_{};
   std::int64_t prev_compute_ns_ = 0;
   std::int64_t released_ = 0;
-  std::int64_t origin_ = -1;  // scheduler tick of the controllers' tick 0; -1 before any state
+  std::int64_t gait_k_ = 0;        // the controllers' tick
+  std::int64_t last_k_ = 0;        // the scheduler's tick of the previous run_tick
   std::uint32_t recovery_wait_ = 0;    // bus-off ticks until the next recover()
-  std::uint32_t counters_phase_ = 0;   // counters_.ticks % settings_.counters_every
+  std::uint32_t counters_phase_ = 0;   // counters_.ticks % settings_.counters_every since start
   Status controller_status_ = Status::NotConfigured;
-  std::uint16_t latched_ = 0;
+  LoopState state_ = LoopState::WaitingForState;
+  std::uint16_t pending_events_ = 0;   // supervisor commands and overruns, for the next decide()
   std::uint16_t pending_flags_ = 0;
-  bool enabled_ = false;
-  bool safe_ = false;
+  std::uint8_t latched_ = 0;
+  std::uint8_t diag_page_ = 0;
+  bool accel_fresh_[2] = {false, false};
+  bool walk_started_ = false;
+  bool ever_sent_ = false;
+  bool slewing_ = false;
+  bool started_ = false;
   bool configured_ = false;
 };
 

@@ -28,7 +28,6 @@ constexpr bool table_is_consistent() {
     const MessageSpec& m = kMessages[k];
     if (index(m.message) != k || m.signal_count > kMaxSignalsPerMessage || m.id_offset > kMaxIdOffset) return false;
     if (m.first_signal + m.signal_count > kSignalCount) return false;
-    if (m.timeout_ns < 0 || m.period_ns < 0 || (m.period_ns > 0 && m.timeout_ns < m.period_ns)) return false;
     std::uint64_t used = 0xFFFu;
     for (std::size_t i = 0; i < m.signal_count; ++i) {
       const SignalSpec& s = kSignals[m.first_signal + i];
@@ -39,6 +38,9 @@ constexpr bool table_is_consistent() {
       const std::int64_t lo = s.is_signed ? -(std::int64_t{1} << (s.width - 1)) : 0;
       const std::int64_t hi = s.is_signed ? (std::int64_t{1} << (s.width - 1)) - 1 : (std::int64_t{1} << s.width) - 1;
       if (s.raw_min < lo || s.raw_max > hi || s.raw_min > s.raw_max || !(s.scale > 0.0)) return false;
+      // Names: one per value of an enumeration, one per bit of a bit field.
+      if (s.names != nullptr && !s.bit_field && s.name_count != s.raw_max - s.raw_min + 1) return false;
+      if (s.names != nullptr && s.bit_field && (s.name_count != s.width || s.raw_min != 0)) return false;
     }
     for (std::size_t j = 0; j < k; ++j) {
       if (kMessages[j].id_offset == m.id_offset) return false;
@@ -152,6 +154,10 @@ DecodeStatus decode(const ProtocolConfig& config, const hal::CanFrame& frame, De
   return decode_values(m, frame, out);
 }
 
+namespace {
+double flag(bool b) { return b ? 1.0 : 0.0; }
+}  // namespace
+
 EncodeStatus encode(const ProtocolConfig& c, const SupervisorCommandMsg& m, std::uint8_t counter, hal::CanFrame& out) {
   const double v[] = {static_cast<double>(m.command)};
   return encode(c, Message::SupervisorCommand, v, counter, out);
@@ -167,18 +173,32 @@ EncodeStatus encode(const ProtocolConfig& c, const SurfaceAccelMsg& m, std::uint
   return encode(c, accel_message(m.sensor), v, counter, out);
 }
 EncodeStatus encode(const ProtocolConfig& c, const ZmpSetpointMsg& m, std::uint8_t counter, hal::CanFrame& out) {
-  const double v[] = {m.x_m, m.y_m};
+  const double v[] = {m.x_m, m.y_m, flag(m.hold), flag(m.stop)};
   return encode(c, Message::ZmpSetpoint, v, counter, out);
 }
 EncodeStatus encode(const ProtocolConfig& c, const ControllerStatusMsg& m, std::uint8_t counter, hal::CanFrame& out) {
-  const double v[] = {static_cast<double>(m.mode), static_cast<double>(m.fault_flags),
-                      static_cast<double>(m.iterations), static_cast<double>(m.solve_time_us)};
+  const double v[] = {static_cast<double>(m.state), static_cast<double>(m.fault_flags),
+                      static_cast<double>(m.latched), static_cast<double>(m.iterations),
+                      static_cast<double>(m.tick_time_us)};
   return encode(c, Message::ControllerStatus, v, counter, out);
 }
 EncodeStatus encode(const ProtocolConfig& c, const ControllerCountersMsg& m, std::uint8_t counter,
                     hal::CanFrame& out) {
   const double v[] = {static_cast<double>(m.deadline_overruns), static_cast<double>(m.bound_violations)};
   return encode(c, Message::ControllerCounters, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const SupervisorHeartbeatMsg& m, std::uint8_t counter,
+                    hal::CanFrame& out) {
+  const double v[] = {flag(m.enable_request)};
+  return encode(c, Message::SupervisorHeartbeat, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const ControllerDiagnosticsMsg& m, std::uint8_t counter,
+                    hal::CanFrame& out) {
+  if (static_cast<std::uint8_t>(m.page) >= kDiagnosticPageCount) return EncodeStatus::BadMessage;
+  // Exact in double up to 2^53; beyond 2^32 - 1 the encoder saturates.
+  const double value = m.value > 0xFFFFFFFFull ? 4294967295.0 : static_cast<double>(m.value);
+  const double v[] = {static_cast<double>(m.page), value};
+  return encode(c, Message::ControllerDiagnostics, v, counter, out);
 }
 
 bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out) {
@@ -204,14 +224,17 @@ bool unpack(const DecodedFrame& f, ZmpSetpointMsg& out) {
   if (f.message != Message::ZmpSetpoint) return false;
   out.x_m = f.value[0];
   out.y_m = f.value[1];
+  out.hold = f.raw[2] != 0;
+  out.stop = f.raw[3] != 0;
   return true;
 }
 bool unpack(const DecodedFrame& f, ControllerStatusMsg& out) {
   if (f.message != Message::ControllerStatus) return false;
-  out.mode = static_cast<ControllerMode>(f.raw[0]);
+  out.state = static_cast<LoopState>(f.raw[0]);
   out.fault_flags = static_cast<std::uint16_t>(f.raw[1]);
-  out.iterations = static_cast<std::uint32_t>(f.raw[2]);
-  out.solve_time_us = static_cast<std::uint32_t>(f.raw[3]);
+  out.latched = static_cast<std::uint8_t>(f.raw[2]);
+  out.iterations = static_cast<std::uint32_t>(f.raw[3]);
+  out.tick_time_us = static_cast<std::uint32_t>(f.raw[4]);
   return true;
 }
 bool unpack(const DecodedFrame& f, ControllerCountersMsg& out) {
@@ -220,15 +243,32 @@ bool unpack(const DecodedFrame& f, ControllerCountersMsg& out) {
   out.bound_violations = static_cast<std::uint32_t>(f.raw[1]);
   return true;
 }
+bool unpack(const DecodedFrame& f, SupervisorHeartbeatMsg& out) {
+  if (f.message != Message::SupervisorHeartbeat) return false;
+  out.enable_request = f.raw[0] != 0;
+  return true;
+}
+bool unpack(const DecodedFrame& f, ControllerDiagnosticsMsg& out) {
+  if (f.message != Message::ControllerDiagnostics) return false;
+  out.page = static_cast<DiagnosticPage>(f.raw[0]);
+  out.value = static_cast<std::uint64_t>(f.raw[1]);
+  return true;
+}
 
 ProtocolReceiver::ProtocolReceiver(const ProtocolConfig& config) : config_(config) {
-  for (std::size_t k = 0; k < kMessageCount; ++k) monitors_[k] = E2eMonitor(kMessages[k].timeout_ns);
+  for (std::size_t k = 0; k < kMessageCount; ++k) {
+    const Message m = kMessages[k].message;
+    monitors_[k] = E2eMonitor(timeout_ns(config, m), counter_timeout_ns(config, m));
+  }
 }
 
 void ProtocolReceiver::reset(std::int64_t now_ns) {
   for (E2eMonitor& m : monitors_) m.reset(now_ns);
 }
 
+// Every check first, then the monitor: a frame that fails any of them leaves the message's alive
+// counter and freshness where they were (a CRC-good frame with a bad value cannot make the next
+// genuine frames look repeated, nor keep a silent sender looking alive).
 RxVerdict ProtocolReceiver::receive(const hal::TimestampedFrame& in, DecodedFrame& out) {
   RxVerdict verdict;
   Message m{};
@@ -237,19 +277,24 @@ RxVerdict ProtocolReceiver::receive(const hal::TimestampedFrame& in, DecodedFram
     case DecodeStatus::Ok: break;
     case DecodeStatus::NotData: ++counters_.not_data; return verdict;
     case DecodeStatus::WrongDlc: ++counters_.wrong_dlc; return verdict;
+    case DecodeStatus::BadConfig: ++counters_.bad_config; return verdict;
     default: ++counters_.unknown_id; return verdict;
   }
   E2eMonitor& monitor = monitors_[index(m)];
-  const bool crc_ok = in.frame.data[0] == e2e_crc(in.frame.id, in.frame.data);
-  verdict.e2e = monitor.on_frame(crc_ok, static_cast<std::uint8_t>(in.frame.data[1] & 0x0Fu), in.rx_time_ns,
-                                 verdict.lost);
-  if (!crc_ok) {
+  if (in.frame.data[0] != e2e_crc(in.frame.id, in.frame.data)) {
     verdict.status = DecodeStatus::CrcMismatch;
+    verdict.e2e = monitor.on_corrupted(in.rx_time_ns);
     return verdict;
   }
-  if (verdict.e2e == RxClass::Repeated) return verdict;  // old data: values not even looked at
-  verdict.status = decode_values(m, in.frame, out);
-  if (verdict.status != DecodeStatus::Ok) monitor.note_rejected();
+  DecodedFrame decoded;
+  verdict.status = decode_values(m, in.frame, decoded);
+  if (verdict.status != DecodeStatus::Ok) {
+    monitor.note_rejected();
+    verdict.e2e = RxClass::Rejected;
+    return verdict;
+  }
+  verdict.e2e = monitor.on_frame(decoded.counter, in.rx_time_ns, verdict.lost);
+  if (verdict.usable()) out = decoded;
   return verdict;
 }
 

@@ -151,14 +151,14 @@ int main(int argc, char** argv) {
       // What the status frame tells: fallback per axis, centre held for either.
       const std::uint16_t fl = plant.has_status() ? plant.status().fault_flags : 0;
       r.fallback = !plant.has_status() || (fl & cmpc::fw::fallback_flag(a)) != 0 ||
-                   plant.status().mode == cmpc::proto::ControllerMode::Faulted;
+                   plant.status().state == cmpc::proto::LoopState::SafeStop;
       r.feasible = !r.fallback;
       r.closed_form_feasible = r.feasible;
       r.outcome = (fl & cmpc::fw::kFaultCentreHeld) ? cmpc::TickOutcome::CentreHeld
                   : r.fallback                      ? cmpc::TickOutcome::InfeasibleFallback
                                                     : cmpc::TickOutcome::HardSolved;
       r.iterations = plant.has_status() ? static_cast<int>(plant.status().iterations) : 0;
-      r.solve_us = plant.has_status() ? static_cast<double>(plant.status().solve_time_us) : 0.0;
+      r.solve_us = plant.has_status() ? static_cast<double>(plant.status().tick_time_us) : 0.0;
       runs[static_cast<std::size_t>(a)].ticks.push_back(r);
     }
     plant.advance(k);

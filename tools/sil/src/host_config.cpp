@@ -67,6 +67,9 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
     else if (key == "firmware.start_enabled") {
       if (v != "true" && v != "false") throw sim::ConfigError(key, "expected true or false, got '" + v + "'");
       L.start_enabled = v == "true";
+    } else if (key == "plant.supervisor") {
+      if (v != "true" && v != "false") throw sim::ConfigError(key, "expected true or false, got '" + v + "'");
+      h.plant.supervisor = v == "true";
     } else if (key == "plant.accel_count") h.plant.accel_count = static_cast<int>(parse_int(key, v, 1, 4));
     else if (key == "plant.noise") h.plant.noise = nonneg(key, parse_double(key, v));
     else if (key.rfind("plant.bias", 0) == 0 && key.size() == 11 && key[10] >= '0' && key[10] <= '3')
@@ -84,6 +87,8 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
     L.axis[a] = sim::axis_params(h.sim, axis, motion);
   }
   L.gait = h.sim.gait;
+  // The bus's timeouts follow the control period (the loop refuses a protocol of another period).
+  L.protocol.period_ns = static_cast<std::int64_t>(std::llround(h.sim.dt() * 1e9));
   L.solver.max_iterations = h.sim.max_iterations;
   L.solver.feasibility_tol = h.sim.feasibility_tol;
   return h;
@@ -97,9 +102,11 @@ std::string host_keys_help() {
          "firmware.overrun_limit (int, default 3): consecutive deadline overruns that enter the safe mode\n"
          "firmware.budget_us (us, default 0 = the period): a tick ending later overruns\n"
          "firmware.base_id (int, default 0x100): CAN identifier base\n"
-         "firmware.start_enabled (true|false, default true)\n"
+         "firmware.start_enabled (true|false, default false): true takes the enable as given, without the\n"
+         "  supervisor's heartbeat (bench runs only)\n"
          "plant.accel_count (int 1..4, default 1), plant.noise (m/s^2 std dev), plant.bias0..3 (m/s^2),\n"
-         "plant.dropout (probability per sensor and period), plant.seed (int)\n";
+         "plant.dropout (probability per sensor and period), plant.seed (int),\n"
+         "plant.supervisor (true|false, default true): the plant node sends the supervisor's heartbeat\n";
 }
 
 }  // namespace cmpc::sil

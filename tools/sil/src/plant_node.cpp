@@ -14,7 +14,8 @@ PlantNode::PlantNode(const HostConfig& c, hal::CanBus& bus)
       omega_(std::sqrt(c.sim.g / c.sim.l)),
       substeps_(c.sim.substeps),
       rng_(c.plant.seed),
-      rx_(c.loop.protocol) {}
+      rx_(c.loop.protocol),
+      heartbeat_on_(c.plant.supervisor) {}
 
 double PlantNode::gaussian() {
   // Box-Muller on two uniforms in (0, 1].
@@ -42,8 +43,13 @@ void PlantNode::publish(std::int64_t k, bool states_last) {
       send(proto::encode(protocol_, m, tx_.take(proto::message_of(m.axis)), f));
     }
   };
+  if (heartbeat_on_) {
+    proto::SupervisorHeartbeatMsg hb;
+    hb.enable_request = enable_request_;
+    send(proto::encode(protocol_, hb, tx_.take(proto::Message::SupervisorHeartbeat), f));
+  }
   if (!states_last) send_states();
-  for (int i = 0; i < opt_.accel_count; ++i) {
+  for (int i = 0; accel_on_ && i < opt_.accel_count; ++i) {
     const bool noisy = opt_.noise > 0.0 || opt_.dropout > 0.0;
     if (opt_.dropout > 0.0 && rng_.chance(opt_.dropout)) {
       ++counters_.accel_dropouts;
@@ -68,6 +74,13 @@ bool PlantNode::send_supervisor(proto::SupervisorCommand c) {
   m.command = c;
   if (proto::encode(protocol_, m, tx_.take(proto::Message::SupervisorCommand), f) != proto::EncodeStatus::Ok) return false;
   return bus_.send(f) == hal::SendResult::Sent;
+}
+
+void PlantNode::restart_supervisor(std::uint8_t counter) {
+  // A fresh sender's counters: take() until the given value comes next.
+  for (const proto::Message m : {proto::Message::SupervisorCommand, proto::Message::SupervisorHeartbeat}) {
+    tx_.reset(m, counter);
+  }
 }
 
 bool PlantNode::consume(std::int64_t now_ns) {
@@ -97,6 +110,7 @@ bool PlantNode::receive_pending(std::int64_t now_ns) {
     } else if (proto::unpack(d, sp)) {
       zmp_[0] = sp.x_m;
       zmp_[1] = sp.y_m;
+      setpoint_ = sp;
       ++counters_.setpoints;
       got = true;
     }

@@ -67,9 +67,7 @@ bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, Re
   return true;
 }
 
-bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) {
-  return !f.extended() && f.id == proto::can_id(pc, proto::Message::RobotStateY);
-}
+bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) { return proto::is_burst_end(pc, f); }
 
 // Matches each logged setpoint with the replayed one of its alive counter at its tick or up to 3
 // before, and records the differences.
@@ -152,30 +150,27 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
   clock.set(t0);
   loop->start_at(t0);
   ReplayResult r;
-  std::int64_t origin_tick = -1;  // scheduler tick of the controllers' tick 0
   const std::int64_t end = log.back().rx_time_ns;
   for (std::int64_t k = 0; t0 + k * period <= end; ++k) {
     clock.set(t0 + k * period);
     bus.sent().clear();
     const fw::TickReport& rep = loop->step();
-    if (origin_tick < 0 && (rep.flags & fw::kFaultWaiting) == 0) origin_tick = k - rep.k;
     for (const hal::CanFrame& f : bus.sent()) {
       ReplaySetpoint s;
       if (!decode_setpoint(c.loop.protocol, f, s)) continue;
-      s.k = rep.k;
+      s.k = k;  // the scheduler's tick: the gait clock stands still while the loop does not walk
       s.t = static_cast<double>(rep.release_ns - t0) * 1e-9;
       s.flags = rep.flags;
       r.replayed.push_back(s);
     }
     ++r.ticks;
   }
-  if (origin_tick < 0) origin_tick = 0;
   for (const hal::TimestampedFrame& f : log) {
     ReplaySetpoint s;
     if (!decode_setpoint(c.loop.protocol, f.frame, s)) continue;
     s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
     // The scheduler tick the frame was sent in, or after it when the bus delayed it.
-    s.k = (f.rx_time_ns - t0) / period - origin_tick;
+    s.k = (f.rx_time_ns - t0) / period;
     r.logged.push_back(s);
   }
   match(r);

@@ -93,13 +93,15 @@ int main(int argc, char** argv) {
       std::uint64_t injected = 0;
       for (std::uint64_t n : r.bus.faults) injected += n;
       // Stale events of the inputs the loop uses (the others are never sent to it).
-      std::uint64_t corrupted = 0, repeated = 0, lost = 0, stale = 0;
+      std::uint64_t corrupted = 0, repeated = 0, wrong_sequence = 0, lost = 0, stale = 0;
       for (std::size_t m = 0; m < cmpc::proto::kMessageCount; ++m) {
         const auto& e = r.fw_e2e[m];
         corrupted += e.corrupted;
         repeated += e.repeated;
+        wrong_sequence += e.wrong_sequence;
         lost += e.lost;
-        const bool input = m == cmpc::proto::index(cmpc::proto::Message::RobotStateX) ||
+        const bool input = m == cmpc::proto::index(cmpc::proto::Message::SupervisorHeartbeat) ||
+                           m == cmpc::proto::index(cmpc::proto::Message::RobotStateX) ||
                            m == cmpc::proto::index(cmpc::proto::Message::RobotStateY) ||
                            (m >= cmpc::proto::index(cmpc::proto::Message::SurfaceAccel0) &&
                             m < cmpc::proto::index(cmpc::proto::Message::SurfaceAccel0) + hc.loop.accel_sources);
@@ -116,18 +118,20 @@ int main(int argc, char** argv) {
                       static_cast<unsigned long long>(r.faults_by_sender[node][k]));
         std::printf("\n");
       }
-      std::printf("%s: detected by the firmware: corrupted %llu, repeated %llu, lost %llu, stale events %llu, "
+      std::printf("%s: detected by the firmware: corrupted %llu, repeated %llu, wrong sequence %llu, lost %llu, "
+                  "stale events %llu, "
                   "stale-state ticks %llu, accel-unknown ticks %llu, accel excluded %llu, bus-off ticks %llu, "
-                  "overruns %llu, safe-mode entries %llu; by the plant node: rejected %llu (of %llu injected in all)\n",
+                  "overruns %llu, safe-stop entries %llu; by the plant node: rejected %llu (of %llu injected in all)\n",
                   cmpc::sim::to_string(id), static_cast<unsigned long long>(corrupted),
-                  static_cast<unsigned long long>(repeated), static_cast<unsigned long long>(lost),
+                  static_cast<unsigned long long>(repeated), static_cast<unsigned long long>(wrong_sequence),
+                  static_cast<unsigned long long>(lost),
                   static_cast<unsigned long long>(stale), static_cast<unsigned long long>(r.loop.state_stale_ticks),
                   static_cast<unsigned long long>(r.loop.accel_unknown_ticks),
                   static_cast<unsigned long long>(r.fusion[0].excluded_band + r.fusion[0].excluded_e2e +
                                                   r.fusion[0].excluded_stale + r.fusion[0].excluded_range),
                   static_cast<unsigned long long>(r.loop.bus_off_ticks),
                   static_cast<unsigned long long>(r.schedule.overruns),
-                  static_cast<unsigned long long>(r.loop.safe_mode_entries),
+                  static_cast<unsigned long long>(r.loop.safe_stop_entries),
                   static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
       for (const auto& a : r.runs)
         std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis),

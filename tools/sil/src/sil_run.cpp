@@ -64,7 +64,10 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     r.ticks.reserve(static_cast<std::size_t>(ticks));
     res.runs.push_back(std::move(r));
   }
-  if (o.keep_reports) res.reports.reserve(static_cast<std::size_t>(ticks));
+  if (o.keep_reports) {
+    res.reports.reserve(static_cast<std::size_t>(ticks));
+    res.received.reserve(static_cast<std::size_t>(ticks));
+  }
   for (std::int64_t k = 0; k < ticks; ++k) {
     clock.set(k * period);
     for (const SilEvent& e : o.events) {
@@ -75,6 +78,10 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
         case SilEvent::Kind::Supervisor: (void)plant.send_supervisor(e.command); break;
         case SilEvent::Kind::InjectPlant: bus->inject_next(1, e.fault, e.param); break;
         case SilEvent::Kind::StallFirmware: stall_ns = e.param; break;
+        case SilEvent::Kind::Heartbeat: plant.set_heartbeat(e.param != 0); break;
+        case SilEvent::Kind::EnableRequest: plant.set_enable_request(e.param != 0); break;
+        case SilEvent::Kind::Accelerometers: plant.set_accelerometers(e.param != 0); break;
+        case SilEvent::Kind::RestartSupervisor: plant.restart_supervisor(static_cast<std::uint8_t>(e.param)); break;
       }
     }
     const double t = static_cast<double>(k) * dt;
@@ -88,9 +95,12 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     const fw::TickReport& rep = loop->complete();
     drain_logger();
     // The plant reads at the end of the period; stalls and delays have played out by then.
-    plant.consume(clock.now_ns());
+    const bool got = plant.consume(clock.now_ns());
     res.flags_seen = static_cast<std::uint16_t>(res.flags_seen | rep.flags);
-    if (o.keep_reports) res.reports.push_back(rep);
+    if (o.keep_reports) {
+      res.reports.push_back(rep);
+      res.received.push_back(ReceivedSetpoint{got, plant.last_setpoint()});
+    }
     for (int a = 0; a < 2; ++a) {
       sim::AxisRunResult& r = res.runs[static_cast<std::size_t>(a)];
       sim::TickRecord tr;

@@ -19,6 +19,7 @@
 
 #include "cmpc_hal/can_frame.hpp"
 #include "cmpc_hal/e2e.hpp"
+#include "cmpc_hal/fault_flags.hpp"
 
 namespace cmpc::proto {
 
@@ -27,7 +28,7 @@ constexpr std::uint8_t kFrameDlc = 8;
 constexpr std::uint8_t kCrcStartBit = 0;
 constexpr std::uint8_t kCounterStartBit = 8;
 constexpr std::uint8_t kFirstSignalBit = 12;
-constexpr std::size_t kMaxSignalsPerMessage = 4;
+constexpr std::size_t kMaxSignalsPerMessage = 5;
 
 enum class Message : std::uint8_t {
   SupervisorCommand = 0,
@@ -40,11 +41,17 @@ enum class Message : std::uint8_t {
   ZmpSetpoint = 7,
   ControllerStatus = 8,
   ControllerCounters = 9,
+  SupervisorHeartbeat = 10,
+  ControllerDiagnostics = 11,
 };
-constexpr std::size_t kMessageCount = 10;
+constexpr std::size_t kMessageCount = 12;
 constexpr std::size_t kAccelerometerCount = 4;
 
 constexpr std::size_t index(Message m) { return static_cast<std::size_t>(m); }
+
+// The frame that ends a sensor period's burst: the plant node sends it last, and a lock-step
+// firmware (cmpc-fw --lockstep, cmpc-replay --lockstep) releases its tick on it.
+constexpr Message kBurstEnd = Message::RobotStateY;
 
 struct SignalSpec {
   const char* name;        // DBC signal name
@@ -58,7 +65,16 @@ struct SignalSpec {
   const char* unit;
   bool saturates;          // a counter: the encoder holds values beyond the range at the limit
   const char* comment;
-  const char* value_names;  // DBC value table ("1 \"enable\" 2 ..."), nullptr when not enumerated
+  // Value names (DBC "VAL_"): names[v - raw_min] for an enumeration, names[bit] for a bit field
+  // (bit_field true; nullptr entries are unused bits); nullptr when the signal is a number.
+  const char* const* names;
+  std::uint8_t name_count;
+  bool bit_field;
+  // Multiplexing (DBC "M"/"mN"): a multiplexor signal, or a signal present only when the
+  // message's multiplexor has the value mux_value (multiplexed true).
+  bool multiplexor;
+  bool multiplexed;
+  std::uint8_t mux_value;
 
   constexpr double min() const { return static_cast<double>(raw_min) * scale + offset; }
   constexpr double max() const { return static_cast<double>(raw_max) * scale + offset; }
@@ -68,8 +84,7 @@ struct MessageSpec {
   Message message;
   const char* name;         // DBC message name
   std::uint16_t id_offset;  // CAN identifier = base_id + id_offset
-  std::int64_t period_ns;   // 0: sent on event
-  std::int64_t timeout_ns;  // stale after this long without a good frame; 0: never stale
+  std::uint16_t period_ticks;  // sent every this many control periods; 0: sent on event
   const char* sender;       // DBC node
   const char* receiver;     // DBC node
   std::uint8_t first_signal;  // into kSignals
@@ -78,87 +93,195 @@ struct MessageSpec {
 };
 
 constexpr std::int64_t kMs = 1000000;
-constexpr std::int64_t kControlPeriodNs = 10 * kMs;  // the paper's dt = 0.01 s
+constexpr std::int64_t kDefaultPeriodNs = 10 * kMs;  // the paper's dt = 0.01 s
+constexpr std::uint8_t kDefaultTimeoutPeriods = 3;
+// A sporadic message's counter is trusted again after this long without a good frame (a
+// restarted sender); libcanard's default transfer-ID timeout is 2 s.
+constexpr std::int64_t kDefaultCounterTimeoutNs = 1000 * kMs;
 
-// 26-bit signed fields hold +-33.5 million counts: +-32 m at 1 um, +-20 m/s at 1 um/s.
+// 26-bit signed fields hold +-33.5 million counts: +-32 m at 1 um, +-20 m/s at 1 um/s. The ZMP
+// setpoint's 25-bit fields hold +-16 m (the two bits they leave carry Hold and Stop).
 constexpr std::int64_t kPositionRaw = 32000000;      // 32 m in um
+constexpr std::int64_t kZmpRaw = 16000000;           // 16 m in um
 constexpr std::int64_t kVelocityRaw = 20000000;      // 20 m/s in um/s
 constexpr std::int64_t kAccelRaw = 20000000;         // 200 m/s^2 in 1e-5 m/s^2
 constexpr std::int64_t kCounterRawMax = (std::int64_t{1} << 26) - 1;
+constexpr std::int64_t kDiagnosticRawMax = 0xFFFFFFFFll;
 
-// Supervisor command values (raw 0 is not a command and is rejected).
-enum class SupervisorCommand : std::uint8_t { Enable = 1, Disable = 2, ResetFaults = 3 };
-// Controller modes as the status frame reports them.
-enum class ControllerMode : std::uint8_t { Disabled = 0, Enabled = 1, Degraded = 2, Faulted = 3 };
+// Supervisor command values (raw 0 and 1 are not commands and are rejected: the enable is the
+// heartbeat's EnableRequest, never a one-off command).
+enum class SupervisorCommand : std::uint8_t { Disable = 2, ResetFaults = 3 };
+inline constexpr const char* kCommandNames[] = {"disable", "reset_faults"};
+
+// ControllerDiagnostics pages: one counter per frame, one page per tick, cycling. Each value is
+// the loop's monotonic counter since start, saturating at 2^32 - 1 on the wire.
+enum class DiagnosticPage : std::uint8_t {
+  Ticks = 0,
+  FramesReceived,
+  FramesRejected,
+  E2eCorrupted,       // summed over the messages the controller receives
+  E2eRepeated,
+  E2eWrongSequence,
+  E2eLost,
+  E2eStaleEvents,
+  E2eRejected,        // CRC good, values refused
+  FusionExcludedStale,  // summed over both axes
+  FusionExcludedE2e,
+  FusionExcludedBand,
+  FusionExcludedRange,
+  DeadlineOverruns,
+  MissedPeriods,
+  HardSolvedTicks,    // axis-ticks whose hard QP was solved
+  FallbackTicks,      // axis-ticks on the formulation's fallback
+  CentreHoldTicks,
+  IterationCapHits,
+  NonFiniteTicks,
+  SafeStopEntries,
+  StateStaleTicks,
+  BusOffTicks,
+  BusErrorFrames,     // error frames the CAN controller reported
+  BusRxOverflows,
+  SendFailures,
+  EncodeFailures,
+};
+constexpr std::uint8_t kDiagnosticPageCount = 27;
+inline constexpr const char* kDiagnosticPageNames[kDiagnosticPageCount] = {
+    "ticks",           "frames_received",      "frames_rejected",     "e2e_corrupted",        "e2e_repeated",
+    "e2e_wrong_sequence", "e2e_lost",          "e2e_stale_events",    "e2e_rejected",         "fusion_excluded_stale",
+    "fusion_excluded_e2e", "fusion_excluded_band", "fusion_excluded_range", "deadline_overruns", "missed_periods",
+    "hard_solved_ticks", "fallback_ticks",     "centre_hold_ticks",   "iteration_cap_hits",   "non_finite_ticks",
+    "safe_stop_entries", "state_stale_ticks",  "bus_off_ticks",       "bus_error_frames",     "bus_rx_overflows",
+    "send_failures",   "encode_failures"};
+
+// A numeric signal (no names, not multiplexed).
+constexpr SignalSpec num(const char* name, std::uint8_t start, std::uint8_t width, bool is_signed, double scale,
+                         std::int64_t lo, std::int64_t hi, const char* unit, bool saturates, const char* comment) {
+  return {name, start, width, is_signed, scale, 0.0, lo, hi, unit, saturates, comment, nullptr, 0, false,
+          false, false, 0};
+}
+// An enumeration or a bit field with its value names.
+constexpr SignalSpec named(const char* name, std::uint8_t start, std::uint8_t width, std::int64_t lo, std::int64_t hi,
+                           const char* comment, const char* const* names, std::uint8_t count, bool bit_field) {
+  return {name, start, width, false, 1.0, 0.0, lo, hi, "", false, comment, names, count, bit_field,
+          false, false, 0};
+}
+
+inline constexpr const char* kEnableNames[] = {"off", "on"};
+inline constexpr const char* kFlagNames[] = {"no", "yes"};
 
 inline constexpr SignalSpec kSignals[] = {
     // SupervisorCommand
-    {"Command", 16, 8, false, 1.0, 0.0, 1, 3, "", false, "1 enable, 2 disable, 3 reset faults", "1 \"enable\" 2 \"disable\" 3 \"reset_faults\""},
+    named("Command", 16, 8, 2, 3, "2 disable, 3 reset faults", kCommandNames, 2, false),
     // RobotStateX, RobotStateY: COM in the surface frame, from the state estimator
-    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame", nullptr},
-    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame", nullptr},
-    {"ComPosition", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame", nullptr},
-    {"ComVelocity", 38, 26, true, 1e-6, 0.0, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame", nullptr},
+    num("ComPosition", 12, 26, true, 1e-6, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame"),
+    num("ComVelocity", 38, 26, true, 1e-6, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame"),
+    num("ComPosition", 12, 26, true, 1e-6, -kPositionRaw, kPositionRaw, "m", false, "COM position, surface frame"),
+    num("ComVelocity", 38, 26, true, 1e-6, -kVelocityRaw, kVelocityRaw, "m/s", false, "COM velocity, surface frame"),
     // SurfaceAccel0..3
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
-    {"AccelX", 12, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x", nullptr},
-    {"AccelY", 38, 26, true, 1e-5, 0.0, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y", nullptr},
+    num("AccelX", 12, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"),
+    num("AccelY", 38, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"),
+    num("AccelX", 12, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"),
+    num("AccelY", 38, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"),
+    num("AccelX", 12, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"),
+    num("AccelY", 38, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"),
+    num("AccelX", 12, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration x"),
+    num("AccelY", 38, 26, true, 1e-5, -kAccelRaw, kAccelRaw, "m/s^2", false, "surface acceleration y"),
     // ZmpSetpoint
-    {"ZmpX", 12, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint x, surface frame", nullptr},
-    {"ZmpY", 38, 26, true, 1e-6, 0.0, -kPositionRaw, kPositionRaw, "m", false, "ZMP setpoint y, surface frame", nullptr},
+    num("ZmpX", 12, 25, true, 1e-6, -kZmpRaw, kZmpRaw, "m", false, "ZMP setpoint x, surface frame"),
+    num("ZmpY", 37, 25, true, 1e-6, -kZmpRaw, kZmpRaw, "m", false, "ZMP setpoint y, surface frame"),
+    named("Hold", 62, 1, 0, 1, "1: no fresh robot state, the last setpoint held", kFlagNames, 2, false),
+    named("Stop", 63, 1, 0, 1, "1: a safe stop's setpoint (gait frozen, ZMP to the support's centre)", kFlagNames, 2,
+          false),
     // ControllerStatus: the last tick
-    {"Mode", 12, 4, false, 1.0, 0.0, 0, 3, "", false, "0 disabled, 1 enabled, 2 degraded, 3 faulted", "0 \"disabled\" 1 \"enabled\" 2 \"degraded\" 3 \"faulted\""},
-    {"FaultFlags", 16, 16, false, 1.0, 0.0, 0, 0xFFFF, "", false, "fault bit field, see firmware", nullptr},
-    {"Iterations", 32, 12, false, 1.0, 0.0, 0, 4095, "", true, "QP iterations of the last solve", nullptr},
-    {"SolveTime", 44, 20, false, 1.0, 0.0, 0, 1000000, "us", true, "last solve time", nullptr},
+    named("State", 12, 4, 0, kLoopStateCount - 1, "the loop's state (firmware/include/cmpc_fw/loop_state.hpp)",
+          kLoopStateNames, kLoopStateCount, false),
+    named("FaultFlags", 16, 16, 0, 0xFFFF, "this tick's conditions, one bit each", kFaultFlagNames, 16, true),
+    named("Latched", 32, 4, 0, 15, "why the loop is in safe stop, until a reset", kLatchedNames, 4, true),
+    num("Iterations", 36, 12, false, 1.0, 0, 4095, "", true, "QP iterations, the larger of the two axes' solves"),
+    num("TickTime", 48, 16, false, 1.0, 0, 65535, "us", true,
+        "the previous tick's compute (drain, decode, fuse, both axes, encode, send)"),
     // ControllerCounters: monotonic since start, saturating
-    {"DeadlineOverruns", 12, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks that missed their deadline", nullptr},
-    {"BoundViolations", 38, 26, false, 1.0, 0.0, 0, kCounterRawMax, "", true, "ticks whose ZMP left its bounds", nullptr},
+    num("DeadlineOverruns", 12, 26, false, 1.0, 0, kCounterRawMax, "", true, "ticks that missed their deadline"),
+    num("BoundViolations", 38, 26, false, 1.0, 0, kCounterRawMax, "", true,
+        "axis-ticks whose measured surface acceleration was outside [a_min, a_max] by more than the "
+        "AccelX/AccelY resolution (1e-5 m/s^2)"),
+    // SupervisorHeartbeat
+    named("EnableRequest", 12, 1, 0, 1, "1: the supervisor asks the controller to walk", kEnableNames, 2, false),
+    // ControllerDiagnostics: multiplexed by Page
+    {"Page", 12, 8, false, 1.0, 0.0, 0, kDiagnosticPageCount - 1, "", false, "which counter Value carries",
+     kDiagnosticPageNames, kDiagnosticPageCount, false, true, false, 0},
+    // One signal for the codec; the DBC lists it once per page (Value_<page> m<page>).
+    {"Value", 20, 32, false, 1.0, 0.0, 0, kDiagnosticRawMax, "", true, "the page's counter, monotonic since start",
+     nullptr, 0, false, false, true, 0},
 };
 constexpr std::size_t kSignalCount = sizeof(kSignals) / sizeof(kSignals[0]);
 
 inline constexpr MessageSpec kMessages[kMessageCount] = {
-    {Message::SupervisorCommand, "SupervisorCommand", 0x00, 0, 0, "SUPERVISOR", "CONTROLLER", 0, 1,
-     "enable, disable, reset faults; sent on event"},
-    {Message::RobotStateX, "RobotStateX", 0x08, kControlPeriodNs, 3 * kControlPeriodNs, "ESTIMATOR", "CONTROLLER", 1, 2,
-     "COM state, x axis"},
-    {Message::RobotStateY, "RobotStateY", 0x09, kControlPeriodNs, 3 * kControlPeriodNs, "ESTIMATOR", "CONTROLLER", 3, 2,
-     "COM state, y axis"},
-    {Message::SurfaceAccel0, "SurfaceAccel0", 0x10, kControlPeriodNs, 3 * kControlPeriodNs, "ACCEL0", "CONTROLLER", 5, 2,
-     "surface accelerometer 0"},
-    {Message::SurfaceAccel1, "SurfaceAccel1", 0x11, kControlPeriodNs, 3 * kControlPeriodNs, "ACCEL1", "CONTROLLER", 7, 2,
-     "surface accelerometer 1"},
-    {Message::SurfaceAccel2, "SurfaceAccel2", 0x12, kControlPeriodNs, 3 * kControlPeriodNs, "ACCEL2", "CONTROLLER", 9, 2,
-     "surface accelerometer 2"},
-    {Message::SurfaceAccel3, "SurfaceAccel3", 0x13, kControlPeriodNs, 3 * kControlPeriodNs, "ACCEL3", "CONTROLLER", 11, 2,
-     "surface accelerometer 3"},
-    {Message::ZmpSetpoint, "ZmpSetpoint", 0x20, kControlPeriodNs, 3 * kControlPeriodNs, "CONTROLLER", "ROBOT", 13, 2,
-     "ZMP setpoint, surface frame"},
-    {Message::ControllerStatus, "ControllerStatus", 0x28, kControlPeriodNs, 3 * kControlPeriodNs, "CONTROLLER",
-     "SUPERVISOR", 15, 4, "controller status, frame 1 of 2: mode, faults, last solve"},
-    {Message::ControllerCounters, "ControllerCounters", 0x29, 100 * kMs, 300 * kMs, "CONTROLLER", "SUPERVISOR", 19, 2,
-     "controller status, frame 2 of 2: fault counters"},
+    {Message::SupervisorCommand, "SupervisorCommand", 0x00, 0, "SUPERVISOR", "CONTROLLER", 0, 1,
+     "disable, reset faults; sent on event"},
+    {Message::RobotStateX, "RobotStateX", 0x08, 1, "ESTIMATOR", "CONTROLLER", 1, 2, "COM state, x axis"},
+    {Message::RobotStateY, "RobotStateY", 0x09, 1, "ESTIMATOR", "CONTROLLER", 3, 2,
+     "COM state, y axis; the last frame of a sensor period"},
+    {Message::SurfaceAccel0, "SurfaceAccel0", 0x10, 1, "ACCEL0", "CONTROLLER", 5, 2, "surface accelerometer 0"},
+    {Message::SurfaceAccel1, "SurfaceAccel1", 0x11, 1, "ACCEL1", "CONTROLLER", 7, 2, "surface accelerometer 1"},
+    {Message::SurfaceAccel2, "SurfaceAccel2", 0x12, 1, "ACCEL2", "CONTROLLER", 9, 2, "surface accelerometer 2"},
+    {Message::SurfaceAccel3, "SurfaceAccel3", 0x13, 1, "ACCEL3", "CONTROLLER", 11, 2, "surface accelerometer 3"},
+    {Message::ZmpSetpoint, "ZmpSetpoint", 0x20, 1, "CONTROLLER", "ROBOT", 13, 4,
+     "ZMP setpoint, surface frame; sent in the running, holding and safe-stop states only"},
+    {Message::ControllerStatus, "ControllerStatus", 0x28, 1, "CONTROLLER", "SUPERVISOR", 17, 5,
+     "controller status: state, faults, latched causes, last solve"},
+    {Message::ControllerCounters, "ControllerCounters", 0x29, 10, "CONTROLLER", "SUPERVISOR", 22, 2,
+     "controller fault counters"},
+    {Message::SupervisorHeartbeat, "SupervisorHeartbeat", 0x01, 1, "SUPERVISOR", "CONTROLLER", 24, 1,
+     "the supervisor's heartbeat and enable request; silent for the heartbeat timeout stops the robot"},
+    {Message::ControllerDiagnostics, "ControllerDiagnostics", 0x2A, 1, "CONTROLLER", "SUPERVISOR", 25, 2,
+     "the loop's counters, one page per frame, cycling"},
 };
-constexpr std::uint16_t kMaxIdOffset = 0x29;
+constexpr std::uint16_t kMaxIdOffset = 0x2A;
 
 constexpr const MessageSpec& spec(Message m) { return kMessages[index(m)]; }
 constexpr const SignalSpec& signal(Message m, std::size_t i) { return kSignals[spec(m).first_signal + i]; }
 
+// The bus's configuration: identifiers and time. A periodic message is sent every period_ticks x
+// period_ns and is stale after timeout_periods of its periods; a sporadic one is never stale and
+// its counter resynchronises after counter_timeout_ns without a good frame. timeout_periods is
+// 2..kMaxCounterJump + 1, so that a loss the counter cannot tell from a wrong sequence is caught
+// as stale first.
 struct ProtocolConfig {
   std::uint16_t base_id = kDefaultBaseId;  // every identifier base_id + offset must stay 11-bit
+  std::int64_t period_ns = kDefaultPeriodNs;  // the control period (the loop refuses another)
+  std::uint8_t timeout_periods = kDefaultTimeoutPeriods;
+  std::int64_t counter_timeout_ns = kDefaultCounterTimeoutNs;
 };
 
 constexpr bool valid(const ProtocolConfig& config) {
-  return static_cast<std::uint32_t>(config.base_id) + kMaxIdOffset <= hal::CanFrame::kStandardIdMask;
+  return static_cast<std::uint32_t>(config.base_id) + kMaxIdOffset <= hal::CanFrame::kStandardIdMask &&
+         config.period_ns > 0 && config.period_ns <= 60000 * kMs && config.timeout_periods >= 2 &&
+         config.timeout_periods <= kMaxCounterJump + 1 && config.counter_timeout_ns >= 0;
 }
 constexpr std::uint32_t can_id(const ProtocolConfig& config, Message m) {
   return static_cast<std::uint32_t>(config.base_id) + spec(m).id_offset;
 }
+constexpr std::int64_t period_ns(const ProtocolConfig& config, Message m) {
+  return static_cast<std::int64_t>(spec(m).period_ticks) * config.period_ns;
+}
+// Stale after this long without a good frame; 0: never (sporadic).
+constexpr std::int64_t timeout_ns(const ProtocolConfig& config, Message m) {
+  return static_cast<std::int64_t>(config.timeout_periods) * period_ns(config, m);
+}
+// The counter is trusted again after this long without a good frame: the timeout of a periodic
+// message, the configuration's counter timeout for a sporadic one.
+constexpr std::int64_t counter_timeout_ns(const ProtocolConfig& config, Message m) {
+  return spec(m).period_ticks > 0 ? timeout_ns(config, m) : config.counter_timeout_ns;
+}
+constexpr bool same_name(const char* a, const char* b) {
+  for (; *a != '\0' && *a == *b; ++a, ++b) {
+  }
+  return *a == *b;
+}
+// The controller's node name in the table, and whether it receives message m.
+inline constexpr const char* kControllerNode = "CONTROLLER";
+constexpr bool received_by_controller(Message m) { return same_name(spec(m).receiver, kControllerNode); }
 // The message a standard identifier carries; false for an identifier not in the table.
 constexpr bool message_for_id(const ProtocolConfig& config, std::uint32_t id, Message& out) {
   for (const MessageSpec& m : kMessages) {
@@ -168,6 +291,11 @@ constexpr bool message_for_id(const ProtocolConfig& config, std::uint32_t id, Me
     }
   }
   return false;
+}
+// True for the data frame that ends a period's burst (kBurstEnd): a remote, extended or error
+// frame with its identifier never is one.
+constexpr bool is_burst_end(const ProtocolConfig& config, const hal::CanFrame& f) {
+  return f.flags == 0 && f.dlc == kFrameDlc && f.id == can_id(config, kBurstEnd);
 }
 
 enum class EncodeStatus : std::uint8_t {
@@ -209,8 +337,8 @@ constexpr const char* to_string(DecodeStatus s) {
 struct DecodedFrame {
   Message message = Message::SupervisorCommand;
   std::uint8_t counter = 0;
-  std::int64_t raw[kMaxSignalsPerMessage] = {0, 0, 0, 0};
-  double value[kMaxSignalsPerMessage] = {0.0, 0.0, 0.0, 0.0};  // physical, SI units of the table
+  std::int64_t raw[kMaxSignalsPerMessage] = {};
+  double value[kMaxSignalsPerMessage] = {};  // physical, SI units of the table
 };
 
 // Generic codec. `values` holds spec(m).signal_count physical values in table order. On success
@@ -240,16 +368,26 @@ struct SurfaceAccelMsg {
 struct ZmpSetpointMsg {
   double x_m = 0.0;
   double y_m = 0.0;
+  bool hold = false;  // no fresh robot state: the last setpoint held
+  bool stop = false;  // a safe stop's setpoint
 };
 struct ControllerStatusMsg {
-  ControllerMode mode = ControllerMode::Disabled;
-  std::uint16_t fault_flags = 0;
+  LoopState state = LoopState::WaitingForState;
+  std::uint16_t fault_flags = 0;    // FaultFlag bits
+  std::uint8_t latched = 0;         // LatchedCause bits
   std::uint32_t iterations = 0;     // saturates at 4095 on the wire
-  std::uint32_t solve_time_us = 0;  // saturates at 1000000 on the wire
+  std::uint32_t tick_time_us = 0;   // saturates at 65535 on the wire
 };
 struct ControllerCountersMsg {
   std::uint32_t deadline_overruns = 0;  // saturate at 2^26 - 1 on the wire
   std::uint32_t bound_violations = 0;
+};
+struct SupervisorHeartbeatMsg {
+  bool enable_request = false;
+};
+struct ControllerDiagnosticsMsg {
+  DiagnosticPage page = DiagnosticPage::Ticks;
+  std::uint64_t value = 0;  // saturates at 2^32 - 1 on the wire
 };
 
 constexpr Message message_of(Axis axis) { return axis == Axis::X ? Message::RobotStateX : Message::RobotStateY; }
@@ -269,6 +407,10 @@ constexpr Message accel_message(std::uint8_t sensor) {
                                   hal::CanFrame& out);
 [[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const ControllerCountersMsg& m, std::uint8_t counter,
                                   hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const SupervisorHeartbeatMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const ControllerDiagnosticsMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
 
 // Typed views of a decoded frame: false (and `out` untouched) when it is another message.
 [[nodiscard]] bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out);
@@ -277,6 +419,8 @@ constexpr Message accel_message(std::uint8_t sensor) {
 [[nodiscard]] bool unpack(const DecodedFrame& f, ZmpSetpointMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, ControllerStatusMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, ControllerCountersMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, SupervisorHeartbeatMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, ControllerDiagnosticsMsg& out);
 
 // A sender's alive counters, one per message: take() returns the counter for the next frame.
 class SenderCounters {
@@ -286,6 +430,8 @@ class SenderCounters {
     next_[index(m)] = next_counter(c);
     return c;
   }
+  // A restarted sender: message m's next counter is `counter`.
+  void reset(Message m, std::uint8_t counter) { next_[index(m)] = static_cast<std::uint8_t>(counter % kCounterModulo); }
 
  private:
   std::uint8_t next_[kMessageCount] = {};
@@ -304,10 +450,13 @@ struct ReceiverCounters {
   std::uint64_t not_data = 0;
   std::uint64_t unknown_id = 0;
   std::uint64_t wrong_dlc = 0;
+  std::uint64_t bad_config = 0;  // the receiver's own configuration is invalid
 };
 
 // Decoding plus one E2eMonitor per message: classifies each frame (ok, corrupted, repeated,
-// skipped), each message as stale after its timeout, and counts every class.
+// skipped, wrong sequence, rejected), each message as stale after its timeout, and counts every
+// class. A frame moves its message's state (alive counter, freshness) only when everything in it
+// passed: CRC, reserved bits and every value; a rejected frame is counted and nothing else.
 class ProtocolReceiver {
  public:
   explicit ProtocolReceiver(const ProtocolConfig& config = {});

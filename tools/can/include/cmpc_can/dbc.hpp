@@ -11,6 +11,9 @@ namespace cmpc::can {
 
 std::string generate_dbc(const proto::ProtocolConfig& config = {});
 
+// The end-to-end scheme in one sentence, named for what it is (README, DBC, messages.md).
+const char* e2e_scheme();
+
 // The same table as Markdown (hal/protocol/messages.md): messages, identifiers, periods,
 // timeouts, and every signal's bits, scale, unit and range.
 std::string generate_message_table(const proto::ProtocolConfig& config = {});

@@ -19,6 +19,8 @@ struct PlantOptions {
   double bias[4] = {0.0, 0.0, 0.0, 0.0};  // m/s^2, added to sensor i
   double dropout = 0.0;         // probability that a sensor skips a period
   std::uint64_t seed = 1;
+  bool supervisor = true;       // the node is also the supervisor: a heartbeat asking to walk
+                                // every period (plant.supervisor = false: none)
 };
 
 struct HostConfig {
@@ -29,7 +31,8 @@ struct HostConfig {
 
 // Keys: firmware.accel_sources (1..4), firmware.fusion_band (m/s^2), firmware.accel_limit,
 // firmware.safe_after_stale_ms, firmware.overrun_limit, firmware.budget_us, firmware.base_id,
-// firmware.start_enabled; plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed.
+// firmware.start_enabled; plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed,
+// plant.supervisor.
 // The one controller the firmware runs: C2 for controller.kind = "c2", else C1 (the flight
 // controller; "both", the simulator's default, compares the two and means C1 here).
 sim::ControllerKind firmware_controller(const sim::SimConfig& c);

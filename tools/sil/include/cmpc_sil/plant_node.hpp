@@ -30,9 +30,9 @@ class PlantNode {
  public:
   PlantNode(const HostConfig& c, hal::CanBus& bus);
 
-  // Sends RobotStateX, RobotStateY and the accelerometers for tick k (t_k = k dt). states_last:
-  // the accelerometers first, so that RobotStateY ends the period's burst (a lock-step firmware
-  // releases its tick on it).
+  // Sends the supervisor's heartbeat (first), RobotStateX, RobotStateY and the accelerometers for
+  // tick k (t_k = k dt). states_last: the accelerometers before the states, so that proto::kBurstEnd
+  // (RobotStateY) ends the period's burst (a lock-step firmware releases its tick on it).
   void publish(std::int64_t k, bool states_last = false);
   // Drains the bus; the latest usable ZmpSetpoint becomes the applied ZMP. True when one came.
   bool consume(std::int64_t now_ns);
@@ -53,8 +53,18 @@ class PlantNode {
   // The latest ControllerStatus frame (has_status false before the first).
   bool has_status() const { return has_status_; }
   const proto::ControllerStatusMsg& status() const { return status_; }
-  // Sends one supervisor command (the plant node doubles as the supervisor in host runs).
+  // The latest usable ZmpSetpoint frame as received (its Hold and Stop bits too).
+  const proto::ZmpSetpointMsg& last_setpoint() const { return setpoint_; }
+  // The plant node doubles as the supervisor in host runs: one command, and the heartbeat that
+  // publish() sends while the supervisor is on (PlantOptions::supervisor), asking to walk while
+  // enable_request is set.
   bool send_supervisor(proto::SupervisorCommand c);
+  void set_heartbeat(bool on) { heartbeat_on_ = on; }
+  // The accelerometers' frames off (a sensor bus gone) or on again.
+  void set_accelerometers(bool on) { accel_on_ = on; }
+  void set_enable_request(bool on) { enable_request_ = on; }
+  // A restarted supervisor: its alive counters start again at `counter`.
+  void restart_supervisor(std::uint8_t counter);
 
  private:
   double gaussian();
@@ -72,7 +82,11 @@ class PlantNode {
   proto::ProtocolReceiver rx_;
   PlantCounters counters_{};
   proto::ControllerStatusMsg status_{};
+  proto::ZmpSetpointMsg setpoint_{};
   bool has_status_ = false;
+  bool heartbeat_on_ = true;
+  bool accel_on_ = true;
+  bool enable_request_ = true;
 };
 
 }  // namespace cmpc::sil

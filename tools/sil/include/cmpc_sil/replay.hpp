@@ -13,7 +13,7 @@
 namespace cmpc::sil {
 
 struct ReplaySetpoint {
-  std::int64_t k = 0;
+  std::int64_t k = 0;  // the tick: periods since the log's first frame (lock-step: bursts before it)
   double t = 0.0;  // s from the log's first frame
   double x = 0.0, y = 0.0;
   std::uint16_t flags = 0;

@@ -1,6 +1,8 @@
 // Software in the loop: the firmware loop (firmware/, unchanged) and the plant node in one
 // process, in lock-step over the in-memory bus with a FakeClock: tick k publishes the plant at
-// t_k, runs one firmware tick, applies the setpoint and integrates to t_{k+1}. No sleeping; the
+// t_k (with the supervisor's heartbeat first: the enable handshake completes at tick 0, when the
+// first state, accelerometers and heartbeat arrive together), runs one firmware tick, applies
+// the setpoint and integrates to t_{k+1}. No sleeping; the
 // tick compute time is measured on a real clock.
 #pragma once
 #include <array>
@@ -18,11 +20,15 @@ namespace cmpc::sil {
 
 // A scripted event at the start of tick k (before the plant publishes).
 struct SilEvent {
-  enum class Kind { StopPlant, BusOff, Supervisor, InjectPlant, StallFirmware };
+  // Heartbeat: the supervisor's heartbeat off (param 0) or on (1); EnableRequest: its enable
+  // request withdrawn (0) or set (1); RestartSupervisor: its alive counters start again at param;
+  // Accelerometers: the plant's accelerometer frames off (0) or on (1).
+  enum class Kind { StopPlant, BusOff, Supervisor, InjectPlant, StallFirmware, Heartbeat, EnableRequest,
+                    RestartSupervisor, Accelerometers };
   std::int64_t k = 0;
   Kind kind = Kind::StopPlant;
   std::int64_t param = 0;  // ns for StopPlant / BusOff / StallFirmware (the tick's extra duration);
-                           // fault param for InjectPlant
+                           // fault param for InjectPlant; see above for the supervisor's kinds
   proto::SupervisorCommand command = proto::SupervisorCommand::ResetFaults;
   hal::FaultKind fault = hal::FaultKind::Drop;
 };
@@ -36,10 +42,17 @@ struct SilOptions {
   const hal::MonotonicClock* timing_clock = nullptr;  // measures tick compute; null: steady_clock
 };
 
+// What the plant node received in one tick: a setpoint frame (got), as decoded.
+struct ReceivedSetpoint {
+  bool got = false;
+  proto::ZmpSetpointMsg setpoint{};
+};
+
 struct SilResult {
   sim::ControllerKind controller = sim::ControllerKind::Contingency;
   std::vector<sim::AxisRunResult> runs;  // x, y
   std::vector<fw::TickReport> reports;
+  std::vector<ReceivedSetpoint> received;  // per tick, with reports
   fw::LoopCounters loop{};
   fw::FusionCounters fusion[2]{};
   fw::ScheduleCounters schedule{};

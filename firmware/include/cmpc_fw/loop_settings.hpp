@@ -1,0 +1,112 @@
+// The loop's settings (what a robot integrator fills; firmware/include/cmpc_fw/robot_config.hpp
+// maps the firmware configuration onto them) and configure()'s verdict.
+#pragma once
+#include <cstdint>
+
+#include "cmpc/axis_controller.hpp"
+#include "cmpc_fw/fusion.hpp"
+#include "cmpc_hal/can_protocol.hpp"
+
+namespace cmpc::fw {
+
+enum class LoopStatus : std::uint8_t {
+  Ok = 0,
+  ControllerRefused = 1,  // core's configure() failed (controller_status() says why)
+  BadPeriod = 2,          // the axes' dt differ, or dt is not a whole number of ns
+  BadProtocol = 3,        // base identifier too high, or protocol.period_ns is not the loop's period
+  BadSettings = 4,        // accel_sources not in 1..4, a negative time, a non-finite band or slew,
+                          // timeout_periods outside 2..8
+  AlreadyStarted = 5,     // configure() after start(): configure first, then start
+};
+
+constexpr const char* to_string(LoopStatus s) {
+  switch (s) {
+    case LoopStatus::Ok: return "ok";
+    case LoopStatus::ControllerRefused: return "controller refused its parameters";
+    case LoopStatus::BadPeriod: return "bad period (both axes need the same T_c / N)";
+    case LoopStatus::BadProtocol: return "bad protocol configuration (base identifier, or a period other than the loop's)";
+    case LoopStatus::BadSettings: return "bad loop settings";
+    case LoopStatus::AlreadyStarted: return "configure() after start()";
+  }
+  return "unknown";
+}
+
+// How the loop stops the robot when it must (the firmware configuration's safety.safe_stop_policy).
+enum class SafeStopPolicy : std::uint8_t {
+  FreezeGait = 0,  // the gait clock freezes at entry; the ZMP slews to the current support's centre
+  FollowPlan = 1,  // the old behaviour, only on explicit request: the current region's centre
+                   // while the plan clock runs on
+};
+
+struct LoopSettings {
+  AxisControllerParams<double> axis[2]{};  // x, y
+  GaitParams<double> gait{};
+  SolverSettings<double> solver{};
+  proto::ProtocolConfig protocol{};     // its period_ns must be the loop's (T_c / N); its
+                                        // timeout_periods is replaced by timeout_periods below
+  std::uint8_t accel_sources = 1;       // SurfaceAccel0 .. accel_sources - 1
+  FusionSettings fusion{};
+  std::int64_t accel_max_age_ns = 0;    // older is stale; 0: 1.5 periods
+  std::int64_t safe_after_stale_ns = 50 * 1000 * 1000;  // stale state this long -> safe stop
+  std::uint32_t overrun_limit = 3;      // consecutive overruns -> safe stop (0: never)
+  std::int64_t budget_ns = 0;           // a tick overruns past release + budget; 0: the period
+  std::uint32_t bus_recovery_every = 10;  // ticks between recover() calls while bus-off
+  std::uint32_t counters_every = 10;    // ControllerCounters every this many ticks (100 ms)
+  // true: no supervisor on this bus -- the enable is taken as requested and the heartbeat as
+  // alive (bench runs only); false: the supervisor's heartbeat handshake (loop_state.hpp).
+  bool start_enabled = false;
+  // Safety settings of the firmware configuration (firmware/include/cmpc_fw/robot_config.hpp maps
+  // its safety section onto these; the state machine reads them).
+  std::int64_t state_max_age_ns = 0;    // a robot state older than this is stale; 0: 1.5 periods
+  std::int64_t heartbeat_timeout_ns = 100 * 1000 * 1000;  // supervisor heartbeat silent this long
+                                        // -> safe stop; 0: timeout_periods periods
+  SafeStopPolicy safe_stop_policy = SafeStopPolicy::FreezeGait;
+  double zmp_slew_m_per_s = 0.5;        // m/s: the most a setpoint transition moves per second
+  std::uint8_t timeout_periods = 3;     // a periodic message is stale after this many periods
+  double safe_stop_gain = 0.0;          // 1/s: the safe stop's DCM gain k (safe_stop.hpp); 0: omega
+};
+
+namespace detail {
+// The loop's settings are double (the wire and the config are); a float controller (a board with
+// a single-precision FPU) gets them converted once, at configure().
+template <typename T>
+AxisControllerParams<T> cast(const AxisControllerParams<double>& p) {
+  AxisControllerParams<T> q;
+  q.model.g = static_cast<T>(p.model.g);
+  q.model.l = static_cast<T>(p.model.l);
+  q.horizon_time = static_cast<T>(p.horizon_time);
+  q.tail = p.tail;
+  q.w_prev = static_cast<T>(p.w_prev);
+  q.bounds.a_min = static_cast<T>(p.bounds.a_min);
+  q.bounds.a_max = static_cast<T>(p.bounds.a_max);
+  q.bounds.j_min = static_cast<T>(p.bounds.j_min);
+  q.bounds.j_max = static_cast<T>(p.bounds.j_max);
+  q.rho_scale = static_cast<T>(p.rho_scale);
+  return q;
+}
+template <typename T>
+GaitParams<T> cast(const GaitParams<double>& g) {
+  GaitParams<T> h;
+  h.s_x = static_cast<T>(g.s_x);
+  h.s_y = static_cast<T>(g.s_y);
+  h.d_x = static_cast<T>(g.d_x);
+  h.d_y = static_cast<T>(g.d_y);
+  h.steps = g.steps;
+  h.T_ss = static_cast<T>(g.T_ss);
+  h.T_ds = static_cast<T>(g.T_ds);
+  h.T_init = static_cast<T>(g.T_init);
+  h.init_region = g.init_region;
+  h.plan_end = g.plan_end;
+  h.first = g.first;
+  return h;
+}
+template <typename T>
+SolverSettings<T> cast(const SolverSettings<double>& s) {
+  SolverSettings<T> t;
+  t.max_iterations = s.max_iterations;
+  t.feasibility_tol = static_cast<T>(s.feasibility_tol);
+  return t;
+}
+}  // namespace detail
+
+}  // namespace cmpc::fw
