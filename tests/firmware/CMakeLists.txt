@@ -33,6 +33,11 @@ if(TARGET cmpc-sil AND TARGET cmpc-replay AND TARGET cmpc-sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sil_replay_cli_test.sh $<TARGET_FILE:cmpc-sil>
                    $<TARGET_FILE:cmpc-replay> $<TARGET_FILE:cmpc-sim> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
+if(TARGET cmpc-sil AND TARGET cmpc-can)
+  add_test(NAME firmware_can_monitor_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/can_monitor_cli_test.sh $<TARGET_FILE:cmpc-sil>
+                   $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+endif()
 if(TARGET cmpc-fw AND TARGET cmpc-plant)
   add_test(NAME firmware_fw_plant_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_plant_cli_test.sh $<TARGET_FILE:cmpc-fw>

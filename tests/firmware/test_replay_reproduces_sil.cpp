@@ -70,7 +70,7 @@ bool is_accel(const cmpc::proto::ProtocolConfig& pc, const cmpc::hal::CanFrame& 
 // A cmpc-sil log as cmpc-plant --lockstep orders its bursts (accelerometers, then RobotStateY
 // last), replayed in lock-step: every logged setpoint reproduced. drop_state_at >= 0 removes that
 // burst's RobotStateY (a tick the lock-step firmware would not have released).
-cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
+cmpc::sil::ReplayResult lockstep_replay(long drop_state_at, bool remote_triggers = false) {
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper({"scenario.kind=sine"});
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("cmpc_fw_replay_lockstep_" + std::to_string(static_cast<long>(::getpid())));
@@ -98,6 +98,19 @@ cmpc::sil::ReplayResult lockstep_replay(long drop_state_at) {
     i = j;
   }
   CHECK(bursts > 50);
+  if (remote_triggers) {
+    // "109#R" (a remote frame with the burst end's identifier) after every frame: never a trigger.
+    std::vector<cmpc::hal::TimestampedFrame> with;
+    for (const cmpc::hal::TimestampedFrame& f : log) {
+      with.push_back(f);
+      cmpc::hal::TimestampedFrame r = f;
+      r.frame.id = cmpc::proto::can_id(pc, cmpc::proto::kBurstEnd);
+      r.frame.flags = cmpc::hal::CanFrame::kRemote;
+      r.frame.dlc = 8;
+      with.push_back(r);
+    }
+    log = with;
+  }
   return cmpc::sil::replay_log(hc, cmpc::sim::ControllerKind::Contingency, log, true);
 }
 
@@ -127,6 +140,11 @@ double lockstep_difference(const cmpc::sil::ReplayResult& r) {
 }
 
 TEST(ReplayReproducesSil, LockstepSineC1) { DOUBLES_EQUAL(0.0, lockstep_difference(lockstep_replay(-1)), 0.0); }
+
+// A remote frame with the burst end's identifier releases no tick (issue 22 class 7).
+TEST(ReplayReproducesSil, LockstepRemoteFramesAreNoTrigger) {
+  DOUBLES_EQUAL(0.0, lockstep_difference(lockstep_replay(-1, true)), 0.0);
+}
 
 // A burst lost from the log shifts every later tick: the replay must show it.
 TEST(ReplayReproducesSil, LockstepNoticesALostBurst) {

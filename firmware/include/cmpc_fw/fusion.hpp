@@ -12,7 +12,8 @@ constexpr std::size_t kMaxAccelSources = 4;
 
 struct AccelSample {
   double value = 0.0;
-  bool present = false;  // configured and a value was ever received
+  bool present = false;  // a configured source (the loop passes every configured one; one that
+                         // never spoke is present and not fresh: excluded as stale)
   bool fresh = false;    // received within the freshness window
   bool e2e_failed = false;  // its latest frame failed CRC / counter checks
 };

@@ -4,7 +4,13 @@
 //   cmpc-can sample -o LOG [--seed N] [--count N] [--iface NAME]
 //                                            a candump log of protocol frames: every signal at its
 //                                            limits, then random values (for tests and tools)
-//   cmpc-can decode LOG [--base-id N]        decode a candump log, one line per frame
+//   cmpc-can decode LOG [--base-id N]        decode a candump log, one line per frame: each value at
+//                                            its signal's resolution with its unit, states and
+//                                            fault bits by name (cmpc_can/signal_format.hpp)
+//   cmpc-can monitor (LOG | - | --can IFACE) [--duration S]
+//                                            the controller's state, faults and counters, live
+//                                            (cmpc_can/monitor.hpp)
+//   --period-ms MS (dbc, table, monitor)     the control period the timeouts follow (default 10)
 //   cmpc-can table [-o FILE | --check FILE]  the message table as Markdown (hal/protocol/messages.md)
 // Exit codes: 0 done, 1 --check mismatch, 2 bad usage or input, 3 output not written.
 // Errors are one line on stderr naming the file or option.
@@ -19,6 +25,8 @@
 
 #include "cmpc_can/candump.hpp"
 #include "cmpc_can/dbc.hpp"
+#include "cmpc_can/monitor.hpp"
+#include "cmpc_can/signal_format.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 
 namespace {
@@ -158,7 +166,8 @@ int run_decode(const proto::ProtocolConfig& config, const std::string& path) {
       std::printf(" %s Crc=%u AliveCounter=%u", m.name, static_cast<unsigned>(r.frame.data[0]),
                   static_cast<unsigned>(d.counter));
       for (std::size_t i = 0; i < m.signal_count; ++i) {
-        std::printf(" %s=%.17g", proto::signal(d.message, i).name, d.value[i]);
+        const proto::SignalSpec& s = proto::signal(d.message, i);
+        std::printf(" %s=%s", s.name, can::format_value(s, d.raw[i], d.value[i]).c_str());
       }
     } else {
       ++rejected;
@@ -211,6 +220,17 @@ int main(int argc, char** argv) {
   decode->add_option("LOG", log, "candump -l log")->required();
   decode->add_option("--base-id", base_id, "base identifier (11-bit)");
 
+  can::MonitorOptions mo;
+  auto* monitor = app.add_subcommand("monitor", "the controller's state, faults and counters, live");
+  monitor->add_option("LOG", mo.log, "candump -L log, - for stdin");
+  monitor->add_option("--can", mo.iface, "SocketCAN interface, e.g. can0");
+  monitor->add_option("--duration", mo.duration_s, "with --can: seconds (default: until SIGINT)")
+      ->check(CLI::Range(0.0, 1e7));
+  monitor->add_option("--base-id", base_id, "base identifier (11-bit)");
+  double period_ms = static_cast<double>(proto::kDefaultPeriodNs) / 1e6;
+  for (CLI::App* sub : {dbc, table, monitor})
+    sub->add_option("--period-ms", period_ms, "control period, ms (the timeouts follow it)")->check(CLI::Range(0.001, 60000.0));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -220,6 +240,7 @@ int main(int argc, char** argv) {
   }
   proto::ProtocolConfig config;
   config.base_id = static_cast<std::uint16_t>(base_id);
+  config.period_ns = static_cast<std::int64_t>(period_ms * 1e6 + 0.5);
   if (base_id > 0x7FF || !proto::valid(config)) {
     std::cerr << "cmpc-can: --base-id " << base_id << " leaves the 11-bit range (at most "
               << (0x7FF - proto::kMaxIdOffset) << ")\n";
@@ -234,5 +255,12 @@ int main(int argc, char** argv) {
                 : emit_or_check(can::generate_message_table(config), "table", out, check);
   }
   if (*sample) return run_sample(log, seed, count, iface);
+  if (*monitor) {
+    if (mo.log.empty() == mo.iface.empty()) {
+      std::cerr << "cmpc-can: monitor takes a LOG (or -) or --can IFACE, one of them\n";
+      return 2;
+    }
+    return can::run_monitor(config, mo);
+  }
   return run_decode(config, log);
 }

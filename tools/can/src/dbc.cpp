@@ -4,35 +4,14 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_can/signal_format.hpp"
+
 namespace cmpc::can {
 namespace {
 
 using proto::kMessages;
 using proto::MessageSpec;
 using proto::SignalSpec;
-
-// Plain decimals, as every DBC reader parses them: enough places for the signal's scale
-// (6 for 1e-6), trailing zeros dropped ("0.000001", "-32", "200").
-int decimals_for(double scale) {
-  double x = scale;
-  for (int d = 0; d <= 12; ++d, x *= 10.0) {
-    const double r = static_cast<double>(static_cast<long long>(x + 0.5));
-    if (r > 0.0 && (x - r < 1e-9 * r && r - x < 1e-9 * r)) return d;
-  }
-  return 12;
-}
-
-std::string number(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  if (s == "-0") s = "0";
-  return s;
-}
 
 std::string signal_line(const std::string& name, int start, int width, bool is_signed, double scale, double offset,
                         double min, double max, const char* unit, const char* receiver, const std::string& mux = "") {
