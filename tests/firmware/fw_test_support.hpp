@@ -20,4 +20,25 @@ inline cmpc::sil::SilOptions quiet() {
 
 inline bool any_tick(const cmpc::sil::SilResult& r, std::uint16_t flag) { return (r.flags_seen & flag) != 0; }
 
+// A scripted event of a cmpc-sil run, at the start of tick k.
+inline cmpc::sil::SilEvent event(std::int64_t k, cmpc::sil::SilEvent::Kind kind, std::int64_t param = 0) {
+  cmpc::sil::SilEvent e;
+  e.k = k;
+  e.kind = kind;
+  e.param = param;
+  return e;
+}
+inline cmpc::sil::SilEvent supervisor(std::int64_t k, cmpc::proto::SupervisorCommand c) {
+  cmpc::sil::SilEvent e = event(k, cmpc::sil::SilEvent::Kind::Supervisor);
+  e.command = c;
+  return e;
+}
+
+// The first tick in `state` at or after `from`, -1 if none.
+inline std::int64_t first_in(const cmpc::sil::SilResult& r, cmpc::proto::LoopState state, std::size_t from = 0) {
+  for (std::size_t k = from; k < r.reports.size(); ++k)
+    if (r.reports[k].state == state) return static_cast<std::int64_t>(k);
+  return -1;
+}
+
 }  // namespace cmpc_fw_test

@@ -18,6 +18,9 @@ using cmpc::sim::ControllerKind;
 namespace fw = cmpc::fw;
 namespace proto = cmpc::proto;
 namespace hal = cmpc::hal;
+using cmpc_fw_test::event;
+using cmpc_fw_test::first_in;
+using cmpc_fw_test::supervisor;
 
 namespace {
 
@@ -28,20 +31,6 @@ hal::CanFilter only(proto::Message m) {
   f.id = proto::can_id(proto::ProtocolConfig{}, m);
   f.mask = hal::CanFrame::kStandardIdMask;
   return f;
-}
-
-SilEvent event(std::int64_t k, SilEvent::Kind kind, std::int64_t param = 0) {
-  SilEvent e;
-  e.k = k;
-  e.kind = kind;
-  e.param = param;
-  return e;
-}
-
-SilEvent supervisor(std::int64_t k, proto::SupervisorCommand c) {
-  SilEvent e = event(k, SilEvent::Kind::Supervisor);
-  e.command = c;
-  return e;
 }
 
 }  // namespace

@@ -21,32 +21,10 @@ using cmpc::sim::ControllerKind;
 namespace fw = cmpc::fw;
 namespace proto = cmpc::proto;
 namespace hal = cmpc::hal;
+using cmpc_fw_test::event;
+using cmpc_fw_test::first_in;
+using cmpc_fw_test::supervisor;
 using fw::LoopState;
-
-namespace {
-
-SilEvent event(std::int64_t k, SilEvent::Kind kind, std::int64_t param = 0) {
-  SilEvent e;
-  e.k = k;
-  e.kind = kind;
-  e.param = param;
-  return e;
-}
-
-SilEvent supervisor(std::int64_t k, proto::SupervisorCommand c) {
-  SilEvent e = event(k, SilEvent::Kind::Supervisor);
-  e.command = c;
-  return e;
-}
-
-// The first tick in `state` at or after `from`, -1 if none.
-std::int64_t first_in(const cmpc::sil::SilResult& r, LoopState state, std::size_t from = 0) {
-  for (std::size_t k = from; k < r.reports.size(); ++k)
-    if (r.reports[k].state == state) return static_cast<std::int64_t>(k);
-  return -1;
-}
-
-}  // namespace
 
 TEST_GROUP(Handshake){
   void setup() override { MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads(); }

@@ -15,25 +15,14 @@ using cmpc::sil::SilEvent;
 using cmpc::sim::ControllerKind;
 namespace fw = cmpc::fw;
 namespace proto = cmpc::proto;
+using cmpc_fw_test::event;
+using cmpc_fw_test::first_in;
+using cmpc_fw_test::supervisor;
 using fw::LoopState;
 
 namespace {
 
 constexpr std::int64_t kMs = 1000000;
-
-SilEvent event(std::int64_t k, SilEvent::Kind kind, std::int64_t param = 0) {
-  SilEvent e;
-  e.k = k;
-  e.kind = kind;
-  e.param = param;
-  return e;
-}
-
-std::int64_t first_in(const cmpc::sil::SilResult& r, LoopState state, std::size_t from = 0) {
-  for (std::size_t k = from; k < r.reports.size(); ++k)
-    if (r.reports[k].state == state) return static_cast<std::int64_t>(k);
-  return -1;
-}
 
 // The largest move of the sent setpoint between consecutive sending ticks in [from, to).
 double largest_step(const cmpc::sil::SilResult& r, std::size_t from, std::size_t to) {

@@ -38,9 +38,10 @@ constexpr bool table_is_consistent() {
       const std::int64_t lo = s.is_signed ? -(std::int64_t{1} << (s.width - 1)) : 0;
       const std::int64_t hi = s.is_signed ? (std::int64_t{1} << (s.width - 1)) - 1 : (std::int64_t{1} << s.width) - 1;
       if (s.raw_min < lo || s.raw_max > hi || s.raw_min > s.raw_max || !(s.scale > 0.0)) return false;
-      // Names: one per value of an enumeration, one per bit of a bit field.
-      if (s.names != nullptr && !s.bit_field && s.name_count != s.raw_max - s.raw_min + 1) return false;
-      if (s.names != nullptr && s.bit_field && (s.name_count != s.width || s.raw_min != 0)) return false;
+      // Names: one per value of an enumeration, one per bit of a bit field (name_count 0: a number;
+      // counted, not compared with nullptr, which a sanitised build cannot fold at compile time).
+      if (s.name_count > 0 && !s.bit_field && s.name_count != s.raw_max - s.raw_min + 1) return false;
+      if (s.name_count > 0 && s.bit_field && (s.name_count != s.width || s.raw_min != 0)) return false;
     }
     for (std::size_t j = 0; j < k; ++j) {
       if (kMessages[j].id_offset == m.id_offset) return false;
