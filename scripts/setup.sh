@@ -14,6 +14,8 @@ packages=(
   can-utils python3-can python3-canmatrix
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
   qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
+  # the physics check (tools/physics): MuJoCo 2.2.2; its CMake config lists libqhull-dev's headers
+  libmujoco-dev libqhull-dev
 )
 # Cross targets (scripts/cross_check.sh): Linux cross compilers with qemu-user, bare-metal Cortex-M
 # with qemu-system-arm, and CppUTest for the Linux targets through Debian multiarch.

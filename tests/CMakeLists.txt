@@ -13,7 +13,7 @@ function(cmpc_add_suite name)
   add_test(NAME ${name} COMMAND ${name} -c)
 endfunction()
 
-foreach(suite_dir core solver sim hal firmware vm cross)
+foreach(suite_dir core solver sim hal firmware physics vm cross)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite_dir}/CMakeLists.txt)
     add_subdirectory(${suite_dir})
   endif()

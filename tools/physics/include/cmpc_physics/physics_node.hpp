@@ -1,0 +1,53 @@
+// The physics node: the MuJoCo plant (legged_plant.hpp) behind the project's CAN protocol, the
+// counterpart of tools/sil's LIP plant node. Each controller period it publishes RobotStateX/Y (the
+// whole robot's COM position and velocity in the deck frame) and the deck's accelerometers (MuJoCo
+// sensors, with the plant node's noise, bias and dropout options: plant.*), takes the latest
+// ZmpSetpoint and advances the physics over the period in 1 ms steps with it held.
+#pragma once
+#include <cstdint>
+
+#include "cmpc_hal/can_bus.hpp"
+#include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_physics/legged_plant.hpp"
+#include "cmpc_sil/plant_node.hpp"
+#include "cmpc_tools/splitmix64.hpp"
+
+namespace cmpc::physics {
+
+class PhysicsNode {
+ public:
+  PhysicsNode(const PhysicsConfig& c, hal::CanBus& bus, LeggedPlant& plant);
+
+  // RobotStateX, RobotStateY and the accelerometers for tick k (the plant's current state).
+  void publish(std::int64_t k);
+  // Drains the bus; the latest usable ZmpSetpoint becomes the applied ZMP. True when one came.
+  bool consume(std::int64_t now_ns);
+  // Advances the plant over one controller period with the applied ZMP held.
+  void advance() { plant_.advance(zmp_[0], zmp_[1], steps_per_tick_); }
+  bool send_supervisor(proto::SupervisorCommand c);
+
+  double applied_zmp(int axis) const { return zmp_[axis & 1]; }
+  double published_com(int axis) const { return published_[axis & 1][0]; }
+  double published_com_vel(int axis) const { return published_[axis & 1][1]; }
+  double published_accel(int axis) const { return published_accel_[axis & 1]; }
+  const sil::PlantCounters& counters() const { return counters_; }
+
+ private:
+  double gaussian();
+  void send(proto::EncodeStatus es, const hal::CanFrame& f);
+
+  hal::CanBus& bus_;
+  LeggedPlant& plant_;
+  proto::ProtocolConfig protocol_;
+  sil::PlantOptions opt_;
+  int steps_per_tick_ = 10;
+  double zmp_[2] = {0.0, 0.0};
+  double published_[2][2] = {{0, 0}, {0, 0}};
+  double published_accel_[2] = {0, 0};
+  tools::SplitMix64 rng_;
+  proto::SenderCounters tx_{};
+  proto::ProtocolReceiver rx_;
+  sil::PlantCounters counters_{};
+};
+
+}  // namespace cmpc::physics
