@@ -515,6 +515,17 @@ void LeggedPlant::step_once() {
   }
 }
 
+int LeggedPlant::deck_partner(const mjContact& con) const {
+  const int deck = ids_->deck_geom;
+  return con.geom1 == deck ? con.geom2 : con.geom2 == deck ? con.geom1 : -1;
+}
+
+bool LeggedPlant::is_sole(int geom) const {
+  for (const Leg& L : legs_)
+    if (geom == L.sole) return true;
+  return false;
+}
+
 // The COP from the sole-deck contacts of the step just solved (their positions belong to the state
 // before the step, as the deck position in s does), feet, tilt, slip.
 void LeggedPlant::measure(PhysicsSample& s) {
@@ -523,11 +534,8 @@ void LeggedPlant::measure(PhysicsSample& s) {
   int contacts = 0;
   for (int i = 0; i < d_->ncon; ++i) {
     const mjContact& con = d_->contact[i];
-    const int other = con.geom1 == I.deck_geom ? con.geom2 : con.geom2 == I.deck_geom ? con.geom1 : -1;
-    if (other < 0) continue;
-    bool sole = false;
-    for (const Leg& L : legs_) sole = sole || other == L.sole;
-    if (!sole) continue;
+    const int other = deck_partner(con);
+    if (other < 0 || !is_sole(other)) continue;
     double f6[6], fw[3];
     mj_contactForce(m_, d_, i, f6);
     mju_mulMatTVec(fw, con.frame, f6, 3, 3);  // contact frame -> world: the force on geom2
@@ -569,7 +577,6 @@ void LeggedPlant::fail(FailureKind k, const std::string& detail) {
 
 // The physical failure criterion (docs/formulation.md section 10), every step.
 void LeggedPlant::check_failure(const PhysicsSample& s) {
-  const Ids& I = *ids_;
   ++stats_.steps;
   if (s.clamped) ++stats_.clamped_steps;
   // The engine: any new warning (a divergence makes 2.2.2 reset mjData and go on silently).
@@ -618,12 +625,8 @@ void LeggedPlant::check_failure(const PhysicsSample& s) {
     fail(FailureKind::HeightDrop, buf);
   }
   for (int i = 0; i < d_->ncon; ++i) {
-    const mjContact& con = d_->contact[i];
-    const int other = con.geom1 == I.deck_geom ? con.geom2 : con.geom2 == I.deck_geom ? con.geom1 : -1;
-    if (other < 0) continue;
-    bool sole = false;
-    for (const Leg& L : legs_) sole = sole || other == L.sole;
-    if (sole) continue;
+    const int other = deck_partner(d_->contact[i]);
+    if (other < 0 || is_sole(other)) continue;
     const char* name = mj_id2name(m_, mjOBJ_BODY, m_->geom_bodyid[other]);
     fail(FailureKind::BodyContact, std::string("body ") + (name ? name : "?") + " touched the deck");
   }

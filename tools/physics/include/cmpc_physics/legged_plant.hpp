@@ -121,6 +121,8 @@ class LeggedPlant {
   void measure(PhysicsSample& s);
   void check_failure(const PhysicsSample& s);
   void fail(FailureKind k, const std::string& detail);
+  int deck_partner(const mjContact& con) const;  // the other geom of a contact with the deck, or -1
+  bool is_sole(int geom) const;
 
   PhysicsConfig cfg_;
   RobotGeometry geo_;
