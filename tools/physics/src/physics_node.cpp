@@ -28,10 +28,17 @@ void PhysicsNode::send(proto::EncodeStatus es, const hal::CanFrame& f) {
   else ++counters_.send_failures;
 }
 
-// The accelerometers first, the states last: a lock-step firmware releases its tick on RobotStateY.
+// The supervisor's heartbeat first (the node doubles as the supervisor, as tools/sil's plant node
+// does: the enable handshake completes at tick 0), the accelerometers, the states last: a lock-step
+// firmware releases its tick on proto::kBurstEnd (RobotStateY).
 void PhysicsNode::publish(std::int64_t k) {
   (void)k;
   hal::CanFrame f;
+  if (opt_.supervisor) {
+    proto::SupervisorHeartbeatMsg hb;
+    hb.enable_request = true;
+    send(proto::encode(protocol_, hb, tx_.take(proto::Message::SupervisorHeartbeat), f), f);
+  }
   for (int i = 0; i < opt_.accel_count; ++i) {
     if (opt_.dropout > 0.0 && rng_.chance(opt_.dropout)) {
       ++counters_.accel_dropouts;
