@@ -9,6 +9,11 @@ bash scripts/setup.sh --no-build
 
 jobs=$(nproc 2>/dev/null || echo 2)
 start=$SECONDS
+# The emulated arm64 board (host-release's vm_arm64_host_loop, tests/vm) runs the aarch64 cross
+# builds of cmpc-fw and cmpc-plant: built first, so that the host trees' CTest finds them.
+echo "== aarch64-linux-tools: cmpc-fw and cmpc-plant for the arm64 board VM"
+cmake --preset aarch64-linux-tools
+cmake --build --preset aarch64-linux-tools --parallel "${jobs}" --target cmpc-fw cmpc-plant
 for preset in host-debug host-release; do
   echo "== ${preset}: configure, build, test"
   cmake --preset "${preset}"

@@ -139,6 +139,9 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
                              ? static_cast<std::int64_t>(duration_s * 1e9 / static_cast<double>(loop->period_ns()))
                              : -1;
   loop->start();
+  if (!loop->filters_installed())
+    std::fprintf(stderr, "cmpc-fw: warning: %s refused the receive filters: every frame on the bus reaches the loop\n",
+                 socket_bus.interface_name());
   std::uint64_t fault_ticks = 0;
   std::uint16_t flags_seen = 0;
   std::int64_t last_release = -1;
@@ -162,12 +165,24 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
     std::snprintf(lock_note, sizeof lock_note, "; lock-step on the plant's frames (%llu timeouts; missed periods and overruns not counted)",
                   static_cast<unsigned long long>(lockstep_clock.timeouts()));
   const auto& c = loop->counters();
+  // The bus as the controller saw it (what a board's fault handling lives on).
+  const cmpc::hal::CanBusStats& b = socket_bus.stats();
+  char bus_note[256];
+  std::snprintf(bus_note, sizeof bus_note,
+                "; bus %s %s: error frames %llu, warning %llu passive %llu bus-off %llu, TEC %u REC %u, recoveries %llu "
+                "(%llu attempts), sends refused %llu, rx overflows %llu",
+                socket_bus.interface_name(), cmpc::hal::to_string(socket_bus.state()),
+                static_cast<unsigned long long>(b.error_frames), static_cast<unsigned long long>(b.warning_events),
+                static_cast<unsigned long long>(b.passive_events), static_cast<unsigned long long>(b.bus_off_events),
+                static_cast<unsigned>(b.tx_error_counter), static_cast<unsigned>(b.rx_error_counter),
+                static_cast<unsigned long long>(b.recoveries), static_cast<unsigned long long>(c.recovery_attempts),
+                static_cast<unsigned long long>(b.tx_rejected), static_cast<unsigned long long>(b.rx_overflows));
   const auto& sc = loop->schedule();
   const auto& cs = loop->compute();
   std::printf("cmpc-fw: ticks %llu, missed periods %llu, overruns %llu, fault ticks %llu (flags 0x%04x), safe-mode "
               "entries %llu, setpoints %llu, frames in %llu rejected %llu, tick compute median %.1f us p99 %.1f us max "
               "%.1f us; period median %.1f us max %.1f us (dt %.1f us), jitter |period - dt| median %.1f us max %.1f "
-              "us%s\n",
+              "us%s%s\n",
               static_cast<unsigned long long>(c.ticks), static_cast<unsigned long long>(sc.missed_periods),
               static_cast<unsigned long long>(sc.overruns), static_cast<unsigned long long>(fault_ticks),
               static_cast<unsigned>(flags_seen), static_cast<unsigned long long>(c.safe_mode_entries),
@@ -176,7 +191,7 @@ int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, co
               static_cast<double>(cs.quantile_ns(0.99)) / 1e3, static_cast<double>(cs.max_ns()) / 1e3,
               static_cast<double>(period_stats->quantile_ns(0.5)) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
               static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->quantile_ns(0.5)) / 1e3,
-              static_cast<double>(jitter_stats->max_ns()) / 1e3, lock_note);
+              static_cast<double>(jitter_stats->max_ns()) / 1e3, lock_note, bus_note);
   return 0;
 }
 
@@ -234,6 +249,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-fw: %s\n", cmpc::hal::describe(opened, line, sizeof line));
     return 3;
   }
+  char setup_line[256];
+  if (cmpc::hal::describe_link_setup(opened.bus.link(), iface.c_str(), setup_line, sizeof setup_line) != nullptr)
+    std::fprintf(stderr, "cmpc-fw: %s\n", setup_line);
   if (cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);

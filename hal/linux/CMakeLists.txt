@@ -4,7 +4,7 @@
 if(NOT CMAKE_SYSTEM_NAME STREQUAL "Linux")
   return()
 endif()
-add_library(cmpc_hal_linux STATIC src/socketcan_bus.cpp src/linux_clock.cpp)
+add_library(cmpc_hal_linux STATIC src/socketcan_bus.cpp src/can_link.cpp src/linux_clock.cpp)
 add_library(cmpc::hal_linux ALIAS cmpc_hal_linux)
 target_include_directories(cmpc_hal_linux PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cmpc_hal_linux PUBLIC cmpc::hal)

@@ -19,6 +19,7 @@ endfunction()
 
 cmpc_add_fw_suite(firmware_sil_matches_sim test_sil_matches_sim.cpp)
 cmpc_add_fw_suite(firmware_degradations test_degradations.cpp)
+cmpc_add_fw_suite(firmware_loop_bus_health test_loop_bus_health.cpp)
 cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
 # Counts every malloc of its process: one executable of its own, with tests/core's counter.
 cmpc_add_fw_suite(firmware_loop_allocates_nothing test_loop_allocates_nothing.cpp ${PROJECT_SOURCE_DIR}/tests/core/allocation_counter.cpp)

@@ -25,7 +25,7 @@ struct FakePeripheral {
     rx_size = 0;
     for (const cmpc_port_frame& f : frames) rx[rx_size++] = f;
   }
-  cmpc_port_can_status status{CMPC_PORT_CAN_ACTIVE, 0};
+  cmpc_port_can_status status{CMPC_PORT_CAN_ACTIVE, 0, 0, 0};
   bool restart_clears_bus_off = true;
   int filters_set = -1;
   std::int64_t now = 0;
@@ -121,6 +121,33 @@ TEST(BareMetalBackend, BusOffCountedOnceAndRecovered) {
   CHECK(bus.recover());
   CHECK(bus.state() == BusState::Active);
   CHECK_EQUAL(1u, bus.stats().recoveries);
+}
+
+TEST(BareMetalBackend, WarningAndPassiveAreStatesWithTheErrorCounters) {
+  CanFrame f;
+  f.id = 0x10;
+  f.dlc = 8;
+  fake.status.state = CMPC_PORT_CAN_WARNING;
+  fake.status.tx_errors = 100;
+  fake.status.rx_errors = 7;
+  CHECK(bus.send(f) == SendResult::Sent);  // still error-active: frames go
+  CHECK(bus.state() == BusState::Warning);
+  CHECK_EQUAL(100u, bus.stats().tx_error_counter);
+  CHECK_EQUAL(7u, bus.stats().rx_error_counter);
+  fake.status.state = CMPC_PORT_CAN_PASSIVE;
+  fake.status.tx_errors = 136;
+  CHECK(bus.send(f) == SendResult::Sent);  // error-passive still sends
+  CHECK(bus.send(f) == SendResult::Sent);
+  CHECK(bus.state() == BusState::Passive);
+  CHECK(bus.recover());  // on the bus: nothing to recover
+  CHECK_EQUAL(136u, bus.stats().tx_error_counter);
+  fake.status = cmpc_port_can_status{CMPC_PORT_CAN_ACTIVE, 0, 0, 0};
+  CHECK(bus.send(f) == SendResult::Sent);
+  CHECK(bus.state() == BusState::Active);
+  CHECK_EQUAL(0u, bus.stats().tx_error_counter);
+  CHECK_EQUAL(1u, bus.stats().warning_events);  // each transition once, not each call
+  CHECK_EQUAL(1u, bus.stats().passive_events);
+  CHECK_EQUAL(0u, bus.stats().recoveries);
 }
 
 TEST(BareMetalBackend, OverrunsAreDeltasAcrossTheWrap) {

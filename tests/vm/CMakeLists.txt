@@ -29,8 +29,10 @@ endif()
 
 set(vm_hal_linux_dir ${PROJECT_SOURCE_DIR}/hal/linux)
 add_executable(vm_socketcan_vcan test_socketcan_vcan.cpp ${PROJECT_SOURCE_DIR}/tests/test_main.cpp
-               ${vm_hal_linux_dir}/src/socketcan_bus.cpp ${vm_hal_linux_dir}/src/linux_clock.cpp)
-target_include_directories(vm_socketcan_vcan PRIVATE ${vm_hal_linux_dir}/include ${CPPUTEST_INCLUDE_DIRS})
+               ${vm_hal_linux_dir}/src/socketcan_bus.cpp ${vm_hal_linux_dir}/src/can_link.cpp
+               ${vm_hal_linux_dir}/src/linux_clock.cpp ${PROJECT_SOURCE_DIR}/hal/protocol/src/protocol_filters.cpp)
+target_include_directories(vm_socketcan_vcan PRIVATE ${vm_hal_linux_dir}/include ${PROJECT_SOURCE_DIR}/hal/protocol/include
+                           ${CPPUTEST_INCLUDE_DIRS})
 find_package(Threads REQUIRED)
 target_link_libraries(vm_socketcan_vcan PRIVATE cmpc::hal ${CMPC_CPPUTEST_STATIC} Threads::Threads)
 target_link_options(vm_socketcan_vcan PRIVATE -static)
@@ -43,7 +45,8 @@ add_test(NAME vm_vcan_socketcan
                  --work ${CMAKE_CURRENT_BINARY_DIR}/vm-work
                  --timeout 150
                  --test $<TARGET_FILE:vm_socketcan_vcan>)
-set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache)
+# 77: the kernel package could not be fetched (one "vm-test: SKIP:" line): a skip, not a pass.
+set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache SKIP_RETURN_CODE 77)
 
 # ---- The host-side loop on vcan (issue 8): cmpc-fw and cmpc-plant as two processes on vcan0,
 # candump recording, compared with cmpc-sil, decoded with the DBC, replayed with cmpc-replay.
@@ -77,5 +80,37 @@ else()
                    --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-work
                    --artifacts ${CMAKE_BINARY_DIR}/artifacts/host_loop --timeout 180)
   # After the SocketCAN test: the first VM test fills the kernel cache.
-  set_tests_properties(vm_vcan_host_loop PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache)
+  set_tests_properties(vm_vcan_host_loop PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
+                       SKIP_RETURN_CODE 77)
+endif()
+
+# ---- The controller board (issue 21), in the release tree only (emulation is slow; the host-debug
+# tree's sanitised binaries would check nothing more here).
+# vm_can_controller: the same lock-step loop on two emulated Kvaser PCI cards (SJA1000s on one QEMU
+# can-bus), configured with iproute2 as a board is: every frame crosses the sja1000 driver twice.
+# vm_arm64_host_loop: the aarch64 cross builds of cmpc-fw and cmpc-plant (preset
+# aarch64-linux-tools, which scripts/run_tests.sh builds first) in lock-step on vcan inside
+# qemu-system-aarch64 -M virt -cpu cortex-a53 with Debian's arm64 kernel; both equal cmpc-sil here.
+if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
+  add_test(NAME vm_can_controller
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --can-controllers 2
+                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/can-controller-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/can_controller --timeout 180)
+  set_tests_properties(vm_can_controller PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
+                       SKIP_RETURN_CODE 77)
+
+  set(CMPC_AARCH64_TOOLS_DIR ${PROJECT_SOURCE_DIR}/build/aarch64-linux-tools CACHE PATH
+      "Build tree of the aarch64-linux-tools preset (cmpc-fw, cmpc-plant for the arm64 board VM)")
+  add_test(NAME vm_arm64_host_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --arch arm64
+                   --fw ${CMPC_AARCH64_TOOLS_DIR}/firmware/linux/cmpc-fw
+                   --plant ${CMPC_AARCH64_TOOLS_DIR}/tools/plant/cmpc-plant
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/arm64-host-loop-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/arm64_host_loop --timeout 300)
+  set_tests_properties(vm_arm64_host_loop PROPERTIES TIMEOUT 420 RESOURCE_LOCK cmpc_vm_cache SKIP_RETURN_CODE 77)
 endif()

@@ -5,9 +5,31 @@
 # --set per line, shared by both processes), host_loop.duration (the firmware's upper limit, s). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
 # bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
 # log holds frames.
+# With CMPC_CAN_CONTROLLERS >= 2 (the VM's kvaser_pci cards on one QEMU can-bus) the loop runs as
+# on a board: each link configured with iproute2 (bit rate 1 Mbit/s, restart-ms 100, txqueuelen
+# 10), cmpc-fw on can0 and cmpc-plant on can1, so every frame crosses two SJA1000s and their
+# driver; candump records can0 (the firmware's side: its own frames are echoed by the driver once
+# sent). Outputs then also links.txt (ip -details -statistics before and after, the driver bound to
+# each link) and the drivers' frame counters are checked against the log.
 d=$CMPC_HOOK_DIR
 out=$CMPC_OUT
 ifc=$CMPC_VCAN_IF
+fw_if=$ifc
+plant_if=$ifc
+ip=${CMPC_IP:-ip}  # iproute2's (BusyBox's cannot configure a CAN link)
+if [ "${CMPC_CAN_CONTROLLERS:-0}" -ge 2 ]; then
+  fw_if=can0
+  plant_if=can1
+  for l in can0 can1; do
+    $ip link set "$l" type can bitrate 1000000 restart-ms 100 || { echo "host-loop: ip link set $l type can failed"; exit 1; }
+    $ip link set "$l" txqueuelen 10 && $ip link set "$l" up || { echo "host-loop: cannot bring $l up"; exit 1; }
+    echo "$l: driver $(basename "$(readlink /sys/class/net/$l/device/driver)")" >>"$out/links.txt"
+  done
+  $ip -details -statistics link show can0 >>"$out/links.txt" 2>&1
+  $ip -details -statistics link show can1 >>"$out/links.txt" 2>&1
+fi
+echo "host-loop: firmware on $fw_if, plant on $plant_if"
+ifc=$fw_if
 duration=$(cat "$d/host_loop.duration")
 sets=""
 while IFS= read -r kv; do [ -n "$kv" ] && sets="$sets --set $kv"; done <"$d/host_loop.args"
@@ -28,11 +50,11 @@ sleep 1
 # listening when the firmware's first status comes; the firmware is stopped (SIGINT) once the
 # plant has run its scenario, and prints its summary.
 # shellcheck disable=SC2086
-"$d/cmpc-plant" --can "$ifc" --config "$d/config.toml" $sets --out "$out/plant" --lockstep >"$out/plant.txt" 2>&1 &
+"$d/cmpc-plant" --can "$plant_if" --config "$d/config.toml" $sets --out "$out/plant" --lockstep >"$out/plant.txt" 2>&1 &
 ppid=$!
 sleep 0.5
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can "$ifc" --config "$d/config.toml" $sets --duration "$duration" --lockstep >"$out/fw.txt" 2>&1 &
+"$d/cmpc-fw" --can "$fw_if" --config "$d/config.toml" $sets --duration "$duration" --lockstep >"$out/fw.txt" 2>&1 &
 fpid=$!
 wait $ppid
 prc=$?
@@ -46,4 +68,18 @@ sed 's/^/host-loop: cmpc-plant| /' "$out/plant.txt"
 sed 's/^/host-loop: cmpc-fw| /' "$out/fw.txt"
 frames=$(wc -l <"$out/bus.log")
 echo "host-loop: cmpc-plant exit $prc, cmpc-fw exit $frc, candump recorded $frames frames"
-[ "$prc" -eq 0 ] && [ "$frc" -eq 0 ] && [ "$frames" -gt 0 ]
+links_ok=0
+if [ "${CMPC_CAN_CONTROLLERS:-0}" -ge 2 ]; then
+  echo "---- after the run" >>"$out/links.txt"
+  $ip -details -statistics link show can0 >>"$out/links.txt" 2>&1
+  $ip -details -statistics link show can1 >>"$out/links.txt" 2>&1
+  sed 's/^/host-loop: links| /' "$out/links.txt"
+  # Every frame of the log crossed the controllers: can0 sent the firmware's and received the
+  # plant's, can1 the other way round (the drivers' own counters).
+  tx0=$(cat /sys/class/net/can0/statistics/tx_packets) rx0=$(cat /sys/class/net/can0/statistics/rx_packets)
+  tx1=$(cat /sys/class/net/can1/statistics/tx_packets) rx1=$(cat /sys/class/net/can1/statistics/rx_packets)
+  echo "host-loop: drivers: can0 tx $tx0 rx $rx0, can1 tx $tx1 rx $rx1; log $frames frames"
+  [ "$tx0" -eq "$rx1" ] && [ "$tx1" -eq "$rx0" ] && [ $((tx0 + rx0)) -eq "$frames" ] && [ "$tx0" -gt 0 ] && [ "$tx1" -gt 0 ] || links_ok=1
+  [ $links_ok -eq 0 ] || echo "host-loop: the drivers' frame counters do not match the log"
+fi
+[ "$prc" -eq 0 ] && [ "$frc" -eq 0 ] && [ "$frames" -gt 0 ] && [ $links_ok -eq 0 ]

@@ -6,6 +6,11 @@
 #
 # Usage: run_host_loop_test.sh --fw BIN --plant BIN --sil BIN --replay BIN --config FILE --dbc FILE
 #          --cache DIR --work DIR --artifacts DIR [--timeout S] [--zmp-tol M] [--set k=v ...]
+#          [--arch amd64|arm64]   (arm64: --fw and --plant are the aarch64 cross builds, run in the
+#                                 emulated arm64 board; --sil and --replay stay this machine's)
+#          [--can-controllers 2]  (the loop on two kvaser_pci cards, can0 and can1, configured as
+#                                 on a board: see host_loop_guest.sh)
+# Exit status 77 (a CTest skip) when run_vm_test.sh cannot fetch the guest's kernel.
 # The artifacts directory keeps the run: bus.log, plant/, sil/, replay/, bus_decoded.csv, fw.txt.
 # Pass/fail: both processes exit 0 in lock-step (cmpc-plant --lockstep, cmpc-fw --lockstep: the
 # plant starts on the firmware's first status frame and steps on its status for each period, the
@@ -16,7 +21,7 @@
 # --lockstep of the log reproduces every logged setpoint (tolerance 0, bit for bit).
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-fw="" plant="" sil="" replay="" config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol=""
+fw="" plant="" sil="" replay="" config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol="" arch=amd64 controllers=0
 # The paper's sine scenario with C1. Under emulation a tick can take tens of ms: overruns must not
 # end the run in the safe mode (overrun_limit 0 only counts them), nor a late state (1 s, not 50 ms);
 # in lock-step both are on the tick's nominal time and stay unused, set for a run without it.
@@ -35,11 +40,16 @@ while [ $# -gt 0 ]; do
     --timeout) timeout_s=$2; shift 2 ;;
     --zmp-tol) zmp_tol=$2; shift 2 ;;
     --set) sets+=("$2"); shift 2 ;;
+    --arch) arch=$2; shift 2 ;;
+    --can-controllers) controllers=$2; shift 2 ;;
     *) echo "host-loop: FAIL: unknown argument '$1'"; exit 1 ;;
   esac
 done
 fail() { echo "host-loop: FAIL: $*"; exit 1; }
-for v in fw plant sil replay; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable (build it first)"; done
+build_hint="build it first"
+[ "$arch" = arm64 ] && build_hint="build it first: cmake --preset aarch64-linux-tools && cmake --build --preset aarch64-linux-tools --target cmpc-fw cmpc-plant"
+for v in fw plant; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable ($build_hint)"; done
+for v in sil replay; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable (build it first)"; done
 for v in config dbc; do [ -f "${!v}" ] || fail "--$v '${!v}' missing"; done
 [ -n "$cache" ] && [ -n "$work" ] && [ -n "$art" ] || fail "--cache, --work and --artifacts are required"
 # The tolerance on ZMP. In lock-step both runs feed the same quantised frames at the same ticks
@@ -61,11 +71,13 @@ echo 10 >"$stage/host_loop.duration"
 
 # 512 MiB: a sanitised (host-debug) cmpc-fw and cmpc-plant with libasan do not fit in 256.
 t_start=${EPOCHREALTIME}
-bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" --memory 512 \
+bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" --memory 512 --arch "$arch" --can-controllers "$controllers" \
   --hook "$here/host_loop_guest.sh" --artifacts "$art" \
   --hook-file "$stage/cmpc-fw" --hook-file "$stage/cmpc-plant" --hook-file "$stage/config.toml" \
   --hook-file "$stage/host_loop.args" --hook-file "$stage/host_loop.duration" | tee "$work/vm.txt"
-[ "${PIPESTATUS[0]}" -eq 0 ] || fail "the loop on vcan0 failed (output above)"
+vm_status=${PIPESTATUS[0]}
+[ "$vm_status" -eq 77 ] && exit 77
+[ "$vm_status" -eq 0 ] || fail "the loop on the VM's bus failed (output above)"
 where="native"
 grep '^vm-test: path: QEMU VM' "$work/vm.txt" >/dev/null && where="under emulation: not performance figures"
 [ -s "$art/bus.log" ] || fail "no candump log came back from the run"

@@ -18,7 +18,10 @@
 #include <cstring>
 #include <thread>
 
+#include <ctime>
+
 #include "cmpc_hal/linux_clock.hpp"
+#include "cmpc_hal/protocol_filters.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -42,6 +45,9 @@ const char* iface() {
   const char* n = std::getenv("CMPC_VCAN_IF");
   return (n != nullptr && n[0] != '\0') ? n : "vcan0";
 }
+
+// The name again, for code outside this namespace (<net/if.h> declares a struct iface).
+const char* interface_name() { return iface(); }
 
 SocketCanBus open_bus(const SocketCanConfig& config = {}) {
   auto r = SocketCanBus::open(iface(), config);
@@ -107,7 +113,7 @@ ReceiveResult receive_within(SocketCanBus& bus, TimestampedFrame& out, std::int6
 
 // Error frames as a controller driver would report them: raw CAN_ERR_FLAG frames on the vcan,
 // which the kernel delivers to sockets whose error mask matches.
-void inject_error_frame(std::uint32_t err_class, std::uint8_t ctrl) {
+void inject_error_frame(std::uint32_t err_class, std::uint8_t ctrl, std::uint8_t tec = 0, std::uint8_t rec = 0) {
   const int fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   CHECK(fd >= 0);
   ifreq ifr{};
@@ -121,6 +127,8 @@ void inject_error_frame(std::uint32_t err_class, std::uint8_t ctrl) {
   k.can_id = CAN_ERR_FLAG | err_class;
   k.can_dlc = CAN_ERR_DLC;
   k.data[1] = ctrl;
+  k.data[6] = tec;
+  k.data[7] = rec;
   LONGS_EQUAL(static_cast<long>(sizeof(k)), static_cast<long>(write(fd, &k, sizeof(k))));
   close(fd);
 }
@@ -438,6 +446,133 @@ TEST(SocketCanVcan, ErrorFramesBecomeCountersAndTheBusOffState) {
   CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
   UNSIGNED_LONGS_EQUAL(1, bus.stats().rx_overflows);
   CHECK_TRUE(bus.send(make_frame(0x1, 0, 0)) == SendResult::Sent);
+}
+
+TEST(SocketCanVcan, WarningAndPassiveComeAndGoWithTheControllersCounters) {
+  SocketCanBus bus = open_bus();
+  TimestampedFrame got;
+  // As can_dev's can_change_state() reports each step, the counters in data[6..7] (CAN_ERR_CNT).
+  inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_WARNING, 96, 3);
+  usleep(20000);
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::Warning);
+  UNSIGNED_LONGS_EQUAL(96, bus.stats().tx_error_counter);
+  UNSIGNED_LONGS_EQUAL(3, bus.stats().rx_error_counter);
+  CHECK_TRUE(bus.send(make_frame(0x1, 0, 0)) == SendResult::Sent);  // still error-active
+  inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE | CAN_ERR_CRTL_RX_WARNING, 128, 100);
+  usleep(20000);
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::Passive);
+  UNSIGNED_LONGS_EQUAL(128, bus.stats().tx_error_counter);
+  CHECK_TRUE(bus.send(make_frame(0x1, 0, 0)) == SendResult::Sent);  // error-passive still sends
+  CHECK_TRUE(bus.recover());                                          // on the bus: nothing to do
+  // A protocol error with counters but no state change updates only the counters.
+  inject_error_frame(CAN_ERR_PROT | CAN_ERR_CNT, 0, 120, 90);
+  usleep(20000);
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::Passive);
+  UNSIGNED_LONGS_EQUAL(120, bus.stats().tx_error_counter);
+  // Down through warning to active, as the counters fall.
+  inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_WARNING, 110, 0);
+  inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_ACTIVE, 90, 0);
+  usleep(20000);
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::Active);
+  UNSIGNED_LONGS_EQUAL(90, bus.stats().tx_error_counter);
+  UNSIGNED_LONGS_EQUAL(2, bus.stats().warning_events);
+  UNSIGNED_LONGS_EQUAL(1, bus.stats().passive_events);
+  UNSIGNED_LONGS_EQUAL(5, bus.stats().error_frames);
+  UNSIGNED_LONGS_EQUAL(0, bus.stats().bus_off_events);
+}
+
+TEST(SocketCanVcan, ABusOffWithoutAControllerEndsOnlyWithTheRestartFrame) {
+  SocketCanBus bus = open_bus();
+  // vcan: the kernel describes a link without a controller; nothing to read back or restart.
+  CHECK_TRUE(bus.refresh_link());
+  CHECK_FALSE(bus.link().is_controller);
+  STRCMP_EQUAL("vcan", bus.link().kind);
+  char line[256];
+  POINTERS_EQUAL(nullptr, cmpc::hal::describe_link_setup(bus.link(), interface_name(), line, sizeof(line)));
+  inject_error_frame(CAN_ERR_BUSOFF, 0);
+  usleep(20000);
+  TimestampedFrame got;
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::BusOff);
+  for (int i = 0; i < 3; ++i) CHECK_FALSE(bus.recover());
+  UNSIGNED_LONGS_EQUAL(0, bus.restart_requests());  // no controller: never asked
+  CHECK_TRUE(bus.state() == BusState::BusOff);
+  inject_error_frame(CAN_ERR_RESTARTED, 0);
+  usleep(20000);
+  CHECK_TRUE(bus.receive(got) == ReceiveResult::Empty);
+  CHECK_TRUE(bus.state() == BusState::Active);
+}
+
+TEST(SocketCanVcan, TheControllersFiltersPassOnlyTheProtocolsMessagesToIt) {
+  SocketCanBus tx = open_bus();
+  SocketCanConfig big;
+  big.rcvbuf_bytes = 1 << 20;  // every identifier once: nothing may drop for want of room
+  SocketCanBus rx = open_bus(big);
+  cmpc::proto::ProtocolConfig pc;
+  CanFilter filters[SocketCanBus::kMaxFilters];
+  std::size_t n = 0;
+  CHECK_TRUE(cmpc::proto::receive_filters(pc, cmpc::proto::kControllerNode, filters, SocketCanBus::kMaxFilters, n));
+  CHECK_TRUE(rx.set_filters(filters, n));
+  for (std::uint32_t id = 0; id <= CanFrame::kStandardIdMask; ++id) {
+    while (tx.send(make_frame(id, 8, static_cast<std::uint8_t>(id))) == SendResult::QueueFull) usleep(100);
+  }
+  CHECK_TRUE(tx.send(make_frame(0x108, 8, 0, CanFrame::kExtended)) == SendResult::Sent);  // extended: never ours
+  usleep(50000);
+  std::uint32_t ids[16] = {};
+  std::size_t got = 0;
+  TimestampedFrame f;
+  while (receive_within(rx, f, 50 * kMs) == ReceiveResult::Frame) {
+    CHECK(got < 16);
+    CHECK_FALSE(f.frame.extended());
+    ids[got++] = f.frame.id;
+  }
+  // SupervisorCommand, RobotStateX/Y, SurfaceAccel0..3 at base 0x100.
+  const std::uint32_t expected[] = {0x100, 0x108, 0x109, 0x110, 0x111, 0x112, 0x113};
+  UNSIGNED_LONGS_EQUAL(sizeof(expected) / sizeof(expected[0]), got);
+  for (std::size_t i = 0; i < got; ++i) UNSIGNED_LONGS_EQUAL(expected[i], ids[i]);
+  UNSIGNED_LONGS_EQUAL(0, rx.stats().rx_overflows);
+}
+
+// Steps the wall clock: only inside the test VM (CMPC_VM_GUEST=1), never on a machine someone uses.
+TEST(SocketCanVcan, AWallClockStepBetweenArrivalAndReadMakesNoFrameOld) {
+  const char* guest = std::getenv("CMPC_VM_GUEST");
+  if (guest == nullptr || std::strcmp(guest, "1") != 0) {
+    std::printf("\n  skipped: steps CLOCK_REALTIME, run only in the test VM\n");
+    return;
+  }
+  LinuxMonotonicClock clock;
+  SocketCanBus tx = open_bus();
+  SocketCanBus rx = open_bus();
+  TimestampedFrame got;
+  CHECK_TRUE(rx.receive(got) == ReceiveResult::Empty);  // samples the offset
+  const std::int64_t t_send = clock.now_ns();
+  CHECK_TRUE(tx.send(make_frame(0x10, 1, 1)) == SendResult::Sent);
+  usleep(10000);
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  timespec stepped = now;
+  stepped.tv_sec += 5;  // an NTP step forward after the frame's arrival
+  CHECK(clock_settime(CLOCK_REALTIME, &stepped) == 0);
+  CHECK_TRUE(rx.receive(got) == ReceiveResult::Frame);
+  const std::int64_t t_read = clock.now_ns();
+  clock_gettime(CLOCK_REALTIME, &now);
+  now.tv_sec -= 5;
+  CHECK(clock_settime(CLOCK_REALTIME, &now) == 0);
+  std::printf("\n  stamp after a +5 s wall-clock step: %lld us after the send, %lld us before the read\n",
+              static_cast<long long>((got.rx_time_ns - t_send) / 1000), static_cast<long long>((t_read - got.rx_time_ns) / 1000));
+  CHECK(got.rx_time_ns >= t_send - 1 * kMs);  // not 5 s in the past
+  CHECK(got.rx_time_ns <= t_read);
+  UNSIGNED_LONGS_EQUAL(1, rx.clock_steps());
+  // The next burst is stamped normally again.
+  CHECK_TRUE(rx.receive(got) == ReceiveResult::Empty);
+  const std::int64_t t_send2 = clock.now_ns();
+  CHECK_TRUE(tx.send(make_frame(0x11, 1, 2)) == SendResult::Sent);
+  CHECK_TRUE(receive_within(rx, got, 500 * kMs) == ReceiveResult::Frame);
+  CHECK(got.rx_time_ns >= t_send2 - 1 * kMs && got.rx_time_ns <= t_send2 + 10 * kMs);
 }
 
 TEST_GROUP(LinuxClock){};

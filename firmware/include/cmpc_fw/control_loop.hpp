@@ -29,6 +29,7 @@
 #include "cmpc_fw/scheduler.hpp"
 #include "cmpc_hal/can_bus.hpp"
 #include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_hal/protocol_filters.hpp"
 #include "cmpc_hal/clock.hpp"
 
 namespace cmpc::fw {
@@ -234,6 +235,7 @@ class ControlLoop {
   // Tick 0 is released at the clock's now.
   void start() { start_at(clock_.now_ns()); }
   void start_at(std::int64_t t0_ns) {
+    install_filters();
     rx_.reset(t0_ns);
     sched_.start(t0_ns);
     enabled_ = settings_.start_enabled;
@@ -295,6 +297,8 @@ class ControlLoop {
   std::int64_t period_ns() const { return sched_.period_ns(); }
   bool safe_mode() const { return safe_; }
   bool enabled() const { return enabled_; }
+  // The bus took the receive filters of the protocol's messages to the controller at start.
+  bool filters_installed() const { return filters_installed_; }
   std::uint16_t latched_flags() const { return latched_; }
 
  private:
@@ -310,6 +314,17 @@ class ControlLoop {
     bool present = false;
     bool e2e_failed = false;
   };
+
+  // Only the protocol's messages to the controller reach the loop: foreign traffic on a shared
+  // bus costs no read. A bus that refuses them still delivers everything (the decoder drops what
+  // is not ours), and filters_installed() says so.
+  void install_filters() {
+    hal::CanFilter filters[hal::CanBus::kMaxFilters];
+    std::size_t n = 0;
+    filters_installed_ = proto::receive_filters(settings_.protocol, proto::kControllerNode, filters,
+                                                hal::CanBus::kMaxFilters, n) &&
+                         bus_.set_filters(filters, n);
+  }
 
   void enter_safe(std::uint16_t cause) {
     latched_ |= cause;
@@ -576,6 +591,7 @@ class ControlLoop {
   bool enabled_ = false;
   bool safe_ = false;
   bool configured_ = false;
+  bool filters_installed_ = false;
 };
 
 }  // namespace cmpc::fw

@@ -11,6 +11,7 @@ constexpr int kMaxErrorFramesPerReceive = 16;  // bounded work per call, even on
 BusState from_port(std::uint8_t s) {
   switch (s) {
     case CMPC_PORT_CAN_ACTIVE: return BusState::Active;
+    case CMPC_PORT_CAN_WARNING: return BusState::Warning;
     case CMPC_PORT_CAN_PASSIVE: return BusState::Passive;
     case CMPC_PORT_CAN_BUS_OFF: return BusState::BusOff;
     default: return BusState::Down;
@@ -40,8 +41,14 @@ void BareMetalCanBus::refresh_status() {
   cmpc_port_can_status st{};
   cmpc_port_can_get_status(&st);
   const BusState next = from_port(st.state);
-  if (next == BusState::BusOff && state_ != BusState::BusOff) ++stats_.bus_off_events;
+  if (next != state_) {
+    if (next == BusState::BusOff) ++stats_.bus_off_events;
+    if (next == BusState::Warning) ++stats_.warning_events;
+    if (next == BusState::Passive) ++stats_.passive_events;
+  }
   state_ = next;
+  stats_.tx_error_counter = st.tx_errors;
+  stats_.rx_error_counter = st.rx_errors;
   // Unsigned difference: correct across the port counter's wrap.
   stats_.rx_overflows += static_cast<std::uint32_t>(st.rx_overruns - last_overruns_);
   last_overruns_ = st.rx_overruns;
@@ -114,11 +121,11 @@ bool BareMetalCanBus::set_filters(const CanFilter* filters, std::size_t count) {
 
 bool BareMetalCanBus::recover() {
   refresh_status();
-  if (state_ == BusState::Active || state_ == BusState::Passive) return true;
+  if (on_bus(state_)) return true;
   if (!opened_) return false;
   if (cmpc_port_can_restart() != 0) return false;
   refresh_status();
-  if (state_ == BusState::Active || state_ == BusState::Passive) {
+  if (on_bus(state_)) {
     ++stats_.recoveries;
     return true;
   }

@@ -21,21 +21,32 @@ enum class ReceiveResult : std::uint8_t {
   Error = 2,  // the backend failed to read (interface down, ...): counted in rx_errors
 };
 
+// The controller's fault confinement (ISO 11898-1) as the backend last saw it. The values are
+// stable (they go on the wire and into logs); Warning came later, hence its number.
 enum class BusState : std::uint8_t {
-  Active = 0,   // error-active, normal operation
-  Passive = 1,  // error-passive: still sending, errors are accumulating
-  BusOff = 2,   // the controller left the bus; recover() tries to rejoin
+  Active = 0,   // error-active, both error counters below 96: normal operation
+  Passive = 1,  // error-passive: an error counter at 128 or more; still sending, but an error
+                // flag it raises no longer destroys others' frames, and it waits 8 bits more
+  BusOff = 2,   // the transmit error counter passed 255: the controller left the bus;
+                // recover() tries to rejoin
   Down = 3,     // interface not up / not opened
+  Warning = 4,  // still error-active, but an error counter reached 96: errors are accumulating
 };
 
 constexpr const char* to_string(BusState s) {
   switch (s) {
     case BusState::Active: return "active";
+    case BusState::Warning: return "warning";
     case BusState::Passive: return "passive";
     case BusState::BusOff: return "bus_off";
     case BusState::Down: return "down";
   }
   return "unknown";
+}
+
+// True while the controller takes part in bus traffic (it can send and receive).
+constexpr bool on_bus(BusState s) {
+  return s == BusState::Active || s == BusState::Warning || s == BusState::Passive;
 }
 
 // A frame passes a filter when (frame.id & mask) == (id & mask) and its width matches `extended`.
@@ -45,7 +56,8 @@ struct CanFilter {
   bool extended = false;
 };
 
-// Monotonic counters: never decremented, readable at any time.
+// Monotonic counters (never decremented) and, last, the controller's two error counters as it
+// last reported them (levels that rise and fall, 0 when the backend cannot read them).
 struct CanBusStats {
   std::uint64_t frames_in = 0;         // data/remote frames delivered by receive()
   std::uint64_t frames_out = 0;        // frames accepted by send() (SendResult::Sent)
@@ -55,6 +67,10 @@ struct CanBusStats {
   std::uint64_t error_frames = 0;      // error frames reported by the controller
   std::uint64_t bus_off_events = 0;    // transitions into BusState::BusOff
   std::uint64_t recoveries = 0;        // successful recover() calls
+  std::uint64_t warning_events = 0;    // transitions into BusState::Warning
+  std::uint64_t passive_events = 0;    // transitions into BusState::Passive
+  std::uint16_t tx_error_counter = 0;  // the controller's TEC (0..255; bus-off beyond)
+  std::uint16_t rx_error_counter = 0;  // the controller's REC
 };
 
 class CanBus {

@@ -51,6 +51,23 @@ bool set_int_option(int fd, int level, int option, int value) {
 
 bool interface_failed(int err) { return err == ENETDOWN || err == ENODEV || err == ENXIO; }
 
+// A change of CLOCK_MONOTONIC - CLOCK_REALTIME beyond 1 ms plus the most NTP's slew can add
+// (500 ppm of the time since the offset was sampled) is a step of the wall clock (settimeofday,
+// an NTP step).
+constexpr std::int64_t kClockStepNs = 1000000;
+constexpr std::int64_t kMaxSlewDivisor = 2000;  // 1 / 500 ppm
+
+
+// The controller state an error frame's controller byte (data[1]) reports, as can_dev's
+// can_change_state() writes it: the worse of the TX and RX sides, or the return to error-active.
+bool state_from_ctrl(std::uint8_t ctrl, BusState& out) {
+  if ((ctrl & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0) out = BusState::Passive;
+  else if ((ctrl & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0) out = BusState::Warning;
+  else if ((ctrl & CAN_ERR_CRTL_ACTIVE) != 0) out = BusState::Active;
+  else return false;
+  return true;
+}
+
 }  // namespace
 
 const char* to_string(SocketCanOpenStatus s) {
@@ -129,6 +146,14 @@ SocketCanOpenResult SocketCanBus::open(const char* interface_name, const SocketC
   r.bus.fd_ = fd;
   r.bus.ifindex_ = index;
   r.bus.state_ = (flags & IFF_UP) != 0 ? BusState::Active : BusState::Down;
+  r.bus.sample_realtime_offset();
+  // A controller may already be warning, passive or bus-off (the kernel keeps its state across
+  // opens); a failed query leaves the state to the error frames.
+  if (query_can_link(index, r.bus.link_) == 0 && r.bus.link_.is_controller && r.bus.link_.has_state && r.bus.link_.up) {
+    r.bus.set_state(r.bus.link_.state);
+    r.bus.stats_.tx_error_counter = r.bus.link_.tx_errors;
+    r.bus.stats_.rx_error_counter = r.bus.link_.rx_errors;
+  }
   r.status = SocketCanOpenStatus::Ok;
   return r;
 }
@@ -149,6 +174,13 @@ SocketCanBus& SocketCanBus::operator=(SocketCanBus&& other) noexcept {
     last_drop_count_ = other.last_drop_count_;
     last_errno_ = other.last_errno_;
     budget_exhausted_ = other.budget_exhausted_;
+    clock_steps_ = other.clock_steps_;
+    restart_requests_ = other.restart_requests_;
+    restarts_refused_ = other.restarts_refused_;
+    link_ = other.link_;
+    realtime_offset_ns_ = other.realtime_offset_ns_;
+    realtime_offset_at_ns_ = other.realtime_offset_at_ns_;
+    realtime_offset_valid_ = other.realtime_offset_valid_;
     other.fd_ = -1;
     other.state_ = BusState::Down;
   }
@@ -203,8 +235,7 @@ bool SocketCanBus::set_filters(const CanFilter* filters, std::size_t count) {
 }
 
 SendResult SocketCanBus::send(const CanFrame& frame) {
-  if (!frame.well_formed() || frame.error() || fd_ < 0 || state_ == BusState::Down ||
-      state_ == BusState::BusOff) {
+  if (!frame.well_formed() || frame.error() || fd_ < 0 || !on_bus(state_)) {
     ++stats_.tx_rejected;
     return SendResult::Error;
   }
@@ -226,23 +257,61 @@ SendResult SocketCanBus::send(const CanFrame& frame) {
   return SendResult::Error;
 }
 
+void SocketCanBus::set_state(BusState next) {
+  if (next == state_) return;
+  if (next == BusState::BusOff) ++stats_.bus_off_events;
+  if (next == BusState::Warning) ++stats_.warning_events;
+  if (next == BusState::Passive) ++stats_.passive_events;
+  state_ = next;
+}
+
 void SocketCanBus::handle_error_frame(std::uint32_t can_id, const std::uint8_t* data) {
   ++stats_.error_frames;
   const std::uint32_t cls = can_id & CAN_ERR_MASK;
+  // Drivers that read their counters put them in every error frame (sja1000, flexcan, m_can, ...).
+  if ((cls & CAN_ERR_CNT) != 0) {
+    stats_.tx_error_counter = data[6];
+    stats_.rx_error_counter = data[7];
+  }
   if ((cls & CAN_ERR_BUSOFF) != 0) {
-    if (state_ != BusState::BusOff) ++stats_.bus_off_events;
-    state_ = BusState::BusOff;
+    set_state(BusState::BusOff);
     return;
   }
-  if ((cls & CAN_ERR_RESTARTED) != 0 && state_ == BusState::BusOff) state_ = BusState::Active;
+  if ((cls & CAN_ERR_RESTARTED) != 0 && state_ == BusState::BusOff) {
+    set_state(BusState::Active);  // a restarted controller starts from zero counts
+    if ((cls & CAN_ERR_CNT) == 0) stats_.tx_error_counter = stats_.rx_error_counter = 0;
+  }
   if ((cls & CAN_ERR_CRTL) != 0) {
     const std::uint8_t ctrl = data[1];
     if ((ctrl & CAN_ERR_CRTL_RX_OVERFLOW) != 0) ++stats_.rx_overflows;
-    if ((ctrl & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0 && state_ != BusState::BusOff) {
-      state_ = BusState::Passive;
-    }
-    if ((ctrl & CAN_ERR_CRTL_ACTIVE) != 0 && state_ == BusState::Passive) state_ = BusState::Active;
+    BusState next = state_;
+    if (state_ != BusState::BusOff && state_ != BusState::Down && state_from_ctrl(ctrl, next)) set_state(next);
   }
+}
+
+void SocketCanBus::sample_realtime_offset() {
+  realtime_offset_at_ns_ = clock_ns(CLOCK_MONOTONIC);
+  realtime_offset_ns_ = realtime_offset_at_ns_ - clock_ns(CLOCK_REALTIME);
+  realtime_offset_valid_ = true;
+}
+
+std::int64_t SocketCanBus::monotonic_stamp(std::int64_t real_ns) {
+  const std::int64_t mono_now = clock_ns(CLOCK_MONOTONIC);
+  if (real_ns < 0) return mono_now;
+  // The offset sampled when the socket was last empty maps every frame that arrived since with the
+  // epoch it was stamped in. A step of the wall clock since then (the offset now differs) makes
+  // the epoch of each queued stamp unknown: until the queue is empty again, the read time.
+  if (realtime_offset_valid_) {
+    const std::int64_t drift = mono_now - clock_ns(CLOCK_REALTIME) - realtime_offset_ns_;
+    const std::int64_t allowed = kClockStepNs + (mono_now - realtime_offset_at_ns_) / kMaxSlewDivisor;
+    if (drift > allowed || drift < -allowed) {
+      ++clock_steps_;
+      realtime_offset_valid_ = false;
+    }
+  }
+  if (!realtime_offset_valid_) return mono_now;
+  const std::int64_t rx = real_ns + realtime_offset_ns_;
+  return rx > mono_now ? mono_now : rx;  // never in the future
 }
 
 SocketCanBus::ReadStep SocketCanBus::read_one(TimestampedFrame& out) {
@@ -256,7 +325,11 @@ SocketCanBus::ReadStep SocketCanBus::read_one(TimestampedFrame& out) {
   msg.msg_controllen = sizeof(control);
   const ssize_t n = recvmsg(fd_, &msg, MSG_DONTWAIT);
   if (n < 0) {
-    if (errno == EAGAIN || errno == EWOULDBLOCK) return ReadStep::Empty;
+    if (errno == EAGAIN || errno == EWOULDBLOCK) {
+      // Empty: every later frame will be stamped after this sample.
+      sample_realtime_offset();
+      return ReadStep::Empty;
+    }
     if (errno == EINTR) return ReadStep::Empty;
     last_errno_ = errno;
     if (interface_failed(errno)) state_ = BusState::Down;
@@ -285,16 +358,8 @@ SocketCanBus::ReadStep SocketCanBus::read_one(TimestampedFrame& out) {
     handle_error_frame(k.can_id, k.data);
     return ReadStep::ErrorFrame;
   }
-  // Kernel stamps are CLOCK_REALTIME; shift them onto CLOCK_MONOTONIC with an offset sampled now,
-  // and never into the future should the wall clock have stepped in between.
-  const std::int64_t mono_now = clock_ns(CLOCK_MONOTONIC);
-  std::int64_t rx = mono_now;
-  if (real_ns >= 0) {
-    const std::int64_t offset = mono_now - clock_ns(CLOCK_REALTIME);
-    rx = real_ns + offset;
-    if (rx > mono_now) rx = mono_now;
-  }
-  out.rx_time_ns = rx;
+  // Kernel stamps are CLOCK_REALTIME: onto CLOCK_MONOTONIC (monotonic_stamp says how).
+  out.rx_time_ns = monotonic_stamp(real_ns);
   CanFrame& f = out.frame;
   f = CanFrame{};
   const bool ext = (k.can_id & CAN_EFF_FLAG) != 0;
@@ -350,9 +415,42 @@ ReceiveResult SocketCanBus::receive(TimestampedFrame& out) {
   return ReceiveResult::Empty;
 }
 
+bool SocketCanBus::refresh_link() {
+  const int err = query_can_link(ifindex_, link_);
+  if (err != 0) {
+    last_errno_ = err;
+    return false;
+  }
+  if (link_.is_controller && link_.has_state && fd_ >= 0 && state_ != BusState::Down) {
+    set_state(link_.up ? link_.state : BusState::Down);
+    stats_.tx_error_counter = link_.tx_errors;
+    stats_.rx_error_counter = link_.rx_errors;
+  }
+  return true;
+}
+
+bool SocketCanBus::recover_from_bus_off() {
+  // vcan and friends have no controller: their bus-off came from an injected error frame.
+  if (!refresh_link() || !link_.is_controller) return false;
+  if (link_.up && link_.state == BusState::BusOff && link_.restart_ms == 0 && config_.restart_after_bus_off) {
+    ++restart_requests_;
+    const int err = restart_can_link(ifindex_);
+    if (err != 0) {
+      ++restarts_refused_;
+      last_errno_ = err;
+      return false;
+    }
+    if (!refresh_link()) return false;
+  }
+  if (!on_bus(state_)) return false;
+  ++stats_.recoveries;
+  return true;
+}
+
 bool SocketCanBus::recover() {
-  if (state_ == BusState::Active || state_ == BusState::Passive) return fd_ >= 0;
-  if (state_ == BusState::BusOff || name_[0] == '\0') return false;
+  if (on_bus(state_)) return fd_ >= 0;
+  if (name_[0] == '\0' || fd_ < 0) return false;
+  if (state_ == BusState::BusOff) return recover_from_bus_off();
   // Down: a fresh socket drops any pending error and follows a re-created interface's new index.
   SocketCanOpenResult r = open(name_, config_);
   if (!r.ok()) {
@@ -363,13 +461,16 @@ bool SocketCanBus::recover() {
     last_errno_ = r.bus.last_errno_;
     return false;
   }
-  if (r.bus.state_ != BusState::Active) return false;
+  if (!on_bus(r.bus.state_)) return false;
   close_fd();
   fd_ = r.bus.fd_;
   ifindex_ = r.bus.ifindex_;
   r.bus.fd_ = -1;
   last_drop_count_ = 0;
-  state_ = BusState::Active;
+  link_ = r.bus.link_;
+  set_state(r.bus.state_);
+  stats_.tx_error_counter = r.bus.stats_.tx_error_counter;
+  stats_.rx_error_counter = r.bus.stats_.rx_error_counter;
   ++stats_.recoveries;
   return true;
 }

@@ -38,7 +38,7 @@ bool MemoryBusNode::set_filters(const CanFilter* filters, std::size_t count) {
 }
 
 bool MemoryBusNode::recover() {
-  if (state_ == BusState::Active) return true;
+  if (on_bus(state_)) return true;
   if (state_ == BusState::BusOff && bus_->clock_.now_ns() >= bus_off_until_ns_) {
     state_ = BusState::Active;
     ++stats_.recoveries;
@@ -56,7 +56,7 @@ bool MemoryBusNode::accepts(const CanFrame& frame) const {
 }
 
 void MemoryBusNode::push(const CanFrame& frame, std::int64_t rx_time_ns) {
-  if (state_ != BusState::Active && state_ != BusState::Passive) return;  // off the bus
+  if (!on_bus(state_)) return;  // off the bus
   if (!accepts(frame)) return;
   if (rx_size_ == kRxCapacity) {
     ++stats_.rx_overflows;
@@ -262,7 +262,7 @@ void MemoryBus::flush(bool release_held) {
 SendResult MemoryBus::transmit(MemoryBusNode& sender, const CanFrame& frame) {
   const std::int64_t now = clock_.now_ns();
   deliver_due(now);
-  if (sender.state_ != BusState::Active && sender.state_ != BusState::Passive) return SendResult::Error;
+  if (!on_bus(sender.state_)) return SendResult::Error;
   if (!frame.well_formed() || frame.error()) return SendResult::Error;
   const std::uint8_t me = sender.index_;
   if (now < sender.stopped_until_ns_) {

@@ -28,12 +28,15 @@ enum cmpc_port_can_state {
   CMPC_PORT_CAN_ACTIVE = 0,
   CMPC_PORT_CAN_PASSIVE = 1,
   CMPC_PORT_CAN_BUS_OFF = 2,
-  CMPC_PORT_CAN_DOWN = 3
+  CMPC_PORT_CAN_DOWN = 3,
+  CMPC_PORT_CAN_WARNING = 4 /* error-active, an error counter at 96 or more */
 };
 
 typedef struct cmpc_port_can_status {
   uint8_t state;         /* enum cmpc_port_can_state */
   uint32_t rx_overruns;  /* frames the peripheral lost, monotonic since init (wraps at 2^32) */
+  uint16_t tx_errors;    /* the controller's transmit error counter (TEC), 0 if unknown */
+  uint16_t rx_errors;    /* the controller's receive error counter (REC), 0 if unknown */
 } cmpc_port_can_status;
 
 /* Starts the peripheral at `bitrate` bit/s. 0 on success, negative on failure. */
