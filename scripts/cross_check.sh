@@ -8,6 +8,11 @@
 #     -icount shift=0; tests/cross/baremetal_check.py compares each run with the host, counts
 #     instructions per tick, checks the image for heap/exception symbols and unwinding tables,
 #     and checks RAM (static + worst-case stack) against its budget. The heap guard must fail to link.
+#  4. The aarch64 board: cmpc-sil built for aarch64 (preset aarch64-linux-tools) in the emulated
+#     arm64 Linux board (tests/vm/run_vm_test.sh --arch arm64) under qemu-system-aarch64 -icount
+#     shift=0, where the thread CPU time it reports per loop tick counts instructions; a calibration
+#     loop of 4,000,000 instructions checks that reading (within 2 %). Skipped, and said so in the
+#     report, when Debian's arm64 kernel cannot be fetched.
 # Writes build/cross-check/report.md. Usage: scripts/cross_check.sh [path/to/cmpc-sim]
 # Exit status: 0 all checks passed, 1 a check failed, 2 missing input (cmpc-sim not built).
 set -euo pipefail
@@ -99,6 +104,31 @@ for spec in "${targets[@]}"; do
   reports+=("$out/$preset-$image.md")
   timing+=("${preset} ${image}: $((SECONDS - t)) s")
 done
+
+t=$SECONDS
+echo "== aarch64 board: the loop tick in instructions (cmpc-sil in the arm64 VM, -icount shift=0)"
+board_md=$out/aarch64-board.md
+cmake --preset aarch64-linux-tools >/dev/null
+cmake --build --preset aarch64-linux-tools --parallel "$jobs" --target cmpc-sil
+aarch64-linux-gnu-gcc -O2 -static -o "$out/icount_calibration" tests/vm/icount_calibration.c
+mkdir -p "$out/arm64-icount/stage"
+cp config/paper.toml "$out/arm64-icount/stage/config.toml"
+set +e
+bash tests/vm/run_vm_test.sh --arch arm64 --icount --memory 512 --timeout 900 --cache build/host-release/vm-cache \
+  --work "$out/arm64-icount/vm" --artifacts "$out/arm64-icount/out" --hook tests/vm/icount_guest.sh \
+  --hook-file "$out/icount_calibration" --hook-file build/aarch64-linux-tools/tools/sil/cmpc-sil \
+  --hook-file "$out/arm64-icount/stage/config.toml" >"$out/arm64-icount.log" 2>&1
+rc=$?
+set -e
+tail -n 3 "$out/arm64-icount.log"
+if [ "$rc" -eq 77 ]; then
+  printf '## aarch64 board (emulated)\n\nSkipped: %s\n\n' "$(grep -m1 'vm-test: SKIP' "$out/arm64-icount.log")" >"$board_md"
+elif [ "$rc" -ne 0 ] || ! python3 tests/cross/aarch64_board_report.py "$out/arm64-icount/out/icount.txt" >"$board_md"; then
+  echo "cross_check: the aarch64 board's instruction count failed (log: $out/arm64-icount.log)" >&2
+  status=1
+fi
+reports+=("$board_md")
+timing+=("aarch64 board: $((SECONDS - t)) s")
 
 echo "== heap guard: an image calling malloc must fail to link"
 if cmake --build build/cortex-m7 --target cmpc-bm-heap-probe >"$out/heap_probe.log" 2>&1; then

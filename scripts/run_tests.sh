@@ -13,7 +13,7 @@ start=$SECONDS
 # builds of cmpc-fw and cmpc-plant: built first, so that the host trees' CTest finds them.
 echo "== aarch64-linux-tools: cmpc-fw and cmpc-plant for the arm64 board VM"
 cmake --preset aarch64-linux-tools
-cmake --build --preset aarch64-linux-tools --parallel "${jobs}" --target cmpc-fw cmpc-plant
+cmake --build --preset aarch64-linux-tools --parallel "${jobs}" --target cmpc-fw cmpc-plant cmpc-sil
 for preset in host-debug host-release; do
   echo "== ${preset}: configure, build, test"
   cmake --preset "${preset}"

@@ -102,6 +102,32 @@ if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
   set_tests_properties(vm_can_controller PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
                        SKIP_RETURN_CODE 77)
 
+  # The fault paths on the real driver: each a CTest test (one VM boot each).
+  add_executable(vm_can_controller_suite test_can_controller.cpp ${PROJECT_SOURCE_DIR}/tests/test_main.cpp
+                 ${vm_hal_linux_dir}/src/socketcan_bus.cpp ${vm_hal_linux_dir}/src/can_link.cpp
+                 ${vm_hal_linux_dir}/src/linux_clock.cpp)
+  target_include_directories(vm_can_controller_suite PRIVATE ${vm_hal_linux_dir}/include ${CPPUTEST_INCLUDE_DIRS})
+  target_link_libraries(vm_can_controller_suite PRIVATE cmpc::hal ${CMPC_CPPUTEST_STATIC} Threads::Threads)
+  target_link_options(vm_can_controller_suite PRIVATE -static)
+  foreach(fault IN ITEMS "vm_can_queue_full;CanQueueFull" "vm_can_driver_state;CanDriverState")
+    list(GET fault 0 name)
+    list(GET fault 1 group)
+    add_test(NAME ${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_vm_test.sh --cache ${CMPC_VM_CACHE_DIR}
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/${name}-work --timeout 150 --can-controllers 2
+                     --test $<TARGET_FILE:vm_can_controller_suite> --test-args "-g ${group}")
+    set_tests_properties(${name} PROPERTIES TIMEOUT 270 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
+                         SKIP_RETURN_CODE 77)
+  endforeach()
+  add_test(NAME vm_can_link_down
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_link_down_test.sh
+                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --cache ${CMPC_VM_CACHE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/link-down-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/can_link_down --timeout 180)
+  set_tests_properties(vm_can_link_down PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
+                       SKIP_RETURN_CODE 77)
+
   set(CMPC_AARCH64_TOOLS_DIR ${PROJECT_SOURCE_DIR}/build/aarch64-linux-tools CACHE PATH
       "Build tree of the aarch64-linux-tools preset (cmpc-fw, cmpc-plant for the arm64 board VM)")
   add_test(NAME vm_arm64_host_loop

@@ -6,7 +6,7 @@
 #
 # Usage: run_vm_test.sh --cache DIR --work DIR [--timeout SECONDS] --test BIN [--test BIN ...]
 #                       [--hook SCRIPT [--hook-file FILE ...]] [--artifacts DIR]
-#                       [--arch amd64|arm64] [--can-controllers N]
+#                       [--arch amd64|arm64] [--can-controllers N] [--test-args 'ARGS'] [--icount]
 #   --cache      kernel + modules cache, one subdirectory per resolved kernel package name
 #   --work       scratch directory (initramfs tree, console log)
 #   --timeout    hard limit on the VM's run (default 150 s)
@@ -23,6 +23,10 @@
 #                QEMU can-bus; the guest loads sja1000 and kvaser_pci and waits for can0..canN-1
 #                (left down: the tests configure bit rate, restart-ms and txqueuelen with ip). Always
 #                in the VM: no machine's own controllers are touched.
+#   --test-args  arguments for every test binary after -v (e.g. "-g CanQueueFull": one CppUTest group)
+#   --icount     QEMU's -icount shift=0: the guest's clocks advance 1 ns per instruction executed, so
+#                its time and CPU-time readings count instructions (how cross_check.sh measures the
+#                aarch64 tick; slower to run)
 # Environment: CMPC_VM_PATH=vm forces the VM even on a machine with CAN.
 # In the guest the tests and the hook see CMPC_VCAN_IF=vcan0, CMPC_VM_GUEST=1, CMPC_VM_ARCH and
 # CMPC_CAN_CONTROLLERS (the hook also CMPC_EMULATED=1).
@@ -33,7 +37,7 @@
 set -uo pipefail
 
 t_start=${EPOCHREALTIME}
-cache="" work="" timeout_s=150 artifacts="" hook="" memory_mb=256 arch=amd64 controllers=0
+cache="" work="" timeout_s=150 artifacts="" hook="" memory_mb=256 arch=amd64 controllers=0 test_args="" icount=0
 tests=() hook_files=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -47,6 +51,8 @@ while [ $# -gt 0 ]; do
     --memory) memory_mb=$2; shift 2 ;;
     --arch) arch=$2; shift 2 ;;
     --can-controllers) controllers=$2; shift 2 ;;
+    --test-args) test_args=$2; shift 2 ;;
+    --icount) icount=1; shift ;;
     *) echo "vm-test: FAIL: unknown argument '$1'"; exit 1 ;;
   esac
 done
@@ -83,11 +89,13 @@ native_reason() {
 }
 
 # The guest's architecture and controllers are the VM's: only an amd64 vcan run may go native.
-if [ "$arch" = amd64 ] && [ "$controllers" -eq 0 ] && [ "${CMPC_VM_PATH:-}" != "vm" ] && reason=$(native_reason); then
+if [ "$arch" = amd64 ] && [ "$controllers" -eq 0 ] && [ "$icount" -eq 0 ] && [ "${CMPC_VM_PATH:-}" != "vm" ] &&
+   reason=$(native_reason); then
   echo "vm-test: path: native (this kernel has CAN; using vcan0)"
   rc=0
   for t in "${tests[@]+"${tests[@]}"}"; do
-    CMPC_VCAN_IF=vcan0 "$t" -v || rc=1
+    # shellcheck disable=SC2086
+    CMPC_VCAN_IF=vcan0 "$t" -v $test_args || rc=1
   done
   if [ -n "$hook" ]; then
     out=${artifacts:-$work/out}; mkdir -p "$out"
@@ -123,22 +131,24 @@ need apt-cache apt
 need readelf binutils
 need timeout coreutils
 # ---------------------------------------------------------------- kernel package
-# The CAN modules, in load order; sja1000 and kvaser_pci only with controllers.
+# The CAN modules, in load order; sja1000 and kvaser_pci only with controllers, and the token
+# bucket qdisc with them (tests give a link the transmit time QEMU's controllers do not take).
 modules=(can can-raw can-dev vcan)
-[ "$controllers" -gt 0 ] && modules+=(sja1000 kvaser_pci)
+[ "$controllers" -gt 0 ] && modules+=(sja1000 kvaser_pci sch_tbf)
 module_path() {
   case "$1" in
     can|can-raw) echo "kernel/net/can/$1.ko" ;;
     can-dev) echo "kernel/drivers/net/can/dev/can-dev.ko" ;;
     vcan) echo "kernel/drivers/net/can/vcan.ko" ;;
     sja1000|kvaser_pci) echo "kernel/drivers/net/can/sja1000/$1.ko" ;;
+    sch_tbf) echo "kernel/net/sched/sch_tbf.ko" ;;
   esac
 }
 pkg=$(apt-cache depends "linux-image-$arch" 2>/dev/null | awk '/Depends: linux-image-[0-9]/ { print $2; exit }')
 pkg=${pkg%:*}
 [ -n "$pkg" ] || skip "cannot resolve linux-image-$arch's kernel package with apt-cache (run apt-get update)"
-# v2: every CAN module of the package is kept (v1 held only the vcan ones).
-kdir=$cache/$pkg.can-v2
+# v3: every CAN module of the package and sch_tbf are kept (v1 held only the vcan ones).
+kdir=$cache/$pkg.can-v3
 mkdir -p "$cache" || fail "cannot create cache directory '$cache'"
 # One filler at a time: two builds sharing a cache must not download into the same place.
 exec 9>"$cache/.lock" && flock -w 300 9 || fail "cannot lock '$cache/.lock'"
@@ -159,12 +169,12 @@ else
   x="$kdir.partial/x"
   mkdir -p "$x"
   dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$x" --wildcards './boot/vmlinuz-*' \
-    '*/kernel/net/can/*' '*/kernel/drivers/net/can/*' 2>"$kdir.partial/tar.log" ||
+    '*/kernel/net/can/*' '*/kernel/drivers/net/can/*' '*/kernel/net/sched/sch_tbf.ko*' 2>"$kdir.partial/tar.log" ||
     fail "extracting kernel and CAN modules from $deb failed: $(head -n 1 "$kdir.partial/tar.log")"
   vmlinuz=$(ls "$x"/boot/vmlinuz-* 2>/dev/null | head -n 1)
   [ -n "$vmlinuz" ] || fail "no /boot/vmlinuz-* in $pkg"
   cp "$vmlinuz" "$kdir.partial/vmlinuz"
-  for m in can can-raw can-dev vcan sja1000 kvaser_pci; do
+  for m in can can-raw can-dev vcan sja1000 kvaser_pci sch_tbf; do
     f=$(ls "$x"/lib/modules/*/"$(module_path "$m")"* 2>/dev/null | head -n 1)
     [ -n "$f" ] || fail "module $m ($(module_path "$m")) not found in $pkg"
     case "$f" in
@@ -185,17 +195,18 @@ fi
 # amd64: this machine's static BusyBox, candump and ip with their libraries. arm64: Debian's arm64
 # packages, fetched once with apt-get download into the cache (the libraries they need, besides
 # glibc and libstdc++, which come from this machine's arm64 multiarch directory).
-arm64_packages=(busybox-static can-utils iproute2 libbpf1 libelf1 libmnl0 libbsd0 libcap2 zlib1g libmd0)
+arm64_packages=(busybox-static can-utils iproute2 libbpf1 libelf1 libmnl0 libbsd0 libcap2 zlib1g libmd0 libxtables12)
 if [ "$arch" = amd64 ]; then
   busybox_bin=/bin/busybox
   [ -x "$busybox_bin" ] || fail "$busybox_bin not found (Debian package busybox-static)"
   is_static "$busybox_bin" || fail "$busybox_bin is dynamically linked (install busybox-static, not busybox)"
   candump_bin=$(command -v candump) || fail "candump not found (Debian package can-utils)"
-  ip_bin=/bin/ip
-  [ -x "$ip_bin" ] || fail "$ip_bin not found (Debian package iproute2)"
+  cansend_bin=$(command -v cansend) || fail "cansend not found (Debian package can-utils)"
+  ip_bin=/bin/ip tc_bin=/sbin/tc
+  [ -x "$ip_bin" ] && [ -x "$tc_bin" ] || fail "$ip_bin or $tc_bin not found (Debian package iproute2)"
   for t in "${tests[@]+"${tests[@]}"}"; do is_static "$t" || fail "test binary '$t' is not statically linked"; done
 else
-  udir=$cache/userland-arm64.v1
+  udir=$cache/userland-arm64.v2
   if [ -f "$udir/complete" ]; then
     echo "vm-test: arm64 user land from cache ($udir)"
   else
@@ -212,9 +223,9 @@ else
     echo "vm-test: arm64 user land (${arm64_packages[*]}) fetched in $(elapsed "$t_dl") s"
   fi
   busybox_bin=$udir/root/bin/busybox
-  candump_bin=$udir/root/usr/bin/candump
-  ip_bin=$udir/root/bin/ip
-  for f in "$busybox_bin" "$candump_bin" "$ip_bin"; do [ -x "$f" ] || fail "'$f' missing from the arm64 user land"; done
+  candump_bin=$udir/root/usr/bin/candump cansend_bin=$udir/root/usr/bin/cansend
+  ip_bin=$udir/root/bin/ip tc_bin=$udir/root/sbin/tc
+  for f in "$busybox_bin" "$candump_bin" "$cansend_bin" "$ip_bin" "$tc_bin"; do [ -x "$f" ] || fail "'$f' missing from the arm64 user land"; done
   lib_dirs=("$udir/root/lib/$triplet" "$udir/root/usr/lib/$triplet" "/usr/lib/$triplet" "/lib/$triplet" "/usr/$triplet/lib")
   [ -e "/usr/lib/$triplet/libc.so.6" ] || fail "/usr/lib/$triplet/libc.so.6 missing (libc6:arm64; scripts/setup.sh installs it)"
 fi
@@ -279,7 +290,9 @@ copy_libs() {
 }
 copy_with_libs() { cp "$1" "$root/$2/" && copy_libs "$1"; }
 copy_with_libs "$candump_bin" bin
-copy_with_libs "$ip_bin" opt/bin   # iproute2's ip (BusyBox's cannot set a CAN bit rate) before BusyBox's on PATH
+copy_with_libs "$cansend_bin" bin
+copy_with_libs "$ip_bin" opt/bin   # iproute2's ip (BusyBox's cannot set a CAN bit rate) and tc
+copy_with_libs "$tc_bin" opt/bin
 i=0
 for t in "${tests[@]+"${tests[@]}"}"; do i=$((i + 1)); cp "$t" "$root/tests/$(printf %02d $i)-$(basename "$t")"; copy_libs "$t"; done
 if [ -n "$hook" ]; then
@@ -296,14 +309,16 @@ if [ -n "$hook" ]; then
 fi
 artifacts_to=ttyS1
 [ "$arch" = amd64 ] || artifacts_to=console   # the virt machine has one serial port
-printf 'CMPC_VM_ARCH=%s\nCMPC_CAN_CONTROLLERS=%s\nCMPC_ARTIFACTS_TO=%s\n' "$arch" "$controllers" "$artifacts_to" >"$root/etc/cmpc-vm.conf"
+case "$test_args" in *"'"*) fail "--test-args must not hold a single quote" ;; esac
+printf "CMPC_VM_ARCH=%s\nCMPC_CAN_CONTROLLERS=%s\nCMPC_ARTIFACTS_TO=%s\nCMPC_TEST_ARGS='%s'\n" "$arch" "$controllers" \
+  "$artifacts_to" "$test_args" >"$root/etc/cmpc-vm.conf"
 cat >"$root/init" <<'INIT'
 #!/bin/sh
 /bin/busybox --install -s /bin
 export PATH=/opt/bin:/bin
 . /etc/cmpc-vm.conf
 # BusyBox's sh runs its own applets before PATH: iproute2's ip by its path, in $CMPC_IP.
-export CMPC_VM_ARCH CMPC_CAN_CONTROLLERS CMPC_VM_GUEST=1 CMPC_IP=/opt/bin/ip
+export CMPC_VM_ARCH CMPC_CAN_CONTROLLERS CMPC_VM_GUEST=1 CMPC_IP=/opt/bin/ip CMPC_TC=/opt/bin/tc
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev
@@ -328,7 +343,7 @@ rc=0
 for t in /tests/*; do
   [ -e "$t" ] || continue
   echo "CMPC-VM: running ${t#/tests/??-}"
-  CMPC_VCAN_IF=vcan0 "$t" -v
+  CMPC_VCAN_IF=vcan0 "$t" -v $CMPC_TEST_ARGS
   r=$?
   echo "CMPC-VM: ${t#/tests/??-} exit status $r"
   [ $r -eq 0 ] || rc=1
@@ -370,6 +385,7 @@ if [ "$arch" = amd64 ]; then
 else
   qemu_args+=(-M virt -cpu cortex-a53 -serial mon:stdio)
 fi
+[ "$icount" -eq 1 ] && qemu_args+=(-icount shift=0)
 if [ "$controllers" -gt 0 ]; then
   qemu_args+=(-object can-bus,id=canbus0)
   for _ in $(seq "$controllers"); do qemu_args+=(-device kvaser_pci,canbus=canbus0); done
