@@ -139,4 +139,16 @@ if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
                    --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/arm64-host-loop-work
                    --artifacts ${CMAKE_BINARY_DIR}/artifacts/arm64_host_loop --timeout 300)
   set_tests_properties(vm_arm64_host_loop PROPERTIES TIMEOUT 420 RESOURCE_LOCK cmpc_vm_cache SKIP_RETURN_CODE 77)
+  # The board emulated whole: the aarch64 firmware on can0 of the arm64 VM's first Kvaser card, the
+  # aarch64 plant on can1 of the second (the virt machine's PCIe host maps the cards' I/O BARs).
+  add_test(NAME vm_arm64_board
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --arch arm64 --can-controllers 2
+                   --fw ${CMPC_AARCH64_TOOLS_DIR}/firmware/linux/cmpc-fw
+                   --plant ${CMPC_AARCH64_TOOLS_DIR}/tools/plant/cmpc-plant
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/arm64-board-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/arm64_board --timeout 300)
+  set_tests_properties(vm_arm64_board PROPERTIES TIMEOUT 420 DEPENDS vm_arm64_host_loop RESOURCE_LOCK cmpc_vm_cache
+                       SKIP_RETURN_CODE 77)
 endif()

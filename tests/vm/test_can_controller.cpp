@@ -46,14 +46,17 @@ bool controllers_present() {
   return n != nullptr && std::atoi(n) >= 2;
 }
 
-// iproute2, as an integrator types it; the command's status is the check.
-bool ip(const std::string& args) {
-  const char* bin = std::getenv("CMPC_IP");
-  const std::string cmd = std::string(bin != nullptr ? bin : "ip") + " " + args;
+// iproute2's ip and tc ($CMPC_IP, $CMPC_TC in the VM), as an integrator types them; the command's
+// status is the check.
+bool run_tool(const char* env, const char* fallback, const std::string& args) {
+  const char* bin = std::getenv(env);
+  const std::string cmd = std::string(bin != nullptr ? bin : fallback) + " " + args;
   const int rc = std::system(cmd.c_str());
   if (rc != 0) std::printf("\n  `%s` failed (status %d)\n", cmd.c_str(), rc);
   return rc == 0;
 }
+bool ip(const std::string& args) { return run_tool("CMPC_IP", "ip", args); }
+bool tc(const std::string& args) { return run_tool("CMPC_TC", "tc", args); }
 
 // A board's set-up: 1 Mbit/s, restart-ms as given, a transmit queue of `qlen` frames, up.
 void configure(const char* link, int restart_ms, int qlen) {
@@ -184,14 +187,6 @@ TEST_GROUP(CanQueueFull) {
     if (!controllers_present()) FAIL("needs the VM's two CAN controllers (CMPC_CAN_CONTROLLERS=2)");
   }
 };
-
-bool tc(const std::string& args) {
-  const char* bin = std::getenv("CMPC_TC");
-  const std::string cmd = std::string(bin != nullptr ? bin : "tc") + " " + args;
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) std::printf("\n  `%s` failed (status %d)\n", cmd.c_str(), rc);
-  return rc == 0;
-}
 
 // A full transmit queue. QEMU's SJA1000 sends a frame within the register write that starts it,
 // so the driver's queue never stops and a burst never fills it (measured: 2000 back-to-back sends
