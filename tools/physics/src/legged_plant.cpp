@@ -37,6 +37,10 @@ void decompose(const V3& tau, const V3& a1, const V3& a2, double& u1, double& u2
   u2 = (g11 * b2 - g12 * b1) / det;
 }
 
+// The swing's horizontal motion ends at this fraction of T_ss; the sole then only descends, so that
+// it meets the deck with no horizontal speed whatever its last millimetres' tracking error.
+constexpr double kHorizontalEnd = 0.8;
+
 // Minimum-jerk progress s(u), u in [0, 1], with its first and second derivative in u.
 void min_jerk(double u, double& s, double& ds, double& dds) {
   s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
@@ -44,12 +48,14 @@ void min_jerk(double u, double& s, double& ds, double& dds) {
   dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u);
 }
 
-// Apex bump b(u) = 64 u^3 (1 - u)^3 (b(0.5) = 1), zero value and slope at both ends.
+// Apex profile b(u) = N u^3 (1 - u)^4, N = 7^7 / (3^3 4^4) so that its peak (at u = 3/7) is 1: zero
+// value, speed and acceleration at lift-off and touchdown, and a slow final descent (speed ~ (1 - u)^3).
 void apex(double u, double& b, double& db, double& ddb) {
-  const double w = u * (1.0 - u);
-  b = 64.0 * w * w * w;
-  db = 192.0 * w * w * (1.0 - 2.0 * u);
-  ddb = 192.0 * (2.0 * w * (1.0 - 2.0 * u) * (1.0 - 2.0 * u) - 2.0 * w * w);
+  constexpr double N = 823543.0 / 6912.0;
+  const double v = 1.0 - u;
+  b = N * u * u * u * v * v * v * v;
+  db = N * u * u * v * v * v * (3.0 - 7.0 * u);
+  ddb = 6.0 * N * u * v * v * (1.0 - 6.0 * u + 7.0 * u * u);
 }
 
 const char* warning_name(int w) {
@@ -95,6 +101,7 @@ struct LeggedPlant::Leg {
   double lift[3] = {0, 0, 0};   // deck frame, ankle where the swing began
   double target[2] = {0, 0};    // deck frame, the foothold
   double swing_t0 = 0.0, swing_T = 0.1;
+  int swing_step = 0;           // the plan's step this leg last lifted off for
   V3 plan_acc = V3::Zero();     // deck frame, planned ankle acceleration (swing)
   V3 cop = V3::Zero();          // world, the COP asked of this sole
 };
@@ -258,7 +265,16 @@ void LeggedPlant::plan_legs(double t) {
       Leg& W = legs_[static_cast<std::size_t>(sw)];
       set_stance(S);
       S.share = 1.0;
-      if (W.stance) {  // lift-off: the path from here to the plan's foothold
+      W.share = 0.0;
+      if (W.swing_step == ph.step) {
+        // Early touchdown: a sole that meets the deck in its final descent stands from
+        // then on (with no share of the load until the double stance); pushing its path on into
+        // the deck would only load it through the swing leg's PD.
+        if (!W.stance && (t - W.swing_t0) > kHorizontalEnd * W.swing_T && sole_touches(W.sole)) set_stance(W);
+        return;
+      }
+      {  // lift-off: the path from here to the plan's foothold
+        W.swing_step = ph.step;
         W.stance = false;
         W.lift[0] = d_->xpos[3 * W.foot] - d_->qpos[ids_->deck_q[0]];
         W.lift[1] = d_->xpos[3 * W.foot + 1] - d_->qpos[ids_->deck_q[1]];
@@ -268,7 +284,6 @@ void LeggedPlant::plan_legs(double t) {
         W.swing_t0 = g.T_init + (ph.step - 1) * plan_.step_period();
         W.swing_T = g.T_ss;
       }
-      W.share = 0.0;
       return;
     }
     case StancePhase::Double: {
@@ -286,10 +301,10 @@ void LeggedPlant::plan_legs(double t) {
 // (gravity, Coriolis) as feed-forward. Leg vector in the torso frame, hip roll r then pitch p:
 // d = L (-sin p, cos p sin r, -cos p cos r); the ankle undoes both so that the sole stays level.
 void LeggedPlant::swing_control(Leg& L, double t) {
-  const double T = L.swing_T;
+  const double T = L.swing_T, Th = kHorizontalEnd * T;
   const double u = std::clamp((t - L.swing_t0) / T, 0.0, 1.0);
   double s, ds, dds, b, db, ddb;
-  min_jerk(u, s, ds, dds);
+  min_jerk(std::min(u / kHorizontalEnd, 1.0), s, ds, dds);
   apex(u, b, db, ddb);
   const double deck[2] = {d_->qpos[ids_->deck_q[0]], d_->qpos[ids_->deck_q[1]]};
   const double deck_v[2] = {d_->qvel[ids_->deck_v[0]], d_->qvel[ids_->deck_v[1]]};
@@ -297,13 +312,13 @@ void LeggedPlant::swing_control(Leg& L, double t) {
   for (int a = 0; a < 2; ++a) {
     const double span = L.target[a] - L.lift[a];
     target[a] = deck[a] + L.lift[a] + span * s;
-    vel[a] = deck_v[a] + span * ds / T;
-    L.plan_acc[a] = span * dds / (T * T);
+    vel[a] = deck_v[a] + span * ds / Th;
+    L.plan_acc[a] = span * dds / (Th * Th);
   }
   const double rest = geo_.ankle_height;
   target.z() = rest + (L.lift[2] - rest) * (1.0 - s) + cfg_.phys.swing_height * b;
-  vel.z() = -(L.lift[2] - rest) * ds / T + cfg_.phys.swing_height * db / T;
-  L.plan_acc.z() = -(L.lift[2] - rest) * dds / (T * T) + cfg_.phys.swing_height * ddb / (T * T);
+  vel.z() = -(L.lift[2] - rest) * ds / Th + cfg_.phys.swing_height * db / T;
+  L.plan_acc.z() = -(L.lift[2] - rest) * dds / (Th * Th) + cfg_.phys.swing_height * ddb / (T * T);
   const V3 ankle = vec(d_->xpos + 3 * L.foot);
   stats_.max_swing_error = std::fmax(stats_.max_swing_error, (ankle - target).norm());
 
@@ -324,17 +339,24 @@ void LeggedPlant::swing_control(Leg& L, double t) {
     q[3] = -pitch;
     q[4] = -roll;
   };
-  double q_ref[kLegJoints], q_next[kLegJoints];
+  // Joint references and their rates by central differences of the IK along the path (to second
+  // order: the planned acceleration) and along the hip's own motion.
+  const double h = 1e-3;  // s
+  V3 acc = L.plan_acc;
+  for (int a = 0; a < 2; ++a) acc[a] += motion_[a].acceleration(t);
+  double q_ref[kLegJoints], q_next[kLegJoints], q_prev[kLegJoints];
   ik(target - hip, q_ref);
-  const double h = 1e-3;  // s, finite difference of the IK along the path and the hip's motion
-  ik(target + h * vel - (hip + h * hip_vel), q_next);
+  ik(target + h * vel + 0.5 * h * h * acc - (hip + h * hip_vel), q_next);
+  ik(target - h * vel + 0.5 * h * h * acc - (hip - h * hip_vel), q_prev);
   const double wn = 2.0 * kPi * cfg_.phys.swing_hz;
   for (int k = 0; k < kLegJoints; ++k) {
     const int dof = L.dof[k];
     const double Mjj = d_->qM[m_->dof_Madr[dof]];  // diagonal of the joint-space inertia
     const double q = d_->qpos[L.qadr[k]], qd = d_->qvel[dof];
-    const double qd_ref = (q_next[k] - q_ref[k]) / h;
-    d_->ctrl[L.motor[k]] = d_->qfrc_bias[dof] + Mjj * (wn * wn * (q_ref[k] - q) + 2.0 * wn * (qd_ref - qd));
+    const double qd_ref = (q_next[k] - q_prev[k]) / (2.0 * h);
+    const double qdd_ref = (q_next[k] - 2.0 * q_ref[k] + q_prev[k]) / (h * h);
+    d_->ctrl[L.motor[k]] =
+        d_->qfrc_bias[dof] + Mjj * (qdd_ref + wn * wn * (q_ref[k] - q) + 2.0 * wn * (qd_ref - qd));
   }
 }
 
@@ -518,6 +540,12 @@ void LeggedPlant::step_once() {
 int LeggedPlant::deck_partner(const mjContact& con) const {
   const int deck = ids_->deck_geom;
   return con.geom1 == deck ? con.geom2 : con.geom2 == deck ? con.geom1 : -1;
+}
+
+bool LeggedPlant::sole_touches(int sole) const {
+  for (int i = 0; i < d_->ncon; ++i)
+    if (deck_partner(d_->contact[i]) == sole && d_->contact[i].dist <= 0.0) return true;
+  return false;
 }
 
 bool LeggedPlant::is_sole(int geom) const {

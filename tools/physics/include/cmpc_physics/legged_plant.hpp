@@ -123,6 +123,7 @@ class LeggedPlant {
   void fail(FailureKind k, const std::string& detail);
   int deck_partner(const mjContact& con) const;  // the other geom of a contact with the deck, or -1
   bool is_sole(int geom) const;
+  bool sole_touches(int sole) const;  // in contact with the deck (the current step's collisions)
 
   PhysicsConfig cfg_;
   RobotGeometry geo_;
