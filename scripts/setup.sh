@@ -14,6 +14,9 @@ packages=(
   can-utils python3-can python3-canmatrix
   # the vcan VM test (tests/vm): emulator, initramfs tools, static BusyBox, candump, apt's downloader
   qemu-system-x86 busybox-static cpio xz-utils zstd binutils apt
+  # the controller board VMs (tests/vm): iproute2's ip and tc configure the emulated CAN links;
+  # the arm64 board boots in qemu-system-aarch64 (package qemu-system-arm, listed below)
+  iproute2
   # the physics check (tools/physics): MuJoCo 2.2.2; its CMake config lists libqhull-dev's headers
   libmujoco-dev libqhull-dev
 )
