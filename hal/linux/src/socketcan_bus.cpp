@@ -57,7 +57,6 @@ bool interface_failed(int err) { return err == ENETDOWN || err == ENODEV || err 
 constexpr std::int64_t kClockStepNs = 1000000;
 constexpr std::int64_t kMaxSlewDivisor = 2000;  // 1 / 500 ppm
 
-
 // The controller state an error frame's controller byte (data[1]) reports, as can_dev's
 // can_change_state() writes it: the worse of the TX and RX sides, or the return to error-active.
 bool state_from_ctrl(std::uint8_t ctrl, BusState& out) {
