@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
   add_common(margins, margins_o);
   std::string scale = "ci";
   margins->add_option("--scale", scale, "ci (a coarse grid, CI-sized) or full (the LIP study's grid)");
+  std::string kinds = "both";
+  margins->add_option("--kinds", kinds, "amplitude, frequency or both");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -82,6 +84,11 @@ int main(int argc, char** argv) {
   }
   if (*margins && scale != "ci" && scale != "full") {
     std::fprintf(stderr, "cmpc-physics: usage error: --scale must be ci or full, got '%s'\n", scale.c_str());
+    return 2;
+  }
+  if (*margins && kinds != "both" && kinds != "amplitude" && kinds != "frequency") {
+    std::fprintf(stderr, "cmpc-physics: usage error: --kinds must be amplitude, frequency or both, got '%s'\n",
+                 kinds.c_str());
     return 2;
   }
   cmpc::physics::PhysicsConfig c;
@@ -106,7 +113,10 @@ int main(int argc, char** argv) {
         print_run(r);
       }
     } else {
-      const auto rows = cmpc::physics::run_physics_margins(c, scale == "full", stderr);
+      const auto which = kinds == "amplitude"   ? cmpc::physics::MarginKinds::Amplitude
+                         : kinds == "frequency" ? cmpc::physics::MarginKinds::Frequency
+                                                : cmpc::physics::MarginKinds::Both;
+      const auto rows = cmpc::physics::run_physics_margins(c, scale == "full", stderr, which);
       cmpc::physics::write_physics_margins_csv(dir.path("margins.csv"), rows);
       dir.record("margins.csv");
       cmpc::tools::write_file_atomically(dir.path("margins.md"), cmpc::physics::physics_margins_markdown(rows));

@@ -65,7 +65,8 @@ void refresh_loop_settings(PhysicsConfig& c) {
   c.host.loop.gait = c.host.sim.gait;
 }
 
-std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base_in, bool full, std::FILE* progress) {
+std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base_in, bool full, std::FILE* progress,
+                                                  MarginKinds kinds) {
   PhysicsConfig base = base_in;
   sim::MarginsConfig& m = base.host.sim.margins;
   if (!full) {
@@ -75,7 +76,10 @@ std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base_in, 
     m.frequency_step = 0.25;
   }
   std::vector<PhysicsMarginRow> rows;
-  for (sim::MarginKind kind : {sim::MarginKind::Amplitude, sim::MarginKind::Frequency})
+  for (sim::MarginKind kind : {sim::MarginKind::Amplitude, sim::MarginKind::Frequency}) {
+    if ((kind == sim::MarginKind::Amplitude && kinds == MarginKinds::Frequency) ||
+        (kind == sim::MarginKind::Frequency && kinds == MarginKinds::Amplitude))
+      continue;
     for (Axis axis : {Axis::X, Axis::Y})
       for (sim::ControllerKind id : {sim::ControllerKind::Contingency, sim::ControllerKind::Regular}) {
         PhysicsMarginRow r;
@@ -87,6 +91,13 @@ std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base_in, 
                      : sim::MarginGrid::from_range(m.frequency_start, m.frequency_step, m.frequency_max, "margins.frequency_step");
         rows.push_back(r);
       }
+  }
+  if (progress) {
+    int bound = 0;
+    for (const PhysicsMarginRow& r : rows) bound += 2 * r.grid.count;  // the LIP's walk and the physics walk
+    std::fprintf(progress, "physics margins: %zu searches, at most %d closed-loop runs (each walk stops at its failure)\n",
+                 rows.size(), bound);
+  }
   sim::Progress prog(progress, "physics margins", static_cast<int>(rows.size()));
   sim::parallel_for(static_cast<int>(rows.size()), std::max(1, m.workers), [&](int i) {
     PhysicsMarginRow& r = rows[static_cast<std::size_t>(i)];

@@ -27,7 +27,10 @@ struct PhysicsMarginRow {
 // The grid: the config's margins.* (full), or a CI-sized one (amplitude every 0.1 m/s^2 from 0.1,
 // frequency every 0.25 Hz from 0.25 Hz, the same upper limits). The walk stops when both physics
 // criteria have failed.
-std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base, bool full, std::FILE* progress);
+// kinds: amplitude, frequency or both (the sensitivity study walks the amplitude only).
+enum class MarginKinds { Both, Amplitude, Frequency };
+std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base, bool full, std::FILE* progress,
+                                                  MarginKinds kinds = MarginKinds::Both);
 void write_physics_margins_csv(const std::string& path, const std::vector<PhysicsMarginRow>& rows);
 std::string physics_margins_markdown(const std::vector<PhysicsMarginRow>& rows);
 
