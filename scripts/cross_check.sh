@@ -38,8 +38,11 @@ for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
   echo "== ${preset}: configure, build, test under qemu-user"
   cmake --preset "$preset"
   # Only the suites the test preset runs (its filter leaves some out): not the tools, fuzzers or
-  # excluded suites. Every registered test here is a suite executable of the same name.
-  mapfile -t suites < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
+  # excluded suites. A registered test here is a suite executable of the same name, or a stub that
+  # reports a skip (tests/physics without MuJoCo for this target), which has nothing to build.
+  mapfile -t registered < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
+  mapfile -t suites < <(comm -12 <(printf '%s\n' "${registered[@]}" | sort) \
+    <(ninja -C "build/$preset" -t targets all | sed -n 's/^\([A-Za-z0-9_.-]*\): .*/\1/p' | sort -u))
   if [ "${#suites[@]}" -eq 0 ]; then
     echo "cross_check: ${preset}: the test preset lists no test" >&2
     exit 1

@@ -28,7 +28,7 @@ def main():
     err = (ns - n) / n
     rows = []
     for run in ("sine", "random"):
-        m = re.search(rf"^{run}: C1: (\d+) ticks; tick compute \(([^)]*)\) median ([\d.]+) us, p99 ([\d.]+) us, "
+        m = re.search(rf"^{run}: [Cc]1: (\d+) ticks; tick compute \(([^)]*)\) median ([\d.]+) us, p99 ([\d.]+) us, "
                       rf"max ([\d.]+) us", text, re.M)
         if not m:
             print(f"aarch64 board: no tick compute line for the {run} run", file=sys.stderr)

@@ -68,6 +68,9 @@ is_static() { ! readelf -l "$1" 2>/dev/null | grep 'Requesting program interpret
 for t in "${tests[@]+"${tests[@]}"}"; do [ -x "$t" ] || fail "test binary '$t' missing or not executable (build it first)"; done
 [ -z "$hook" ] || [ -r "$hook" ] || fail "hook script '$hook' not readable"
 for f in "${hook_files[@]+"${hook_files[@]}"}"; do [ -e "$f" ] || fail "hook file '$f' missing (build it first)"; done
+# Absolute: the initramfs is packed from inside its tree.
+work=$(realpath -m "$work") cache=$(realpath -m "$cache")
+[ -z "$artifacts" ] || artifacts=$(realpath -m "$artifacts")
 case "$arch" in amd64|arm64) ;; *) fail "--arch '$arch': amd64 or arm64" ;; esac
 case "$controllers" in ''|*[!0-9]*) fail "--can-controllers '$controllers': a number" ;; esac
 [ "$controllers" -le 4 ] || fail "--can-controllers $controllers: at most 4"
