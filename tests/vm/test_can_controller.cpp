@@ -182,6 +182,31 @@ TEST(CanDriverState, ALinkTakenDownIsDownAndRecoveredWhenUp) {
   UNSIGNED_LONGS_EQUAL(1, tx.stats().recoveries);
 }
 
+// What the emulation cannot provoke, measured so that it is known rather than assumed: a
+// controller alone on the bus (can1 down: no node to acknowledge) would, on hardware, count an
+// ACK error per frame (TEC +8) up to error-passive. QEMU's SJA1000 completes every transmission:
+// all frames go, the driver reports no error and the counters stay 0. Should a QEMU release model
+// acknowledgement, this fails, and the error-state tests can move here from vcan.
+TEST(CanDriverState, ALoneControllerIsNeverUnacknowledgedInTheEmulation) {
+  configure("can0", 100, 10);
+  CHECK_TRUE(ip("link set can1 down"));
+  SocketCanBus tx = open_bus("can0");
+  unsigned sent = 0;
+  for (unsigned i = 0; i < 40; ++i) {
+    if (tx.send(frame(0x100, static_cast<std::uint8_t>(i))) == SendResult::Sent) ++sent;
+    usleep(2000);
+  }
+  (void)drain_all(tx, 50 * kMs);  // error frames, if the driver sent any
+  CHECK_TRUE(tx.refresh_link());
+  std::printf("\n  can0 alone: %u of 40 frames sent, %llu error frames, state %s, TEC %u REC %u\n", sent,
+              static_cast<unsigned long long>(tx.stats().error_frames), cmpc::hal::to_string(tx.state()),
+              static_cast<unsigned>(tx.link().tx_errors), static_cast<unsigned>(tx.link().rx_errors));
+  UNSIGNED_LONGS_EQUAL(40, sent);
+  UNSIGNED_LONGS_EQUAL(0, tx.stats().error_frames);
+  UNSIGNED_LONGS_EQUAL(0, tx.link().tx_errors);
+  CHECK_TRUE(tx.state() == BusState::Active);  // the other tests configure can1 again
+}
+
 TEST_GROUP(CanQueueFull) {
   void setup() override {
     if (!controllers_present()) FAIL("needs the VM's two CAN controllers (CMPC_CAN_CONTROLLERS=2)");
