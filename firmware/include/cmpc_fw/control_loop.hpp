@@ -50,6 +50,7 @@
 #include "cmpc_fw/scheduler.hpp"
 #include "cmpc_hal/can_bus.hpp"
 #include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_hal/protocol_filters.hpp"
 #include "cmpc_hal/clock.hpp"
 #include "cmpc_hal/fault_flags.hpp"
 
@@ -126,6 +127,7 @@ class ControlLoop {
   // Tick 0 is released at the clock's now.
   void start() { start_at(clock_.now_ns()); }
   void start_at(std::int64_t t0_ns) {
+    install_filters();
     rx_.reset(t0_ns);
     sched_.start(t0_ns);
     started_ = true;
@@ -199,6 +201,8 @@ class ControlLoop {
   std::uint8_t latched() const { return latched_; }
   // The support a FreezeGait safe stop brings the ZMP to (valid in SafeStop).
   const Interval<double>& stop_support(int axis) const { return stop_support_[axis & 1]; }
+  // The bus took the receive filters of the protocol's messages to the controller at start.
+  bool filters_installed() const { return filters_installed_; }
 
  private:
   struct StateSlot {
@@ -227,6 +231,17 @@ class ControlLoop {
     if (!(s.safe_stop_gain >= 0.0) || !(s.safe_stop_gain < 1e6)) return false;
     if (s.timeout_periods < 2 || s.timeout_periods > proto::kMaxCounterJump + 1) return false;
     return s.safe_stop_policy == SafeStopPolicy::FreezeGait || s.safe_stop_policy == SafeStopPolicy::FollowPlan;
+  }
+
+  // Only the protocol's messages to the controller reach the loop: foreign traffic on a shared
+  // bus costs no read. A bus that refuses them still delivers everything (the decoder drops what
+  // is not ours), and filters_installed() says so.
+  void install_filters() {
+    hal::CanFilter filters[hal::CanBus::kMaxFilters];
+    std::size_t n = 0;
+    filters_installed_ = proto::receive_filters(settings_.protocol, proto::kControllerNode, filters,
+                                                hal::CanBus::kMaxFilters, n) &&
+                         bus_.set_filters(filters, n);
   }
 
   // ---- ingest: the bus, the frames, the accelerometers ----
@@ -680,6 +695,7 @@ class ControlLoop {
   bool slewing_ = false;
   bool started_ = false;
   bool configured_ = false;
+  bool filters_installed_ = false;
 };
 
 }  // namespace cmpc::fw

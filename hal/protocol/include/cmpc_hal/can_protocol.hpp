@@ -274,7 +274,9 @@ constexpr std::int64_t timeout_ns(const ProtocolConfig& config, Message m) {
 constexpr std::int64_t counter_timeout_ns(const ProtocolConfig& config, Message m) {
   return spec(m).period_ticks > 0 ? timeout_ns(config, m) : config.counter_timeout_ns;
 }
+// Two node or message names are the same text (false for a null name).
 constexpr bool same_name(const char* a, const char* b) {
+  if (a == nullptr || b == nullptr) return false;
   for (; *a != '\0' && *a == *b; ++a, ++b) {
   }
   return *a == *b;
