@@ -56,12 +56,12 @@ TEST(ProtocolFilters, EveryBaseAdmitsExactlyTheControllersMessages) {
   CHECK(worst <= CanBus::kMaxFilters);
 }
 
-TEST(ProtocolFilters, TheDefaultBaseTakesThreeFilters) {
-  proto::ProtocolConfig c;  // 0x100: 0x100-0x101 (command, heartbeat), 0x108-0x109, 0x110-0x113
+TEST(ProtocolFilters, TheDefaultBaseTakesTwoFilters) {
+  proto::ProtocolConfig c;  // 0x100: 0x100-0x101 and 0x108-0x109 (command, heartbeat, states), 0x110-0x113
   CanFilter f[CanBus::kMaxFilters];
   std::size_t n = 0;
   CHECK_TRUE(proto::receive_filters(c, proto::kControllerNode, f, CanBus::kMaxFilters, n));
-  UNSIGNED_LONGS_EQUAL(3, n);
+  UNSIGNED_LONGS_EQUAL(2, n);
 }
 
 TEST(ProtocolFilters, UnknownReceiversBadBasesAndTooLittleRoomAreRefused) {
@@ -71,7 +71,7 @@ TEST(ProtocolFilters, UnknownReceiversBadBasesAndTooLittleRoomAreRefused) {
   CHECK_FALSE(proto::receive_filters(c, "NOBODY", f, CanBus::kMaxFilters, n));
   UNSIGNED_LONGS_EQUAL(0, n);
   CHECK_FALSE(proto::receive_filters(c, nullptr, f, CanBus::kMaxFilters, n));
-  CHECK_FALSE(proto::receive_filters(c, proto::kControllerNode, f, 2, n));  // needs three
+  CHECK_FALSE(proto::receive_filters(c, proto::kControllerNode, f, 1, n));  // needs two
   UNSIGNED_LONGS_EQUAL(0, n);
   CHECK_FALSE(proto::receive_filters(c, proto::kControllerNode, nullptr, CanBus::kMaxFilters, n));
   proto::ProtocolConfig bad;
