@@ -1,268 +1,120 @@
-// cmpc-fw --can IFACE --config FILE [--set key=value]... [--rt] [--cpu N] [--duration S]
-// The firmware loop on a Linux board or host: SocketCAN, CLOCK_MONOTONIC absolute sleeps. --rt
-// asks for SCHED_FIFO and mlockall, --cpu pins the process: each only warns when not permitted.
+// cmpc-fw --can IFACE --config ROBOT.toml [--set key=value]... [--rt] [--priority P] [--cpu N]
+//         [--duration S]            run the firmware loop on SocketCAN (CLOCK_MONOTONIC deadlines)
+// cmpc-fw --config ROBOT.toml [--set key=value]... --print-config     print what it would run with
+// cmpc-fw --help-config                                              list the configuration keys
+// The configuration is the FIRMWARE's (firmware/include/cmpc_fw/robot_config.hpp; the commented
+// example is config/robot-nao.toml): every key range-checked, the disturbance bounds required.
+// --rt: SCHED_FIFO at --priority (default realtime.priority, 50), memory locked and the stack
+// prefaulted before the first tick; --cpu pins the process; each only warns when not permitted.
+// Under systemd (Type=notify, WatchdogSec=) it sends READY=1 and WATCHDOG=1 at half the interval.
 // Prints one summary line at exit (SIGINT/SIGTERM or --duration): ticks, missed periods, overruns,
-// faults, tick compute median/p99/max (the loop's histogram: 1 us bins to 20 ms, a quantile past
-// that shows the max) and the period as it happened (median and max of the time between releases,
-// and of |that - dt|, the jitter; 10 us bins to 1 s).
-// --lockstep (with cmpc-plant --lockstep): a tick is released by the plant's burst (its
-// RobotStateY frame, sent last) instead of the clock, or after --lockstep-timeout-ms without one;
-// the loop's own clock is then the tick's nominal time (tick k at k dt), which the frames it reads
-// are stamped with, so the controllers' tick equals the plant's period whatever a tick costs.
-// The loop is the same; only its bus and clock are wrapped. Its overruns and missed periods then
-// count nothing: the compute and period figures are of the real clock.
-// Exit codes: 0 done, 1 start-up failure of the loop, 2 bad option or config, 3 CAN interface
-// missing or unusable.
-#include <poll.h>
+// faults, tick compute median/p99/max and the period as it happened (median and max of the time
+// between releases, and of |that - dt|, the jitter).
+// Exit codes: 0 done, 1 run error, 2 bad option or configuration (one line naming the key and the
+// file), 3 CAN interface missing or unusable.
 #include <sched.h>
-#include <sys/mman.h>
 
 #include <CLI/CLI.hpp>
 
-#include <cerrno>
-#include <csignal>
 #include <cstdio>
-#include <cstring>
-#include <array>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "cmpc_fw/compute_stats.hpp"
-#include "cmpc_fw/control_loop.hpp"
+#include "cmpc_fw_linux/fw_config.hpp"
+#include "cmpc_fw_linux/fw_runner.hpp"
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
-#include "cmpc_sil/host_config.hpp"
-#include "cmpc_sim/scenario_runner.hpp"
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+using cmpc::fw::host::kExitNoInterface;
+using cmpc::fw::host::kExitOk;
+using cmpc::fw::host::kExitUsage;
 
-// Lock-step: the SocketCAN bus behind a buffer that a period's burst fills, its frames stamped with
-// the tick's nominal time.
-class LockstepBus final : public cmpc::hal::CanBus {
- public:
-  LockstepBus(cmpc::hal::SocketCanBus& bus, std::uint32_t trigger_id) : bus_(bus), trigger_id_(trigger_id) {}
-  // Reads the socket into the buffer until the trigger frame or the deadline (real clock), or a stop.
-  bool wait_burst(const cmpc::hal::LinuxMonotonicClock& real, std::int64_t deadline_ns) {
-    for (;;) {
-      cmpc::hal::TimestampedFrame f;
-      while (count_ < buf_.size() && bus_.receive(f) == cmpc::hal::ReceiveResult::Frame) {
-        buf_[(head_ + count_++) % buf_.size()] = f;
-        if (!f.frame.extended() && f.frame.id == trigger_id_) return true;
-      }
-      if (count_ == buf_.size()) return true;  // a full buffer: let the loop drain it
-      const std::int64_t left = deadline_ns - real.now_ns();
-      if (left <= 0 || g_stop) return false;
-      pollfd p{bus_.native_handle(), POLLIN, 0};
-      (void)poll(&p, 1, static_cast<int>(left / 1000000 + 1));
-    }
-  }
-  void set_now(std::int64_t now_ns) { now_ns_ = now_ns; }
-  cmpc::hal::SendResult send(const cmpc::hal::CanFrame& f) override { return bus_.send(f); }
-  cmpc::hal::ReceiveResult receive(cmpc::hal::TimestampedFrame& out) override {
-    if (count_ == 0) return cmpc::hal::ReceiveResult::Empty;
-    out = buf_[head_];
-    out.rx_time_ns = now_ns_;
-    head_ = (head_ + 1) % buf_.size();
-    --count_;
-    return cmpc::hal::ReceiveResult::Frame;
-  }
-  bool set_filters(const cmpc::hal::CanFilter* f, std::size_t n) override { return bus_.set_filters(f, n); }
-  cmpc::hal::BusState state() const override { return bus_.state(); }
-  bool recover() override { return bus_.recover(); }
-  const cmpc::hal::CanBusStats& stats() const override { return bus_.stats(); }
-
- private:
-  cmpc::hal::SocketCanBus& bus_;
-  std::uint32_t trigger_id_;
-  std::array<cmpc::hal::TimestampedFrame, 256> buf_{};
-  std::size_t head_ = 0, count_ = 0;
-  std::int64_t now_ns_ = 0;
-};
-
-// Lock-step: nominal time; sleeping until a release waits for the plant's burst instead. The first
-// release comes at once (a waiting tick whose status frame is the start handshake).
-class LockstepClock final : public cmpc::hal::MonotonicClock {
- public:
-  LockstepClock(LockstepBus& bus, std::int64_t timeout_ns) : bus_(bus), timeout_ns_(timeout_ns) {}
-  std::int64_t now_ns() const override { return now_ns_; }
-  bool sleep_until(std::int64_t deadline_ns) override {
-    if (first_) first_ = false;
-    else if (!bus_.wait_burst(real_, real_.now_ns() + timeout_ns_) && !g_stop) ++timeouts_;
-    if (deadline_ns > now_ns_) now_ns_ = deadline_ns;
-    bus_.set_now(now_ns_);
-    return true;
-  }
-  std::uint64_t timeouts() const { return timeouts_; }
-
- private:
-  LockstepBus& bus_;
-  cmpc::hal::LinuxMonotonicClock real_;
-  std::int64_t timeout_ns_;
-  std::int64_t now_ns_ = 0;
-  bool first_ = true;
-  std::uint64_t timeouts_ = 0;
-};
-
-// Periods and their jitter: the loop's histogram type with 10 us bins up to 1 s (a stall under
-// emulation is far past the loop's 20 ms compute histogram), one overflow bin; median and max
-// without storing samples.
-using PeriodStats = cmpc::fw::ComputeStatsT<100000, 10000>;
-
-struct RunOptions {
-  double duration_s = 0.0;
-  bool lockstep = false;
-  std::int64_t lockstep_timeout_ns = 0;
-};
-
-template <typename Controller>
-int run(cmpc::hal::SocketCanBus& socket_bus, const cmpc::sil::HostConfig& hc, const RunOptions& ro) {
-  cmpc::hal::LinuxMonotonicClock real;
-  LockstepBus lockstep_bus(socket_bus, cmpc::proto::can_id(hc.loop.protocol, cmpc::proto::Message::RobotStateY));
-  LockstepClock lockstep_clock(lockstep_bus, ro.lockstep_timeout_ns);
-  cmpc::hal::CanBus& bus = ro.lockstep ? static_cast<cmpc::hal::CanBus&>(lockstep_bus) : socket_bus;
-  cmpc::hal::MonotonicClock& clock = ro.lockstep ? static_cast<cmpc::hal::MonotonicClock&>(lockstep_clock) : real;
-  const double duration_s = ro.duration_s;
-  // All of the loop's memory, once, before the first tick.
-  auto loop = std::make_unique<cmpc::fw::ControlLoop<Controller>>(bus, clock, real);
-  auto period_stats = std::make_unique<PeriodStats>();
-  auto jitter_stats = std::make_unique<PeriodStats>();
-  const cmpc::fw::LoopStatus s = loop->configure(hc.loop);
-  if (s != cmpc::fw::LoopStatus::Ok) {
-    std::fprintf(stderr, "cmpc-fw: the loop refused the configuration: %s\n", cmpc::fw::to_string(s));
-    return 2;
-  }
-  const auto max_ticks = duration_s > 0.0
-                             ? static_cast<std::int64_t>(duration_s * 1e9 / static_cast<double>(loop->period_ns()))
-                             : -1;
-  loop->start();
-  std::uint64_t fault_ticks = 0;
-  std::uint16_t flags_seen = 0;
-  std::int64_t last_release = -1;
-  for (std::int64_t n = 0; !g_stop && (max_ticks < 0 || n < max_ticks); ++n) {
-    loop->wait_release();
-    // The period as it happened, on the real clock: release to release.
-    const std::int64_t released = real.now_ns();
-    if (last_release >= 0) {
-      const std::int64_t p = released - last_release;
-      period_stats->add(p);
-      jitter_stats->add(p > loop->period_ns() ? p - loop->period_ns() : loop->period_ns() - p);
-    }
-    last_release = released;
-    loop->run_released();
-    const cmpc::fw::TickReport& r = loop->complete();
-    if (r.flags != 0) ++fault_ticks;
-    flags_seen = static_cast<std::uint16_t>(flags_seen | r.flags);
-  }
-  char lock_note[96] = "";
-  if (ro.lockstep)
-    std::snprintf(lock_note, sizeof lock_note, "; lock-step on the plant's frames (%llu timeouts; missed periods and overruns not counted)",
-                  static_cast<unsigned long long>(lockstep_clock.timeouts()));
-  const auto& c = loop->counters();
-  const auto& sc = loop->schedule();
-  const auto& cs = loop->compute();
-  std::printf("cmpc-fw: ticks %llu, missed periods %llu, overruns %llu, fault ticks %llu (flags 0x%04x), safe-mode "
-              "entries %llu, setpoints %llu, frames in %llu rejected %llu, tick compute median %.1f us p99 %.1f us max "
-              "%.1f us; period median %.1f us max %.1f us (dt %.1f us), jitter |period - dt| median %.1f us max %.1f "
-              "us%s\n",
-              static_cast<unsigned long long>(c.ticks), static_cast<unsigned long long>(sc.missed_periods),
-              static_cast<unsigned long long>(sc.overruns), static_cast<unsigned long long>(fault_ticks),
-              static_cast<unsigned>(flags_seen), static_cast<unsigned long long>(c.safe_mode_entries),
-              static_cast<unsigned long long>(c.setpoints_sent), static_cast<unsigned long long>(c.frames_received),
-              static_cast<unsigned long long>(c.frames_rejected), static_cast<double>(cs.quantile_ns(0.5)) / 1e3,
-              static_cast<double>(cs.quantile_ns(0.99)) / 1e3, static_cast<double>(cs.max_ns()) / 1e3,
-              static_cast<double>(period_stats->quantile_ns(0.5)) / 1e3, static_cast<double>(period_stats->max_ns()) / 1e3,
-              static_cast<double>(loop->period_ns()) / 1e3, static_cast<double>(jitter_stats->quantile_ns(0.5)) / 1e3,
-              static_cast<double>(jitter_stats->max_ns()) / 1e3, lock_note);
-  return 0;
-}
-
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"cmpc-fw: the CMPC firmware loop on SocketCAN"};
+struct Options {
   std::string iface, config;
   std::vector<std::string> sets;
-  bool rt = false;
-  int cpu = -1;
+  bool rt = false, print_config = false, help_config = false;
+  int priority = 0, cpu = -1;
   double duration = 0.0;
-  bool lockstep = false;
-  int lockstep_timeout_ms = 2000;
-  app.add_option("--can", iface, "CAN interface, e.g. can0 or vcan0")->required();
-  app.add_option("--config", config, "simulator TOML file (model, horizon, gait, bounds, controller)")->required();
-  app.add_option("--set", sets, "section.key=value (also firmware.*), repeatable");
-  app.add_flag("--rt", rt, "SCHED_FIFO priority 80 and mlockall (warnings when not permitted)");
-  app.add_option("--cpu", cpu, "pin to this CPU (a warning when not permitted)");
-  app.add_option("--duration", duration, "seconds to run (default: until SIGINT/SIGTERM)");
-  app.add_flag("--lockstep", lockstep, "release each tick on the plant's frames (with cmpc-plant --lockstep)");
-  app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for the plant's frames, ms")
-      ->check(CLI::Range(1, 60000));
+};
+
+// Parses argv; returns -1 to go on, else the exit code (after one line on stderr, or --help).
+int parse(int argc, char** argv, Options& o) {
+  CLI::App app{"cmpc-fw: the CMPC firmware loop on SocketCAN"};
+  app.add_option("--can", o.iface, "CAN interface, e.g. can0 or vcan0");
+  app.add_option("--config", o.config, "the firmware's TOML file (e.g. config/robot-nao.toml)");
+  app.add_option("--set", o.sets, "key=value over the file, e.g. safety.heartbeat_timeout_ms=200; repeatable");
+  app.add_flag("--print-config", o.print_config, "print the configuration it would run with (TOML, units) and exit");
+  app.add_flag("--help-config", o.help_config, "list every configuration key with its default and exit");
+  app.add_flag("--rt", o.rt, "SCHED_FIFO, mlockall and a prefaulted stack (warnings when not permitted)");
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority with --rt, 1..99 (default realtime.priority, 50)")
+      ->check(CLI::Range(1, 99));
+  app.add_option("--cpu", o.cpu, "pin to this CPU (default realtime.cpu; a warning when not permitted)")
+      ->check(CLI::Range(0, CPU_SETSIZE - 1));
+  app.add_option("--duration", o.duration, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::fprintf(stderr, "cmpc-fw: %s\n", e.what());
-    return 2;
+    return kExitUsage;
   }
-  if (cpu < -1 || cpu >= CPU_SETSIZE || (app.count("--cpu") && cpu < 0)) {
-    std::fprintf(stderr, "cmpc-fw: --cpu %d: not a CPU number (0..%d)\n", cpu, CPU_SETSIZE - 1);
-    return 2;
+  if (o.help_config) return -1;
+  if (o.config.empty()) {
+    std::fprintf(stderr, "cmpc-fw: --config is required (the firmware's TOML file, e.g. config/robot-nao.toml)\n");
+    return kExitUsage;
   }
-  if (!(duration >= 0.0)) {
-    std::fprintf(stderr, "cmpc-fw: --duration must be >= 0 s\n");
-    return 2;
+  if (!o.print_config && o.iface.empty()) {
+    std::fprintf(stderr, "cmpc-fw: --can is required (a CAN interface, e.g. can0)\n");
+    return kExitUsage;
   }
-  cmpc::sil::HostConfig hc;
-  try {
-    hc = cmpc::sil::load_host_config(config, sets);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cmpc-fw: %s\n", e.what());
-    return 2;
+  // The options are keys of the configuration: --print-config shows them too.
+  if (app.count("--priority")) o.sets.push_back("realtime.priority=" + std::to_string(o.priority));
+  if (app.count("--cpu")) o.sets.push_back("realtime.cpu=" + std::to_string(o.cpu));
+  return -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parse(argc, argv, o); rc >= 0) return rc;
+  if (o.help_config) {
+    std::fputs(cmpc::fw::host::keys_help().c_str(), stdout);
+    return kExitOk;
   }
-  const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
-  if (!((hc.sim.N == 100 || hc.sim.N == 20) && (hc.sim.n == 1 || ids[0] == cmpc::sim::ControllerKind::Regular))) {
-    std::fprintf(stderr, "cmpc-fw: horizon.N: cmpc-fw is built for N = 20 or 100 with n = 1 (got N = %d, n = %d)\n",
-                 hc.sim.N, hc.sim.n);
-    return 2;
+  cmpc::fw::RobotConfig cfg;
+  const cmpc::fw::host::ConfigLoad load = cmpc::fw::host::load_robot_config(o.config, o.sets, cfg);
+  if (!load.ok) {
+    std::fprintf(stderr, "cmpc-fw: %s\n", load.error.c_str());
+    return kExitUsage;
   }
-  cmpc::hal::SocketCanOpenResult opened = cmpc::hal::SocketCanBus::open(iface.c_str());
+  if (!cmpc::fw::host::built_for(cfg)) {
+    std::fprintf(stderr, "cmpc-fw: %s: horizon.N: this firmware is built for N in {%s} with C1's n = %d (got N = %d, n = %d)\n",
+                 o.config.c_str(), cmpc::fw::kFirmwareHorizonsText, cmpc::fw::kFirmwareContingency, cfg.horizon.N,
+                 cfg.horizon.n);
+    return kExitUsage;
+  }
+  if (cmpc::fw::period_ns(cfg) == 0) {
+    std::fprintf(stderr, "cmpc-fw: %s: horizon.T_c: T_c / N must be a whole number of nanoseconds\n", o.config.c_str());
+    return kExitUsage;
+  }
+  if (o.print_config) {
+    std::fputs(cmpc::fw::host::to_toml(cfg).c_str(), stdout);
+    return std::fflush(stdout) == 0 ? kExitOk : cmpc::fw::host::kExitRunError;
+  }
+  cmpc::hal::SocketCanOpenResult opened = cmpc::hal::SocketCanBus::open(o.iface.c_str());
   if (!opened.ok()) {
     char line[160];
     std::fprintf(stderr, "cmpc-fw: %s\n", cmpc::hal::describe(opened, line, sizeof line));
-    return 3;
+    return kExitNoInterface;
   }
-  if (cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0)
-      std::fprintf(stderr, "cmpc-fw: warning: --cpu %d not applied: %s\n", cpu, std::strerror(errno));
-  }
-  if (rt) {
-    sched_param sp{};
-    sp.sched_priority = 80;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-      std::fprintf(stderr, "cmpc-fw: warning: SCHED_FIFO not applied: %s\n", std::strerror(errno));
-  }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  // mlockall after the loop's memory exists would be ideal; MCL_FUTURE covers it either way.
-  if (rt && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    std::fprintf(stderr, "cmpc-fw: warning: mlockall not applied: %s\n", std::strerror(errno));
-  RunOptions ro;
-  ro.duration_s = duration;
-  ro.lockstep = lockstep;
-  ro.lockstep_timeout_ns = static_cast<std::int64_t>(lockstep_timeout_ms) * 1000000;
-  const bool c1 = ids[0] == cmpc::sim::ControllerKind::Contingency;
-  if (hc.sim.N == 100)
-    return c1 ? run<cmpc::ContingencyAxisController<double, 100, 1>>(opened.bus, hc, ro)
-              : run<cmpc::RegularAxisController<double, 100>>(opened.bus, hc, ro);
-  return c1 ? run<cmpc::ContingencyAxisController<double, 20, 1>>(opened.bus, hc, ro)
-            : run<cmpc::RegularAxisController<double, 20>>(opened.bus, hc, ro);
+  cmpc::fw::host::pin_cpu(cfg.realtime.cpu, "cmpc-fw");
+  cmpc::fw::host::install_stop_handlers();
+  cmpc::hal::LinuxMonotonicClock clock;
+  cmpc::fw::host::RunOptions ro;
+  ro.duration_s = o.duration;
+  ro.realtime = o.rt;
+  return cmpc::fw::host::run_configured(opened.bus, clock, clock, cfg, ro);
 }

@@ -7,6 +7,15 @@ target_link_libraries(firmware_fusion PRIVATE cmpc::firmware)
 cmpc_add_suite(firmware_int_math test_int_math.cpp)
 target_link_libraries(firmware_int_math PRIVATE cmpc::firmware)
 
+# The firmware's configuration: the struct's checks, the Linux TOML reader and writer, the example
+# robot file starting the loop on the in-memory bus.
+if(TARGET cmpc_fw_linux)
+  cmpc_add_suite(firmware_robot_config test_robot_config.cpp)
+  target_link_libraries(firmware_robot_config PRIVATE cmpc::fw_linux cmpc_hal_memory)
+  target_compile_definitions(firmware_robot_config PRIVATE CMPC_ROBOT_NAO_CONFIG="${PROJECT_SOURCE_DIR}/config/robot-nao.toml"
+                             CMPC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
+
 if(NOT TARGET cmpc_sil_lib)
   return()
 endif()
@@ -29,10 +38,16 @@ if(TARGET cmpc-sil AND TARGET cmpc-replay AND TARGET cmpc-sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sil_replay_cli_test.sh $<TARGET_FILE:cmpc-sil>
                    $<TARGET_FILE:cmpc-replay> $<TARGET_FILE:cmpc-sim> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
-if(TARGET cmpc-fw AND TARGET cmpc-plant)
+if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)
   add_test(NAME firmware_fw_plant_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_plant_cli_test.sh $<TARGET_FILE:cmpc-fw>
-                   $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+                   $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-fw-lockstep>)
+  # cmpc-fw --config/--print-config as a user meets them: each required key left out of the file,
+  # bad values, the round trip, and cmpc-sil --fw-config with the printed file.
+  add_test(NAME firmware_fw_config_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_config_cli_test.sh $<TARGET_FILE:cmpc-fw>
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-sil> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
 
 # The loop core for bare metal, when the cross compiler is installed (scripts/setup.sh lists it).

@@ -45,8 +45,9 @@ add_test(NAME vm_vcan_socketcan
                  --test $<TARGET_FILE:vm_socketcan_vcan>)
 set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache)
 
-# ---- The host-side loop on vcan (issue 8): cmpc-fw and cmpc-plant as two processes on vcan0,
-# candump recording, compared with cmpc-sil, decoded with the DBC, replayed with cmpc-replay.
+# ---- The host-side loop on vcan (issue 8): the firmware loop (cmpc-fw-lockstep, with the example
+# robot config config/robot-nao.toml through cmpc-fw --print-config) and cmpc-plant as two
+# processes on vcan0, candump recording, compared with cmpc-sil, decoded with the DBC, replayed.
 # Registered once the firmware executables and the protocol's DBC exist in this tree.
 set(CMPC_DBC_FILE "" CACHE FILEPATH "The protocol's DBC (default: the one committed under hal/)")
 set(vm_dbc ${CMPC_DBC_FILE})
@@ -58,7 +59,7 @@ if(NOT vm_dbc)
   endif()
 endif()
 set(vm_loop_missing "")
-foreach(t cmpc-fw cmpc-plant cmpc-sil cmpc-replay)
+foreach(t cmpc-fw cmpc-fw-lockstep cmpc-plant cmpc-sil cmpc-replay)
   if(NOT TARGET ${t})
     list(APPEND vm_loop_missing ${t})
   endif()
@@ -71,7 +72,8 @@ if(vm_loop_missing)
 else()
   add_test(NAME vm_vcan_host_loop
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh
-                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep $<TARGET_FILE:cmpc-fw-lockstep>
+                   --plant $<TARGET_FILE:cmpc-plant> --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
                    --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
                    --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
                    --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-work

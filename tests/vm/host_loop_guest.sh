@@ -1,9 +1,10 @@
 #!/bin/sh
 # The host-side loop on vcan, run by run_vm_test.sh inside the VM (BusyBox sh) or natively:
-# cmpc-plant and cmpc-fw as two processes on $CMPC_VCAN_IF, candump recording the bus.
-# $CMPC_EMULATED is 1 in the VM. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, the config (config.toml) and host_loop.args (one
-# --set per line, shared by both processes), host_loop.duration (the firmware's upper limit, s). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
-# bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
+# cmpc-plant and the firmware loop (cmpc-fw-lockstep) as two processes on $CMPC_VCAN_IF, candump
+# recording the bus. $CMPC_EMULATED is 1 in the VM. Inputs in $CMPC_HOOK_DIR: cmpc-fw-lockstep,
+# cmpc-plant, the simulator's config (config.toml) and host_loop.args (one --set per line, the
+# plant's), the firmware's config (fw.toml), host_loop.duration (the firmware's upper limit, s).
+# Outputs in $CMPC_OUT: plant/ (simulator CSVs), bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
 # log holds frames.
 d=$CMPC_HOOK_DIR
 out=$CMPC_OUT
@@ -21,7 +22,7 @@ fi
 candump -L -r 4194304 "$ifc" >"$out/bus.log" 2>"$out/candump.err" &
 cpid=$!
 sleep 1
-# Lock-step over the real bus (cmpc-plant --lockstep, cmpc-fw --lockstep): the plant starts tick 0
+# Lock-step over the real bus (cmpc-plant --lockstep, cmpc-fw-lockstep): the plant starts tick 0
 # once the firmware's first status frame is on the bus, publishes each period at 100 Hz and steps
 # on the firmware's status for it; the firmware releases each tick on the plant's burst. Both count
 # the same ticks however long a tick takes under emulation. The plant first, so that it is
@@ -32,7 +33,7 @@ sleep 1
 ppid=$!
 sleep 0.5
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can "$ifc" --config "$d/config.toml" $sets --duration "$duration" --lockstep >"$out/fw.txt" 2>&1 &
+"$d/cmpc-fw-lockstep" --can "$ifc" --config "$d/fw.toml" --duration "$duration" >"$out/fw.txt" 2>&1 &
 fpid=$!
 wait $ppid
 prc=$?
@@ -43,7 +44,7 @@ sleep 0.2
 kill -INT $cpid
 wait $cpid
 sed 's/^/host-loop: cmpc-plant| /' "$out/plant.txt"
-sed 's/^/host-loop: cmpc-fw| /' "$out/fw.txt"
+sed 's/^/host-loop: cmpc-fw-lockstep| /' "$out/fw.txt"
 frames=$(wc -l <"$out/bus.log")
-echo "host-loop: cmpc-plant exit $prc, cmpc-fw exit $frc, candump recorded $frames frames"
+echo "host-loop: cmpc-plant exit $prc, cmpc-fw-lockstep exit $frc, candump recorded $frames frames"
 [ "$prc" -eq 0 ] && [ "$frc" -eq 0 ] && [ "$frames" -gt 0 ]

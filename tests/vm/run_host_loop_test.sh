@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
-# Issue 8's host-side loop on real SocketCAN: cmpc-plant and cmpc-fw on vcan0 (in the test VM, or
+# Issue 8's host-side loop on real SocketCAN: cmpc-plant and the firmware loop (cmpc-fw-lockstep) on vcan0 (in the test VM, or
 # natively when this kernel has CAN) running the paper's sine scenario at 100 Hz with candump
 # recording; then on the build machine: the plant's CSVs against cmpc-sil's, the log decoded with
 # the project's DBC through python3-canmatrix, and replayed through cmpc-replay.
 #
-# Usage: run_host_loop_test.sh --fw BIN --plant BIN --sil BIN --replay BIN --config FILE --dbc FILE
-#          --cache DIR --work DIR --artifacts DIR [--timeout S] [--zmp-tol M] [--set k=v ...]
+# Usage: run_host_loop_test.sh --fw BIN --fw-lockstep BIN --plant BIN --sil BIN --replay BIN
+#          --config FILE --fw-config FILE --dbc FILE --cache DIR --work DIR --artifacts DIR
+#          [--timeout S] [--zmp-tol M] [--set k=v ...] [--fw-set k=v ...]
+# --config is the simulator's file (the plant, cmpc-sil's plant side); --fw-config the firmware's
+# (config/robot-nao.toml): `cmpc-fw --print-config` with the rig's --fw-set keys writes the file
+# that cmpc-fw-lockstep (the firmware's loop behind the lock-step harness), cmpc-sil --fw-config
+# and cmpc-replay --fw-config all run with.
 # The artifacts directory keeps the run: bus.log, plant/, sil/, replay/, bus_decoded.csv, fw.txt.
-# Pass/fail: both processes exit 0 in lock-step (cmpc-plant --lockstep, cmpc-fw --lockstep: the
+# Pass/fail: both processes exit 0 in lock-step (cmpc-plant --lockstep, cmpc-fw-lockstep: the
 # plant starts on the firmware's first status frame and steps on its status for each period, the
 # firmware releases each tick on the plant's frames, so both count the same ticks from the same
 # origin however slow a tick is under emulation); the bus was recorded; the log decodes with the
@@ -16,14 +21,20 @@
 # --lockstep of the log reproduces every logged setpoint (tolerance 0, bit for bit).
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-fw="" plant="" sil="" replay="" config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol=""
-# The paper's sine scenario with C1. Under emulation a tick can take tens of ms: overruns must not
-# end the run in the safe mode (overrun_limit 0 only counts them), nor a late state (1 s, not 50 ms);
-# in lock-step both are on the tick's nominal time and stay unused, set for a run without it.
-sets=(scenario.kind=sine controller.kind=c1 firmware.overrun_limit=0 firmware.safe_after_stale_ms=1000)
+fw="" fw_lockstep="" plant="" sil="" replay="" config="" fw_config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol=""
+# The paper's sine scenario with C1 (the simulator's keys, for the plant and cmpc-sil).
+sets=(scenario.kind=sine controller.kind=c1)
+# The rig's firmware keys over the robot file: the rig has no supervisor, so setpoints flow from the
+# start (never on a robot). Under emulation a tick can take tens of ms: overruns must not end the
+# run in the safe stop (overrun_limit 0 only counts them), nor a late state (1 s, not 50 ms); in
+# lock-step both are on the tick's nominal time and stay unused, set for a run without it.
+fw_sets=(safety.start_enabled=true safety.overrun_limit=0 safety.safe_after_stale_ms=1000)
 while [ $# -gt 0 ]; do
   case "$1" in
     --fw) fw=$2; shift 2 ;;
+    --fw-lockstep) fw_lockstep=$2; shift 2 ;;
+    --fw-config) fw_config=$2; shift 2 ;;
+    --fw-set) fw_sets+=("$2"); shift 2 ;;
     --plant) plant=$2; shift 2 ;;
     --sil) sil=$2; shift 2 ;;
     --replay) replay=$2; shift 2 ;;
@@ -39,8 +50,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 fail() { echo "host-loop: FAIL: $*"; exit 1; }
-for v in fw plant sil replay; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable (build it first)"; done
-for v in config dbc; do [ -f "${!v}" ] || fail "--$v '${!v}' missing"; done
+for v in fw fw_lockstep plant sil replay; do [ -x "${!v}" ] || fail "--$v '${!v}' missing or not executable (build it first)"; done
+for v in config fw_config dbc; do [ -f "${!v}" ] || fail "--$v '${!v}' missing"; done
 [ -n "$cache" ] && [ -n "$work" ] && [ -n "$art" ] || fail "--cache, --work and --artifacts are required"
 # The tolerance on ZMP. In lock-step both runs feed the same quantised frames at the same ticks
 # through the same code, so they agree bit for bit (measured: 0 m). The one difference allowed is
@@ -53,7 +64,11 @@ for v in config dbc; do [ -f "${!v}" ] || fail "--$v '${!v}' missing"; done
 
 mkdir -p "$work/stage" || fail "cannot create '$work/stage'"
 stage=$work/stage
-cp "$fw" "$stage/cmpc-fw" && cp "$plant" "$stage/cmpc-plant" && cp "$config" "$stage/config.toml" ||
+fw_set_args=()
+for kv in "${fw_sets[@]}"; do fw_set_args+=(--set "$kv"); done
+"$fw" --config "$fw_config" "${fw_set_args[@]}" --print-config >"$stage/fw.toml" 2>"$work/fw_config.err" ||
+  fail "cmpc-fw --print-config refused $fw_config: $(cat "$work/fw_config.err")"
+cp "$fw_lockstep" "$stage/cmpc-fw-lockstep" && cp "$plant" "$stage/cmpc-plant" && cp "$config" "$stage/config.toml" ||
   fail "cannot stage the host-loop files"
 printf '%s\n' "${sets[@]}" >"$stage/host_loop.args"
 # An upper limit only: the guest stops the firmware once the plant has run its scenario.
@@ -63,7 +78,8 @@ echo 10 >"$stage/host_loop.duration"
 t_start=${EPOCHREALTIME}
 bash "$here/run_vm_test.sh" --cache "$cache" --work "$work/vm" --timeout "$timeout_s" --memory 512 \
   --hook "$here/host_loop_guest.sh" --artifacts "$art" \
-  --hook-file "$stage/cmpc-fw" --hook-file "$stage/cmpc-plant" --hook-file "$stage/config.toml" \
+  --hook-file "$stage/cmpc-fw-lockstep" --hook-file "$stage/cmpc-plant" --hook-file "$stage/config.toml" \
+  --hook-file "$stage/fw.toml" \
   --hook-file "$stage/host_loop.args" --hook-file "$stage/host_loop.duration" | tee "$work/vm.txt"
 [ "${PIPESTATUS[0]}" -eq 0 ] || fail "the loop on vcan0 failed (output above)"
 where="native"
@@ -81,11 +97,11 @@ for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
 /usr/bin/python3 "$here/check_plant_vs_log.py" "$art/bus_decoded.csv" "$art/plant" ||
   fail "the plant applied ZMP values that are not the firmware's setpoints on the bus"
 
-"$sil" --config "$config" "${set_args[@]}" --out "$art/sil" --no-timing >"$art/sil.txt" 2>&1 ||
+"$sil" --config "$config" "${set_args[@]}" --fw-config "$stage/fw.toml" --out "$art/sil" --no-timing >"$art/sil.txt" 2>&1 ||
   fail "cmpc-sil failed: $(tail -n 1 "$art/sil.txt")"
 /usr/bin/python3 "$here/compare_runs.py" "$art/sil" "$art/plant" --zmp-tol "$zmp_tol" ||
   fail "the plant on vcan does not match cmpc-sil (ZMP tolerance $zmp_tol m, same first infeasible tick)"
-if "$replay" "$art/bus.log" --lockstep --config "$config" "${set_args[@]}" --out "$art/replay" >"$art/replay.txt" 2>&1; then
+if "$replay" "$art/bus.log" --lockstep --config "$config" "${set_args[@]}" --fw-config "$stage/fw.toml" --out "$art/replay" >"$art/replay.txt" 2>&1; then
   tail -n 1 "$art/replay.txt" | sed 's/^/host-loop: replay: /'
 else
   sed 's/^/host-loop: replay: /' "$art/replay.txt"

@@ -17,13 +17,15 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-replay: a candump log through the firmware controller, offline"};
-  std::string log_path, config, out;
+  std::string log_path, config, out, fw_config;
   std::vector<std::string> sets;
   double tolerance = 0.0;
   bool lockstep = false;
   app.add_option("LOG", log_path, "candump -L log (e.g. cmpc-sil's bus.log)")->required();
   app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
   app.add_option("--set", sets, "section.key=value (also firmware.*), repeatable");
+  app.add_option("--fw-config", fw_config, "the firmware side from this firmware TOML file (e.g. config/robot-nao.toml) "
+                                          "instead of the simulator's translated config");
   app.add_option("--out", out, "output directory for setpoints.csv")->required();
   app.add_flag("--lockstep", lockstep, "the log of a cmpc-fw --lockstep run: ticks on the plant's RobotStateY frames");
   app.add_option("--tolerance", tolerance, "largest accepted setpoint difference, m (default 0: bit for bit)");
@@ -37,7 +39,7 @@ int main(int argc, char** argv) {
   cmpc::sil::HostConfig hc;
   std::vector<cmpc::hal::TimestampedFrame> log;
   try {
-    hc = cmpc::sil::load_host_config(config, sets);
+    hc = cmpc::sil::load_host_config(config, sets, fw_config);
     log = cmpc::sil::read_bus_log(log_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-replay: %s\n", e.what());

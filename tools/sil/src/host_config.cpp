@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "cmpc_fw_linux/fw_config.hpp"
 #include "cmpc_sim/closed_loop.hpp"
 
 namespace cmpc::sil {
@@ -41,7 +42,54 @@ sim::ControllerKind firmware_controller(const sim::SimConfig& c) {
   return c.controller == sim::ControllerChoice::C2 ? sim::ControllerKind::Regular : sim::ControllerKind::Contingency;
 }
 
-HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets) {
+fw::RobotConfig to_robot_config(const sim::SimConfig& c) {
+  fw::RobotConfig r;
+  r.robot.g = c.g;
+  r.robot.com_height = c.l;
+  r.horizon.kind = firmware_controller(c);
+  r.horizon.N = c.N;
+  r.horizon.n = c.n;
+  r.horizon.T_c = c.T_c;
+  r.horizon.tail = c.tail;
+  r.horizon.w_prev = c.w_prev;
+  const double end = c.run_duration() + c.T_c;
+  for (int a = 0; a < 2; ++a) {
+    const Axis axis = a == 0 ? Axis::X : Axis::Y;
+    const AxisControllerParams<double> p = sim::axis_params(c, axis, sim::SurfaceMotion(c.scenario, axis, end));
+    r.horizon.fallback_weight = p.rho_scale;
+    r.bounds[a].a_min = p.bounds.a_min;
+    r.bounds[a].a_max = p.bounds.a_max;
+    r.bounds[a].j_min = p.bounds.j_min;
+    r.bounds[a].j_max = p.bounds.j_max;
+  }
+  r.gait.straight_walk = c.gait;
+  r.solver.max_iterations = c.max_iterations;
+  r.solver.feasibility_tol = c.feasibility_tol;
+  r.safety.start_enabled = true;  // the rigs' default (firmware.start_enabled): no supervisor there
+  return r;
+}
+
+namespace {
+
+// A firmware file instead of the translation: it must run the simulator's controller.
+fw::RobotConfig load_fw_file(const std::string& fw_file, const sim::SimConfig& sim) {
+  fw::RobotConfig r;
+  const fw::host::ConfigLoad load = fw::host::load_robot_config(fw_file, {}, r);
+  if (!load.ok) throw sim::ConfigError("--fw-config", load.error);
+  auto differ = [&](const std::string& key, const std::string& fw_value, const std::string& sim_value) {
+    throw sim::ConfigError(key, fw_value + " in " + fw_file + " but " + sim_value + " in the simulator's config");
+  };
+  if (r.horizon.kind != firmware_controller(sim))
+    differ("controller.kind", fw::controller_name(r.horizon.kind), fw::controller_name(firmware_controller(sim)));
+  if (r.horizon.N != sim.N) differ("horizon.N", std::to_string(r.horizon.N), std::to_string(sim.N));
+  if (r.horizon.n != sim.n) differ("horizon.n", std::to_string(r.horizon.n), std::to_string(sim.n));
+  if (!(r.horizon.T_c == sim.T_c)) differ("horizon.T_c", std::to_string(r.horizon.T_c), std::to_string(sim.T_c));
+  return r;
+}
+
+}  // namespace
+
+HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets, const std::string& fw_file) {
   std::vector<std::string> sim_sets;
   std::vector<std::pair<std::string, std::string>> own;
   for (const std::string& s : sets) {
@@ -55,18 +103,21 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
   }
   HostConfig h;
   h.sim = sim::load_config(file, sim_sets);
-  fw::LoopSettings& L = h.loop;
+  h.robot = fw_file.empty() ? to_robot_config(h.sim) : load_fw_file(fw_file, h.sim);
+  fw::RobotConfig& R = h.robot;
   for (const auto& [key, v] : own) {
-    if (key == "firmware.accel_sources") L.accel_sources = static_cast<std::uint8_t>(parse_int(key, v, 1, 4));
-    else if (key == "firmware.fusion_band") L.fusion.band = nonneg(key, parse_double(key, v));
-    else if (key == "firmware.accel_limit") L.fusion.limit = nonneg(key, parse_double(key, v));
-    else if (key == "firmware.safe_after_stale_ms") L.safe_after_stale_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e6);
-    else if (key == "firmware.overrun_limit") L.overrun_limit = static_cast<std::uint32_t>(parse_int(key, v, 0, 1000000));
-    else if (key == "firmware.budget_us") L.budget_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e3);
-    else if (key == "firmware.base_id") L.protocol.base_id = static_cast<std::uint16_t>(parse_int(key, v, 0, 0x7FF - proto::kMaxIdOffset));
+    if (!fw_file.empty() && key.rfind("firmware.", 0) == 0)
+      throw sim::ConfigError(key, "set it in the firmware file " + fw_file + " (--fw-config)");
+    if (key == "firmware.accel_sources") R.accelerometers.count = static_cast<std::uint8_t>(parse_int(key, v, 1, 4));
+    else if (key == "firmware.fusion_band") R.accelerometers.fusion_band = nonneg(key, parse_double(key, v));
+    else if (key == "firmware.accel_limit") R.accelerometers.limit = nonneg(key, parse_double(key, v));
+    else if (key == "firmware.safe_after_stale_ms") R.safety.safe_after_stale_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e6);
+    else if (key == "firmware.overrun_limit") R.safety.overrun_limit = static_cast<std::uint32_t>(parse_int(key, v, 0, 1000000));
+    else if (key == "firmware.budget_us") R.safety.budget_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e3);
+    else if (key == "firmware.base_id") R.bus.base_id = static_cast<std::uint16_t>(parse_int(key, v, 0, 0x7FF - proto::kMaxIdOffset));
     else if (key == "firmware.start_enabled") {
       if (v != "true" && v != "false") throw sim::ConfigError(key, "expected true or false, got '" + v + "'");
-      L.start_enabled = v == "true";
+      R.safety.start_enabled = v == "true";
     } else if (key == "plant.accel_count") h.plant.accel_count = static_cast<int>(parse_int(key, v, 1, 4));
     else if (key == "plant.noise") h.plant.noise = nonneg(key, parse_double(key, v));
     else if (key.rfind("plant.bias", 0) == 0 && key.size() == 11 && key[10] >= '0' && key[10] <= '3')
@@ -77,15 +128,9 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
     } else if (key == "plant.seed") h.plant.seed = static_cast<std::uint64_t>(parse_int(key, v, 0, 0x7FFFFFFFFFFFFFFFll));
     else throw sim::ConfigError(key, "unknown key (see --help-config)");
   }
-  const double end = h.sim.run_duration() + h.sim.T_c;
-  for (int a = 0; a < 2; ++a) {
-    const Axis axis = a == 0 ? Axis::X : Axis::Y;
-    const sim::SurfaceMotion motion(h.sim.scenario, axis, end);
-    L.axis[a] = sim::axis_params(h.sim, axis, motion);
-  }
-  L.gait = h.sim.gait;
-  L.solver.max_iterations = h.sim.max_iterations;
-  L.solver.feasibility_tol = h.sim.feasibility_tol;
+  const fw::ConfigCheck check = fw::check_robot_config(R);
+  if (!check.ok()) throw sim::ConfigError(check.key, std::string(check.problem) + " (the firmware's configuration)");
+  h.loop = fw::to_loop_settings<double>(R);
   return h;
 }
 
@@ -97,7 +142,7 @@ std::string host_keys_help() {
          "firmware.overrun_limit (int, default 3): consecutive deadline overruns that enter the safe mode\n"
          "firmware.budget_us (us, default 0 = the period): a tick ending later overruns\n"
          "firmware.base_id (int, default 0x100): CAN identifier base\n"
-         "firmware.start_enabled (true|false, default true)\n"
+         "firmware.start_enabled (true|false, default true: the rigs have no supervisor)\n"
          "plant.accel_count (int 1..4, default 1), plant.noise (m/s^2 std dev), plant.bias0..3 (m/s^2),\n"
          "plant.dropout (probability per sensor and period), plant.seed (int)\n";
 }

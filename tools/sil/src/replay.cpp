@@ -8,6 +8,7 @@
 
 #include "cmpc_can/candump.hpp"
 #include "cmpc_fw/control_loop.hpp"
+#include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_hal/fake_clock.hpp"
 
 namespace cmpc::sil {
@@ -187,23 +188,15 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
 ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
                         bool lockstep) {
   if (log.empty()) throw std::runtime_error("empty log");
-  if (c.sim.n != 1 && id == sim::ControllerKind::Contingency) throw std::runtime_error("replay runs C1 with horizon.n = 1 only");
-  if (id == sim::ControllerKind::Contingency) {
-    if (c.sim.N == 100)
-      return lockstep ? run_lockstep<ContingencyAxisController<double, 100, 1>>(c, log)
-                      : run_with<ContingencyAxisController<double, 100, 1>>(c, log);
-    if (c.sim.N == 20)
-      return lockstep ? run_lockstep<ContingencyAxisController<double, 20, 1>>(c, log)
-                      : run_with<ContingencyAxisController<double, 20, 1>>(c, log);
-  } else {
-    if (c.sim.N == 100)
-      return lockstep ? run_lockstep<RegularAxisController<double, 100>>(c, log)
-                      : run_with<RegularAxisController<double, 100>>(c, log);
-    if (c.sim.N == 20)
-      return lockstep ? run_lockstep<RegularAxisController<double, 20>>(c, log)
-                      : run_with<RegularAxisController<double, 20>>(c, log);
-  }
-  throw std::runtime_error("replay supports horizon.N = 20 or 100 (got " + std::to_string(c.sim.N) + ")");
+  ReplayResult r;
+  const bool built = fw::dispatch_controller<double>(id, c.sim.N, c.sim.n, [&](auto tag) {
+    using Controller = typename decltype(tag)::type;
+    r = lockstep ? run_lockstep<Controller>(c, log) : run_with<Controller>(c, log);
+  });
+  if (!built)
+    throw std::runtime_error(std::string("replay runs the firmware's controllers: N in {") + fw::kFirmwareHorizonsText +
+                             "}, C1 with n = 1 (got N = " + std::to_string(c.sim.N) + ", n = " + std::to_string(c.sim.n) + ")");
+  return r;
 }
 
 void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoint>& s) {

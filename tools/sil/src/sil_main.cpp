@@ -35,12 +35,14 @@ bool parse_fault(const std::string& s, cmpc::hal::FaultConfig& fc) {
 
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-sil: firmware loop + plant node, lock-step over the in-memory CAN bus"};
-  std::string config, out;
+  std::string config, out, fw_config;
   std::vector<std::string> sets, faults;
   std::uint64_t seed = 1;
   bool no_timing = false, help_config = false, wall = false;
   app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
   app.add_option("--set", sets, "section.key=value (also firmware.* and plant.*, see --help-config)");
+  app.add_option("--fw-config", fw_config, "the firmware side from this firmware TOML file (e.g. config/robot-nao.toml) "
+                                          "instead of the simulator's translated config");
   app.add_option("--out", out, "output directory: <scenario>_<controller>_<axis>.csv and bus.log");
   app.add_option("--fault", faults, "KIND=PPM random fault of the in-memory bus (drop, delay, corrupt, reorder, "
                                     "duplicate, sender_stopped, bus_off), repeatable");
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
   o.out_dir = out;
   cmpc::sil::HostConfig hc;
   try {
-    hc = cmpc::sil::load_host_config(config, sets);
+    hc = cmpc::sil::load_host_config(config, sets, fw_config);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
     return 2;

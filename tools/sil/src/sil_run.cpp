@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_hal/fake_clock.hpp"
 #include "cmpc_can/candump.hpp"
 #include "cmpc_sil/host_clock.hpp"
@@ -152,16 +153,14 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
 }  // namespace
 
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {
-  if (c.sim.n != 1 && id == sim::ControllerKind::Contingency)
-    throw std::runtime_error("cmpc-sil runs C1 with n = 1 only (horizon.n = " + std::to_string(c.sim.n) + ")");
-  if (id == sim::ControllerKind::Contingency) {
-    if (c.sim.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, id, o);
-    if (c.sim.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, id, o);
-  } else {
-    if (c.sim.N == 100) return run_with<RegularAxisController<double, 100>>(c, id, o);
-    if (c.sim.N == 20) return run_with<RegularAxisController<double, 20>>(c, id, o);
-  }
-  throw std::runtime_error("cmpc-sil supports horizon.N = 20 or 100 (got " + std::to_string(c.sim.N) + ")");
+  SilResult r;
+  const bool built = fw::dispatch_controller<double>(id, c.sim.N, c.sim.n, [&](auto tag) {
+    r = run_with<typename decltype(tag)::type>(c, id, o);
+  });
+  if (!built)
+    throw std::runtime_error(std::string("cmpc-sil runs the firmware's controllers: horizon.N in {") + fw::kFirmwareHorizonsText +
+                             "}, C1 with horizon.n = 1 (got N = " + std::to_string(c.sim.N) + ", n = " + std::to_string(c.sim.n) + ")");
+  return r;
 }
 
 }  // namespace cmpc::sil

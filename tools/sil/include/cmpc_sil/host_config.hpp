@@ -1,13 +1,19 @@
-// The configuration of the host executables (cmpc-fw, cmpc-plant, cmpc-sil, cmpc-replay): the
-// simulator's TOML file and --set keys (tools/sim's load_config), plus two sections of their own
-// given only with --set: firmware.* (the loop's settings) and plant.* (the plant node's
-// accelerometers). Errors are sim::ConfigError naming the key.
+// The configuration of the host tools that run the firmware loop against the simulator's plant
+// (cmpc-plant, cmpc-sil, cmpc-replay, cmpc-fw-lockstep's rig): the simulator's TOML file and --set
+// keys (tools/sim's load_config), plus two sections of their own given only with --set:
+// firmware.* (a few of the firmware's settings) and plant.* (the plant node's accelerometers).
+// The firmware side is the FIRMWARE's configuration (cmpc_fw/robot_config.hpp): translated from
+// the simulator's (to_robot_config: the model, horizon, gait and solver, and the disturbance
+// bounds of the simulated scenario, since a study knows its disturbance), or read from a firmware
+// file (--fw-config, e.g. config/robot-nao.toml) which must agree with the simulator's horizon.
+// Errors are sim::ConfigError naming the key.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "cmpc_fw/control_loop.hpp"
+#include "cmpc_fw/robot_config.hpp"
 #include "cmpc_sim/closed_loop.hpp"
 #include "cmpc_sim/sim_config.hpp"
 
@@ -23,18 +29,28 @@ struct PlantOptions {
 
 struct HostConfig {
   sim::SimConfig sim;
-  fw::LoopSettings loop;  // axis parameters filled from `sim` (bounds resolved against the scenario)
+  fw::RobotConfig robot;  // the firmware's configuration (translated from `sim`, or a firmware file)
+  fw::LoopSettings loop;  // robot's LoopSettings for a double controller
   PlantOptions plant;
 };
 
 // Keys: firmware.accel_sources (1..4), firmware.fusion_band (m/s^2), firmware.accel_limit,
 // firmware.safe_after_stale_ms, firmware.overrun_limit, firmware.budget_us, firmware.base_id,
-// firmware.start_enabled; plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed.
+// firmware.start_enabled (default true here: the rigs have no supervisor; the firmware file's
+// default is false); plant.accel_count, plant.noise, plant.bias0..3, plant.dropout, plant.seed.
 // The one controller the firmware runs: C2 for controller.kind = "c2", else C1 (the flight
 // controller; "both", the simulator's default, compares the two and means C1 here).
 sim::ControllerKind firmware_controller(const sim::SimConfig& c);
 
-HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets);
+// The firmware's configuration for a simulator config: robot, horizon, gait, solver and the bounds
+// the scenario resolves (sim::axis_params); the other sections keep the firmware's defaults.
+fw::RobotConfig to_robot_config(const sim::SimConfig& c);
+
+// `fw_file` empty: the firmware side is to_robot_config(sim) with the firmware.* keys; else it is
+// that firmware file (firmware.* keys are then refused: set them in the file), which must name
+// the simulator's controller, N, n and T_c.
+HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets,
+                            const std::string& fw_file = std::string());
 std::string host_keys_help();
 
 }  // namespace cmpc::sil

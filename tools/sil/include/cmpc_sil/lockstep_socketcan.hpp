@@ -1,0 +1,91 @@
+// The lock-step harness of the host-loop tests (tests/vm, scripts/host_loop.sh): the SocketCAN bus
+// behind a buffer that a period's burst from cmpc-plant --lockstep fills, and a clock on the tick's
+// nominal time whose sleep waits for that burst. cmpc-fw-lockstep runs the firmware's own loop
+// (firmware/linux's run_loop) on these two, so that both processes count the same ticks however
+// slow a tick is (emulation). It is a test backend: the flight executable cmpc-fw has none of it.
+#pragma once
+#include <poll.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "cmpc_hal/can_bus.hpp"
+#include "cmpc_hal/clock.hpp"
+#include "cmpc_hal/linux_clock.hpp"
+#include "cmpc_hal/socketcan_bus.hpp"
+
+namespace cmpc::sil {
+
+// Frames buffered until the trigger frame (the plant's burst ends with RobotStateY), handed to the
+// loop stamped with the tick's nominal time.
+class LockstepBus final : public hal::CanBus {
+ public:
+  LockstepBus(hal::SocketCanBus& bus, std::uint32_t trigger_id) : bus_(bus), trigger_id_(trigger_id) {}
+  // Reads the socket into the buffer until the trigger frame, a full buffer, the deadline (real
+  // clock) or `stop` returns true.
+  template <typename Stop>
+  bool wait_burst(const hal::LinuxMonotonicClock& real, std::int64_t deadline_ns, Stop stop) {
+    for (;;) {
+      hal::TimestampedFrame f;
+      while (count_ < buf_.size() && bus_.receive(f) == hal::ReceiveResult::Frame) {
+        buf_[(head_ + count_++) % buf_.size()] = f;
+        if (!f.frame.extended() && f.frame.id == trigger_id_) return true;
+      }
+      if (count_ == buf_.size()) return true;  // a full buffer: let the loop drain it
+      const std::int64_t left = deadline_ns - real.now_ns();
+      if (left <= 0 || stop()) return false;
+      pollfd p{bus_.native_handle(), POLLIN, 0};
+      (void)poll(&p, 1, static_cast<int>(left / 1000000 + 1));
+    }
+  }
+  void set_now(std::int64_t now_ns) { now_ns_ = now_ns; }
+  hal::SendResult send(const hal::CanFrame& f) override { return bus_.send(f); }
+  hal::ReceiveResult receive(hal::TimestampedFrame& out) override {
+    if (count_ == 0) return hal::ReceiveResult::Empty;
+    out = buf_[head_];
+    out.rx_time_ns = now_ns_;
+    head_ = (head_ + 1) % buf_.size();
+    --count_;
+    return hal::ReceiveResult::Frame;
+  }
+  bool set_filters(const hal::CanFilter* f, std::size_t n) override { return bus_.set_filters(f, n); }
+  hal::BusState state() const override { return bus_.state(); }
+  bool recover() override { return bus_.recover(); }
+  const hal::CanBusStats& stats() const override { return bus_.stats(); }
+
+ private:
+  hal::SocketCanBus& bus_;
+  std::uint32_t trigger_id_;
+  std::array<hal::TimestampedFrame, 256> buf_{};
+  std::size_t head_ = 0, count_ = 0;
+  std::int64_t now_ns_ = 0;
+};
+
+// Nominal time; sleeping until a release waits for the plant's burst instead. The first release
+// comes at once (a waiting tick whose status frame is the start handshake).
+template <typename Stop>
+class LockstepClock final : public hal::MonotonicClock {
+ public:
+  LockstepClock(LockstepBus& bus, std::int64_t timeout_ns, Stop stop) : bus_(bus), timeout_ns_(timeout_ns), stop_(stop) {}
+  std::int64_t now_ns() const override { return now_ns_; }
+  bool sleep_until(std::int64_t deadline_ns) override {
+    if (first_) first_ = false;
+    else if (!bus_.wait_burst(real_, real_.now_ns() + timeout_ns_, stop_) && !stop_()) ++timeouts_;
+    if (deadline_ns > now_ns_) now_ns_ = deadline_ns;
+    bus_.set_now(now_ns_);
+    return true;
+  }
+  std::uint64_t timeouts() const { return timeouts_; }
+
+ private:
+  LockstepBus& bus_;
+  hal::LinuxMonotonicClock real_;
+  std::int64_t timeout_ns_;
+  Stop stop_;
+  std::int64_t now_ns_ = 0;
+  bool first_ = true;
+  std::uint64_t timeouts_ = 0;
+};
+
+}  // namespace cmpc::sil
