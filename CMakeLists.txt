@@ -37,9 +37,11 @@ add_subdirectory(tools/common)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
-# The bare-metal image (toolchain/arm-none-eabi.cmake, presets cortex-m7 and cortex-m4f).
+# The bare-metal images (toolchain/arm-none-eabi.cmake, presets cortex-m7 and cortex-m4f): the
+# board firmware (firmware/baremetal) and the closed-loop test images (tests/cross/baremetal).
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   add_subdirectory(firmware/baremetal)
+  add_subdirectory(tests/cross/baremetal)
 endif()
 
 if(CMPC_BUILD_TOOLS)

@@ -3,11 +3,15 @@
 #  1. aarch64 Linux: cross-build every suite and run it under qemu-aarch64-static (ctest preset);
 #     armhf too when CMPC_CROSS_ARMHF=1 (none with CMPC_CROSS_SKIP_LINUX=1).
 #  2. The host's `cmpc-sim run` of the sine and random scenarios (the reference traces).
-#  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) images, core (cmpc-bm) and
-#     firmware loop (cmpc-bm-loop), under qemu-system-arm with
+#  3. Bare metal: the Cortex-M7 (double) and Cortex-M4F (float) test images (tests/cross/baremetal),
+#     core (cmpc-bm) and firmware loop (cmpc-bm-loop), under qemu-system-arm with
 #     -icount shift=0; tests/cross/baremetal_check.py compares each run with the host, counts
 #     instructions per tick, checks the image for heap/exception symbols and unwinding tables,
 #     and checks RAM (static + worst-case stack) against its budget. The heap guard must fail to link.
+#  4. The board images (firmware/baremetal/boards/mps2: loop + port + constexpr configuration, no
+#     plant), both targets: built, not run (a board loops forever), checked for flash, RAM (static
+#     + the call graph's worst-case stack), heap/exception symbols and unwinding tables; the same
+#     image without its port must fail to link on the missing port functions.
 # Writes build/cross-check/report.md. Usage: scripts/cross_check.sh [path/to/cmpc-sim]
 # Exit status: 0 all checks passed, 1 a check failed, 2 missing input (cmpc-sim not built).
 set -euo pipefail
@@ -77,7 +81,7 @@ for spec in "${targets[@]}"; do
   echo "== ${preset}: build ${image}, run it on ${board}, compare with the host"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" --target "$image"
-  elf=build/$preset/firmware/baremetal/$image.elf
+  elf=build/$preset/tests/cross/baremetal/$image.elf
   ci_libs=""
   [ "$image" = cmpc-bm-loop ] && for d in firmware/CMakeFiles/cmpc_firmware.dir hal/baremetal/CMakeFiles/cmpc_hal_baremetal.dir \
     hal/protocol/CMakeFiles/cmpc_can_protocol.dir; do ci_libs+=" --ci-dir build/$preset/$d"; done
@@ -94,11 +98,47 @@ for spec in "${targets[@]}"; do
   fi
   # shellcheck disable=SC2086  # $extra holds several options
   python3 tests/cross/baremetal_check.py --name "$image on $preset ($board)" --csv "$csv" --elf "$elf" \
-    --ci-dir "build/$preset/firmware/baremetal/CMakeFiles/$image.dir" $ci_libs --host-dir "$out/host" \
+    --ci-dir "build/$preset/tests/cross/baremetal/CMakeFiles/$image.dir" $ci_libs --host-dir "$out/host" \
     --precision "$precision" --tol "$tol" --ram-budget "$ram" --report "$out/$preset-$image.md" $extra || status=1
   reports+=("$out/$preset-$image.md")
   timing+=("${preset} ${image}: $((SECONDS - t)) s")
 done
+
+# The board images: not run (a board's main loops forever on its bus); memory and symbols. Budgets:
+# the RAM of the boards the test images use (64 KiB M7, 40 KiB M4F); flash 128 KiB, the smallest
+# flash of the Cortex-M4F/M7 parts a robot board would carry this on (measured use below).
+boards=(
+  "cortex-m7 cmpc-board-mps2 double 65536 131072"
+  "cortex-m4f cmpc-board-mps2 float 40960 131072"
+)
+board_libs="firmware/CMakeFiles/cmpc_firmware.dir hal/baremetal/CMakeFiles/cmpc_hal_baremetal.dir hal/protocol/CMakeFiles/cmpc_can_protocol.dir"
+for spec in "${boards[@]}"; do
+  read -r preset image precision ram flash <<<"$spec"
+  t=$SECONDS
+  echo "== ${preset}: build the board image ${image} (no plant), check its budgets"
+  cmake --preset "$preset" >/dev/null
+  cmake --build --preset "$preset" --target "$image"
+  ci_args=(--ci-dir "build/$preset/firmware/baremetal/CMakeFiles/$image.dir")
+  for d in $board_libs; do ci_args+=(--ci-dir "build/$preset/$d"); done
+  python3 tests/cross/baremetal_check.py --no-run --name "$image on $preset (not run)" \
+    --elf "build/$preset/firmware/baremetal/$image.elf" "${ci_args[@]}" --precision "$precision" --tol 0 \
+    --ram-budget "$ram" --flash-budget "$flash" --report "$out/$preset-$image.md" \
+    "--indirect-targets=(BareMetalCanBus|BareMetalClock)" || status=1
+  reports+=("$out/$preset-$image.md")
+  timing+=("${preset} ${image}: $((SECONDS - t)) s")
+done
+
+echo "== port guard: the board image without its port must fail to link on the port functions"
+if cmake --build build/cortex-m7 --target cmpc-board-port-probe >"$out/port_probe.log" 2>&1; then
+  echo "cross_check: the port probe linked: hal/baremetal has defaults again (review I3: they hang)" >&2
+  status=1
+elif ! grep -q "undefined reference to \`cmpc_port_can_init'" "$out/port_probe.log"; then
+  echo "cross_check: the port probe failed for another reason:" >&2
+  tail -5 "$out/port_probe.log" >&2
+  status=1
+else
+  echo "port probe: link failed on the undefined port functions, as it must"
+fi
 
 echo "== heap guard: an image calling malloc must fail to link"
 if cmake --build build/cortex-m7 --target cmpc-bm-heap-probe >"$out/heap_probe.log" 2>&1; then

@@ -1,8 +1,9 @@
 # The bare-metal skeleton: CanBus/MonotonicClock over the board port functions of
-# include/cmpc_hal/baremetal_port.h (weak "Down" defaults in src/null_port.cpp). Built the way a
-# bare-metal image builds it, so an OS header, an exception or RTTI in it fails here already.
+# include/cmpc_hal/baremetal_port.h, which every image must define (no defaults: a missing port
+# function is a link error). Built the way a bare-metal image builds it, so an OS header, an
+# exception or RTTI in it fails here already.
 set(CMPC_FREESTANDING_FLAGS -ffreestanding -fno-exceptions -fno-rtti -fno-threadsafe-statics)
-add_library(cmpc_hal_baremetal STATIC src/baremetal_can.cpp src/null_port.cpp)
+add_library(cmpc_hal_baremetal STATIC src/baremetal_can.cpp)
 add_library(cmpc::hal_baremetal ALIAS cmpc_hal_baremetal)
 target_include_directories(cmpc_hal_baremetal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cmpc_hal_baremetal PUBLIC cmpc::hal)

@@ -4,7 +4,7 @@
 
 # The bare-metal image's own %.17g against the C library's printf, on every tree that has one.
 cmpc_add_suite(cross_g17_format_matches_printf test_g17_format_matches_printf.cpp)
-target_include_directories(cross_g17_format_matches_printf PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal/include)
+target_include_directories(cross_g17_format_matches_printf PRIVATE ${PROJECT_SOURCE_DIR}/tests/cross/baremetal/include)
 
 if(NOT CMAKE_CROSSCOMPILING)
   return()

@@ -1,5 +1,7 @@
 #!/usr/bin/python3
-"""Checks one bare-metal run (firmware/baremetal's cmpc-bm.elf under qemu-system-arm) and its image.
+"""Checks one bare-metal run (tests/cross/baremetal's cmpc-bm.elf or cmpc-bm-loop.elf under
+qemu-system-arm) and its image; with --no-run, a board image that is not run (firmware/baremetal's
+cmpc-board-<board>.elf: it loops forever on its bus), checked for its memory and symbols only.
 
 - The closed loop: every (scenario, controller, axis) trace against the host's `cmpc-sim run` CSV
   of the same scenario: same ticks, |zmp - host| <= --tol, same first infeasible tick (--same-fail;
@@ -11,7 +13,8 @@
   personality symbol (arm-none-eabi-nm), no .ARM.exidx/.ARM.extab section (readelf).
 - Memory: text, data, bss (arm-none-eabi-size -A; the .stack region counted apart); worst-case
   stack from the -fcallgraph-info=su graphs (.ci) along the call graph from the reset handler,
-  against the painted-stack high-water mark; static RAM + worst-case stack <= --ram-budget.
+  against the painted-stack high-water mark; static RAM + worst-case stack <= --ram-budget, flash
+  (text, vector table, rodata) <= --flash-budget when given.
 Writes a Markdown report (--report) and exits 1 on any failed check, 2 on bad input.
 """
 import argparse
@@ -24,7 +27,7 @@ import subprocess
 import sys
 
 # operator delete is not listed: the deleting destructors of classes with virtual destructors (the
-# HAL's) name it, and firmware/baremetal/src/no_delete.cpp defines it as a trap; with no operator
+# HAL's) name it, and firmware/baremetal/boards/mps2/no_delete.cpp defines it as a fault; with no operator
 # new and no heap in the image nothing can reach it. It is reported when present.
 FORBIDDEN = re.compile(r"^(malloc|free|realloc|calloc|_malloc_r|_free_r|_realloc_r|_calloc_r|_sbrk|_sbrk_r|"
                        r"_Znwj|_Znaj|_ZnwjRKSt9nothrow_t|_ZnajRKSt9nothrow_t|__cxa_.*|_Unwind_.*|"
@@ -191,10 +194,12 @@ def demangle(names):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--name", required=True)
-    ap.add_argument("--csv", required=True)
+    ap.add_argument("--csv", help="the run's semihosting output (required unless --no-run)")
+    ap.add_argument("--no-run", action="store_true", help="an image that is not run: memory and symbols only")
+    ap.add_argument("--flash-budget", type=int, default=0, help="largest text + vector table, bytes")
     ap.add_argument("--elf", required=True)
     ap.add_argument("--ci-dir", required=True, action="append", help="object directory with .ci files (repeatable)")
-    ap.add_argument("--host-dir", required=True)
+    ap.add_argument("--host-dir", help="the host's reference runs (required unless --no-run)")
     ap.add_argument("--precision", choices=["double", "float"], required=True)
     ap.add_argument("--tol", type=float, required=True)
     ap.add_argument("--same-fail", action="store_true")
@@ -212,74 +217,80 @@ def main():
 
     failures = []
     advisories = []
-    meta, rows = read_target_csv(a.csv)
-    lines = [f"## {a.name} ({a.precision})", ""]
-
-    if meta.get("precision", [""])[0] != a.precision:
-        failures.append(f"image precision {meta.get('precision')} is not {a.precision}")
-    if meta.get("exit_status", ["?"])[0] != "0":
-        failures.append(f"image exit status {meta.get('exit_status')}")
-    cal = meta.get("calibration")
-    if not cal or len(cal) != 4:
-        failures.append("no SysTick calibration line")
+    if a.no_run:
+        meta, rows = {}, []
     else:
-        expected, measured = int(cal[1]), int(cal[3])
-        lines.append(f"SysTick conversion (25 MHz, 40 instructions per count) on a loop of {expected} "
-                     f"instructions: measured {measured}.")
-        if abs(measured - expected) > 160:
-            failures.append(f"SysTick calibration: {measured} for {expected} instructions")
+        if not a.csv or not a.host_dir:
+            fail_input("--csv and --host-dir are required unless --no-run")
+        meta, rows = read_target_csv(a.csv)
+    lines = [f"## {a.name} ({a.precision})", ""]
+    if not a.no_run:
 
-    # Closed loop against the host.
-    groups = {}
-    for r in rows:
-        groups.setdefault((r["scenario"], r["controller"], r["axis"]), []).append(r)
-    expected_groups = {(s, c, x) for s in ("sine", "random") for c in ("c1", "c2") for x in ("x", "y")}
-    if set(groups) != expected_groups:
-        failures.append(f"runs in the image's output: {sorted(groups)}")
-    lines += ["", "| scenario | controller | axis | ticks | max abs zmp diff (m) | first infeasible tick target / host |",
-              "|---|---|---|---|---|---|"]
-    max_diff_all = 0.0
-    for key in sorted(groups):
-        tgt = groups[key]
-        host = read_host(a.host_dir, *key)
-        if len(tgt) != len(host):
-            failures.append(f"{key}: {len(tgt)} ticks on the target, {len(host)} on the host")
-            continue
-        diff = 0.0
-        fh = first_infeasible([r["feasible"] for r in host])
-        upto = fh if (a.until_fail and fh >= 0) else len(host)
-        for t_row, h_row in list(zip(tgt, host))[:upto]:
-            if abs(float(t_row["t"]) - float(h_row["t"])) > 1e-12:
-                failures.append(f"{key}: tick times differ ({t_row['t']} vs {h_row['t']})")
-                break
-            diff = max(diff, abs(float(t_row["zmp"]) - float(h_row["zmp"])))
-        max_diff_all = max(max_diff_all, diff)
-        ft = first_infeasible([r["feasible"] for r in tgt])
-        lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(tgt)} | {diff:.3g} | {ft} / {fh} |")
-        if not diff <= a.tol:
-            failures.append(f"{key}: zmp differs from the host by {diff:.3g} m > {a.tol:g}")
-        if a.same_fail and ft != fh:
-            failures.append(f"{key}: first infeasible tick {ft} on the target, {fh} on the host")
-    lines.append("")
-    lines.append(f"Largest |zmp - host| over all runs: {max_diff_all:.3g} m (tolerance {a.tol:g} m"
-                 + (", up to each run's first infeasible tick)." if a.until_fail else ")."))
+        if meta.get("precision", [""])[0] != a.precision:
+            failures.append(f"image precision {meta.get('precision')} is not {a.precision}")
+        if meta.get("exit_status", ["?"])[0] != "0":
+            failures.append(f"image exit status {meta.get('exit_status')}")
+        cal = meta.get("calibration")
+        if not cal or len(cal) != 4:
+            failures.append("no SysTick calibration line")
+        else:
+            expected, measured = int(cal[1]), int(cal[3])
+            lines.append(f"SysTick conversion (25 MHz, 40 instructions per count) on a loop of {expected} "
+                         f"instructions: measured {measured}.")
+            if abs(measured - expected) > 160:
+                failures.append(f"SysTick calibration: {measured} for {expected} instructions")
 
-    # Instructions per tick: both axes' controller ticks of one tick.
-    lines += ["", "| scenario | controller | instructions per tick: median | max |", "|---|---|---|---|"]
-    per_tick = {}
-    for r in rows:
-        per_tick.setdefault((r["scenario"], r["controller"]), {}).setdefault(r["t"], 0)
-        per_tick[(r["scenario"], r["controller"])][r["t"]] += int(r["instructions"])
-    c1_max = 0
-    for key in sorted(per_tick):
-        v = list(per_tick[key].values())
-        lines.append(f"| {key[0]} | {key[1]} | {int(statistics.median(v))} | {max(v)} |")
-        if key[1] == "c1":
-            c1_max = max(c1_max, max(v))
-    if a.instr_budget:
-        lines.append(f"\nC1 worst tick (both axes): {c1_max} instructions, budget {a.instr_budget}.")
-        if c1_max > a.instr_budget:
-            failures.append(f"C1 worst tick {c1_max} instructions > {a.instr_budget}")
+        # Closed loop against the host.
+        groups = {}
+        for r in rows:
+            groups.setdefault((r["scenario"], r["controller"], r["axis"]), []).append(r)
+        expected_groups = {(s, c, x) for s in ("sine", "random") for c in ("c1", "c2") for x in ("x", "y")}
+        if set(groups) != expected_groups:
+            failures.append(f"runs in the image's output: {sorted(groups)}")
+        lines += ["", "| scenario | controller | axis | ticks | max abs zmp diff (m) | first infeasible tick target / host |",
+                  "|---|---|---|---|---|---|"]
+        max_diff_all = 0.0
+        for key in sorted(groups):
+            tgt = groups[key]
+            host = read_host(a.host_dir, *key)
+            if len(tgt) != len(host):
+                failures.append(f"{key}: {len(tgt)} ticks on the target, {len(host)} on the host")
+                continue
+            diff = 0.0
+            fh = first_infeasible([r["feasible"] for r in host])
+            upto = fh if (a.until_fail and fh >= 0) else len(host)
+            for t_row, h_row in list(zip(tgt, host))[:upto]:
+                if abs(float(t_row["t"]) - float(h_row["t"])) > 1e-12:
+                    failures.append(f"{key}: tick times differ ({t_row['t']} vs {h_row['t']})")
+                    break
+                diff = max(diff, abs(float(t_row["zmp"]) - float(h_row["zmp"])))
+            max_diff_all = max(max_diff_all, diff)
+            ft = first_infeasible([r["feasible"] for r in tgt])
+            lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(tgt)} | {diff:.3g} | {ft} / {fh} |")
+            if not diff <= a.tol:
+                failures.append(f"{key}: zmp differs from the host by {diff:.3g} m > {a.tol:g}")
+            if a.same_fail and ft != fh:
+                failures.append(f"{key}: first infeasible tick {ft} on the target, {fh} on the host")
+        lines.append("")
+        lines.append(f"Largest |zmp - host| over all runs: {max_diff_all:.3g} m (tolerance {a.tol:g} m"
+                     + (", up to each run's first infeasible tick)." if a.until_fail else ")."))
+
+        # Instructions per tick: both axes' controller ticks of one tick.
+        lines += ["", "| scenario | controller | instructions per tick: median | max |", "|---|---|---|---|"]
+        per_tick = {}
+        for r in rows:
+            per_tick.setdefault((r["scenario"], r["controller"]), {}).setdefault(r["t"], 0)
+            per_tick[(r["scenario"], r["controller"])][r["t"]] += int(r["instructions"])
+        c1_max = 0
+        for key in sorted(per_tick):
+            v = list(per_tick[key].values())
+            lines.append(f"| {key[0]} | {key[1]} | {int(statistics.median(v))} | {max(v)} |")
+            if key[1] == "c1":
+                c1_max = max(c1_max, max(v))
+        if a.instr_budget:
+            lines.append(f"\nC1 worst tick (both axes): {c1_max} instructions, budget {a.instr_budget}.")
+            if c1_max > a.instr_budget:
+                failures.append(f"C1 worst tick {c1_max} instructions > {a.instr_budget}")
 
     # Fixed memory.
     nm_lines = [l.split() for l in tool("arm-none-eabi-nm", a.elf).splitlines() if l.strip()]
@@ -307,7 +318,7 @@ def main():
     bss = sections.get(".bss", 0)
     stack_region = sections.get(".stack", 0)
     defined, edges = parse_ci(a.ci_dir)
-    roots = ["cmpc_bm_init", "main", "cmpc_bm_finish"]  # called in turn by Reset_Handler (no frame)
+    roots = ["cmpc_bm_init", "main"]  # called in turn by Reset_Handler (no frame); main never returns
     indirect = re.compile(a.indirect_targets) if a.indirect_targets else None
     # Without a target list the only indirect call allowed is the empty static-constructor loop.
     nm_addr = {l[-1]: l[0] for l in nm_lines if len(l) == 3}
@@ -329,10 +340,13 @@ def main():
     hwm = int(meta.get("stack_high_water_bytes", ["-1"])[0])
     stack = max(worst, hwm)
     ram = data + bss + stack
-    lines += ["", f"Flash (text, with the vector table): {text} B; RAM: data {data} B + bss {bss} B (the "
+    lines += ["", f"Flash (text, with the vector table): {text} B"
+              + (f" (with .data's load image {text + data} B, budget {a.flash_budget} B)" if a.flash_budget else "")
+              + f"; RAM: data {data} B + bss {bss} B (the "
               f"{stack_region} B .stack region counted apart).",
               f"Worst-case stack from the call graph (-fcallgraph-info=su, root {worst_root}): {worst} B; "
-              f"painted-stack high-water mark after the run: {hwm} B.",
+              + (f"painted-stack high-water mark after the run: {hwm} B." if not a.no_run else
+               "not run: no high-water mark, the graph's bound alone."),
               "Deepest path: " + " -> ".join(demangle([p.split(' (')[0] for p in worst_path])[:3]) + " -> ...",
               "Tick alone: " + "; ".join(tick_lines) + ".",
               f"Library routines without a .ci graph (counted 0): {', '.join(sorted(externals))}.",
@@ -340,7 +354,11 @@ def main():
               f"{a.ram_budget} B ({a.ram_budget / 1024:.0f} KiB)."]
     if dynamics:
         failures.append(f"functions with non-static stack: {sorted(dynamics)}")
-    if hwm < 0:
+    if a.flash_budget and text + data > a.flash_budget:
+        failures.append(f"flash {text + data} B (text + vector table + .data's load image) > budget {a.flash_budget} B")
+    if a.no_run:
+        pass
+    elif hwm < 0:
         failures.append("no stack high-water mark in the output")
     elif hwm > worst + 256:
         failures.append(f"high-water mark {hwm} B exceeds the call-graph bound {worst} B by more than the "

@@ -12,9 +12,15 @@ target_link_libraries(firmware_int_math PRIVATE cmpc::firmware)
 if(TARGET cmpc_fw_linux)
   cmpc_add_suite(firmware_robot_config test_robot_config.cpp)
   target_link_libraries(firmware_robot_config PRIVATE cmpc::fw_linux cmpc_hal_memory)
+  target_include_directories(firmware_robot_config PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal/boards/mps2)
   target_compile_definitions(firmware_robot_config PRIVATE CMPC_ROBOT_NAO_CONFIG="${PROJECT_SOURCE_DIR}/config/robot-nao.toml"
                              CMPC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
+
+# The layering the issue's "done" states: firmware/ names nothing of the simulator, the SIL or the
+# tools (test images with a plant live in tests/cross/baremetal).
+add_test(NAME firmware_includes_no_tools
+         COMMAND sh -c "! grep -rn 'cmpc_sim\\|cmpc_sil\\|cmpc_tools' firmware/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 if(NOT TARGET cmpc_sil_lib)
   return()

@@ -14,6 +14,7 @@
 #include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_fw/robot_config.hpp"
 #include "cmpc_fw_linux/fw_config.hpp"
+#include "board_config.hpp"  // firmware/baremetal/boards/mps2: the board's constexpr configuration
 #include "cmpc_hal/fake_clock.hpp"
 #include "cmpc_hal/memory_bus.hpp"
 
@@ -297,4 +298,12 @@ TEST(RobotConfig, TheExampleRobotStartsWithoutSetpointsBeforeEnable) {
     CHECK(f.frame.id != zmp_id);
   }
   CHECK(frames >= 20);
+}
+
+TEST(RobotConfig, TheBoardsConfigurationIsTheExampleRobot) {
+  // firmware/baremetal/boards/mps2/board_config.hpp compiles in what config/robot-nao.toml says.
+  fw::RobotConfig file;
+  const fw::host::ConfigLoad load = fw::host::load_robot_config(CMPC_ROBOT_NAO_CONFIG, {}, file);
+  CHECK_TEXT(load.ok, load.error.c_str());
+  STRCMP_EQUAL(fw::host::to_toml(file).c_str(), fw::host::to_toml(cmpc::board::kBoardConfig).c_str());
 }

@@ -1,7 +1,7 @@
-// The bare-metal backend over a scripted fake peripheral (this file's strong port functions
-// replace the weak defaults): send results by mailbox state, error frames consumed and counted,
+// The bare-metal backend over a scripted fake peripheral (this file defines the port functions:
+// the backend has no defaults): send results by mailbox state, error frames consumed and counted,
 // bus-off transitions counted once, overrun deltas across the port counter's wrap, recovery,
-// filters, the clock's sleep. The defaults' "Down" behaviour is in BareMetalDefaultPort below.
+// filters, the clock's sleep, and Down when the port refuses to start.
 #include <cstdint>
 #include <initializer_list>
 

@@ -1,8 +1,8 @@
 /* The board port of the bare-metal backend: the only functions that touch registers. A board
  * fills these in (plain C, so a vendor HAL in C can implement them directly); the backend
- * (baremetal_can.hpp) turns them into CanBus and MonotonicClock. Weak defaults in null_port.cpp
- * report the interface Down and a clock that never moves, so an image without a port links and
- * fails visibly instead of silently.
+ * (baremetal_can.hpp) turns them into CanBus and MonotonicClock, and the board's main and startup
+ * call the last two. There are no defaults: an image without a port fails to link, naming each
+ * missing function (scripts/cross_check.sh's port probe checks that it does).
  *
  * Every function is non-blocking and called from one thread of control (the firmware loop). */
 #ifndef CMPC_HAL_BAREMETAL_PORT_H
@@ -55,6 +55,13 @@ int cmpc_port_can_restart(void);
 int64_t cmpc_port_timer_now_ns(void);
 /* Waits a little (e.g. WFI until the next timer tick); may return at once. */
 void cmpc_port_idle(void);
+
+/* Feeds the board's hardware watchdog; the board's main calls it after every completed tick, so a
+ * hung or overrunning loop resets the board. */
+void cmpc_port_watchdog_kick(void);
+/* A fault (an exception, main returning, a loop that refused its configuration): the board stops
+ * driving its outputs and resets or halts. Never returns. */
+void cmpc_port_fault(void) __attribute__((noreturn));
 
 #ifdef __cplusplus
 }

@@ -17,6 +17,7 @@
 #include "cmpc/disturbance_envelope.hpp"
 #include "cmpc/zmp_region_plan.hpp"
 #include "cmpc_tools/horizons.hpp"
+#include "cmpc_tools/paper_setup.hpp"
 #include "cmpc_sim/surface_motion.hpp"
 
 namespace cmpc::sim {
@@ -111,26 +112,26 @@ struct SimConfig {
   double g = 9.81;
   double l = 0.26;
   // [horizon]
-  int N = 100;
-  double T_c = 1.0;
+  int N = tools::paper::kN;
+  double T_c = tools::paper::kHorizonTime;
   int n = 1;
   TailMode tail = TailMode::Hold;
   double w_prev = 0.0;
   // [gait]
   GaitParams<double> gait{};
   // [x], [y]
-  AxisBoundsConfig x{std::nullopt, std::nullopt, -1.0, 1.0};
-  AxisBoundsConfig y{std::nullopt, std::nullopt, -2.0, 2.0};
+  AxisBoundsConfig x{std::nullopt, std::nullopt, -tools::paper::kJerkBound[0], tools::paper::kJerkBound[0]};
+  AxisBoundsConfig y{std::nullopt, std::nullopt, -tools::paper::kJerkBound[1], tools::paper::kJerkBound[1]};
   // [scenario]
   ScenarioConfig scenario{};
   // [controller], [solver]
   ControllerChoice controller = ControllerChoice::Both;
-  double rho_scale = 1e6;
+  double rho_scale = tools::paper::kRhoScale;
   int max_iterations = 0;  // 0: the solver's default cap (4 x its variable capacity)
-  double feasibility_tol = 1e-11;
+  double feasibility_tol = tools::paper::kFeasibilityTol;
   // [run]
   double duration = 0.0;  // s; 0: T_init + steps (T_ss + T_ds)
-  int substeps = 10;      // RK4 sub-steps per tick (contract: 10)
+  int substeps = tools::paper::kSubsteps;  // RK4 sub-steps per tick (contract: 10)
   // [margins], [map], [report]
   MarginsConfig margins{};
   MapConfig map{};

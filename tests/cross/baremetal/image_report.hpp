@@ -1,14 +1,27 @@
-// What the two bare-metal images (main.cpp: core's controllers, loop_main.cpp: the firmware loop)
-// print alike through semihosting: one CSV line per tick and axis, and main's sequence around the
-// runs (precision, calibration, the CSV header, sine and random with C1 then C2, the exit status).
+// What the two bare-metal test images (core_image_main.cpp: core's controllers, loop_image_main.cpp:
+// the firmware loop) print alike through semihosting: one CSV line per tick and axis, and main's
+// sequence around the runs (precision, calibration, the CSV header, sine and random with C1 then
+// C2, the exit status), then the stack's high-water mark and the emulator's exit.
 #pragma once
 #include <cstdint>
 
 #include "cmpc_bm/semihosting.hpp"
 #include "cmpc_bm/systick.hpp"
-#include "cmpc_bm/target_scenario.hpp"
+#include "cmpc_bm/stack_paint.hpp"
+#include "cmpc_tools/surface_profile.hpp"
 
 namespace cmpc::bm {
+
+// The two scenarios of the study the images run, with the simulator's defaults (the paper's).
+enum class Scenario { Sine, Random };
+inline const char* to_string(Scenario s) { return s == Scenario::Sine ? "sine" : "random"; }
+inline tools::ScenarioConfig scenario_config(Scenario s) {
+  tools::ScenarioConfig c;
+  c.kind = s == Scenario::Sine ? tools::ScenarioKind::Sine : tools::ScenarioKind::Random;
+  return c;
+}
+// A run's profile: random knots for the paper's run (1.3 s + the 1 s look-ahead, 0.1 s apart: 22).
+using TargetSurfaceMotion = tools::FixedSurfaceMotion<64>;
 
 // `scenario,t,axis,controller,zmp,feasible,instructions` for axis 0 (x) or 1 (y).
 inline void put_tick_line(ConsoleOut& out, Scenario scenario, double t, int axis, const char* controller, double zmp,
@@ -29,7 +42,8 @@ inline void put_tick_line(ConsoleOut& out, Scenario scenario, double t, int axis
 // the image's exit status; the first non-zero one ends the sequence. `banner` (or null): extra
 // '#' lines after the precision. Exit status 4: the SysTick calibration failed.
 template <typename Run>
-int run_image(ConsoleOut& out, bool double_precision, const char* banner, Run run) {
+[[noreturn]] void run_image(ConsoleOut& out, bool double_precision, const char* banner, Run run) {
+  paint_stack();
   systick_start();
   out.put(double_precision ? "# precision,double\n" : "# precision,float\n");
   if (banner != nullptr) out.put(banner);
@@ -44,7 +58,8 @@ int run_image(ConsoleOut& out, bool double_precision, const char* banner, Run ru
   out.put_int(status);
   out.put('\n');
   out.flush();
-  return status;
+  report_stack_high_water();
+  semihost_exit(status);
 }
 
 }  // namespace cmpc::bm

@@ -1,19 +1,20 @@
-// The bare-metal closed loop: core's controllers (C1 and C2, N = 100, both axes in lock-step, as a
-// walking robot runs them) against the simulator's RK4 plant (tools/sim's lip_plant.hpp, reused
-// as it is) on the paper's sine and random scenarios, all on the target. Output, through
-// semihosting, is CSV: `scenario,t,axis,controller,zmp,feasible,instructions`, one line per tick
-// and axis, `instructions` counting that axis's controller tick (SysTick under -icount shift=0).
-// Lines starting with '#' carry the calibration and memory figures. Exit status 0: every run
-// completed; 2: core refused the configuration; 3: a tick returned a Status; 4: the SysTick
-// calibration failed; 5: scenario storage too small.
+// The bare-metal closed-loop test image: core's controllers (C1 and C2, N = 100, both axes in
+// lock-step, as a walking robot runs them) against the simulator's RK4 plant and scenarios
+// (tools/common's lip_plant.hpp and surface_profile.hpp: the host's code) on the paper's sine and
+// random scenarios (tools/common's paper_setup.hpp: the simulator's defaults), all on the target.
+// Output, through semihosting, is CSV: `scenario,t,axis,controller,zmp,feasible,instructions`, one
+// line per tick and axis, `instructions` counting that axis's controller tick (SysTick under
+// -icount shift=0). Lines starting with '#' carry the calibration and memory figures. Exit status
+// 0: every run completed; 2: core refused the configuration; 3: a tick returned a Status; 4: the
+// SysTick calibration failed; 5: scenario storage too small.
 #include <cstdint>
 #include <new>
 
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_bm/semihosting.hpp"
 #include "cmpc_bm/systick.hpp"
-#include "cmpc_bm/target_scenario.hpp"
-#include "cmpc_sim/lip_plant.hpp"
+#include "cmpc_tools/lip_plant.hpp"
+#include "cmpc_tools/paper_setup.hpp"
 #include "image_report.hpp"
 
 #ifndef CMPC_BM_REAL
@@ -23,9 +24,8 @@
 namespace {
 
 using Real = CMPC_BM_REAL;
-constexpr int kN = 100;
-constexpr double kHorizonTime = 1.0;  // T_c, s
-constexpr int kSubsteps = 10;         // RK4 sub-steps per tick (contract section 7)
+namespace paper = cmpc::tools::paper;
+constexpr int kN = paper::kN;
 
 using C1 = cmpc::ContingencyAxisController<Real, kN, 1>;
 using C2 = cmpc::RegularAxisController<Real, kN>;
@@ -41,19 +41,19 @@ alignas(16) unsigned char controller_storage[kStorage];
 
 cmpc::bm::ConsoleOut out;
 
-// The simulator's parameters for one axis (tools/sim/src/closed_loop.cpp, config/paper.toml).
+// The simulator's parameters for one axis (tools/sim's axis_params with its defaults): core's
+// model, the paper's horizon and weights, the scenario's own bound.
 cmpc::AxisControllerParams<Real> params_for(cmpc::Axis axis, double bound) {
+  const int a = axis == cmpc::Axis::X ? 0 : 1;
   cmpc::AxisControllerParams<Real> p;
-  p.model.g = Real(9.81);
-  p.model.l = Real(0.26);
-  p.horizon_time = Real(kHorizonTime);
+  p.horizon_time = Real(paper::kHorizonTime);
   p.tail = cmpc::TailMode::Hold;
   p.w_prev = Real(0);
-  p.rho_scale = Real(1e6);
+  p.rho_scale = Real(paper::kRhoScale);
   p.bounds.a_min = static_cast<Real>(-bound);
   p.bounds.a_max = static_cast<Real>(bound);
-  p.bounds.j_min = axis == cmpc::Axis::X ? Real(-1) : Real(-2);
-  p.bounds.j_max = axis == cmpc::Axis::X ? Real(1) : Real(2);
+  p.bounds.j_min = static_cast<Real>(-paper::kJerkBound[a]);
+  p.bounds.j_max = static_cast<Real>(paper::kJerkBound[a]);
   return p;
 }
 
@@ -63,14 +63,14 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
   // The run's length in double from the double defaults, as the host computes it.
   const cmpc::GaitParams<double> gait_d{};
   const double run_time = gait_d.T_init + gait_d.steps * (gait_d.T_ss + gait_d.T_ds);
-  const double dt = kHorizonTime / kN;
+  const double dt = paper::kHorizonTime / kN;
   const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / dt));
 
   cmpc::bm::TargetSurfaceMotion motion[2];
   auto* pair = new (controller_storage) AxisPair<Ctrl>();
   for (int a = 0; a < 2; ++a) {
     const auto axis = static_cast<cmpc::Axis>(a);
-    if (!motion[a].configure(scenario, axis, run_time + kHorizonTime)) return 5;
+    if (!motion[a].configure(cmpc::bm::scenario_config(scenario), axis, run_time + paper::kHorizonTime)) return 5;
     if (pair->axis[a].configure(params_for(axis, motion[a].bound()), gait, axis) != cmpc::Status::Ok) return 2;
   }
   // The plant's omega in double, as the simulator's (its controller is double).
@@ -78,7 +78,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
   if (lip.configure(cmpc::LipParams<double>{}) != cmpc::Status::Ok) return 2;
   const double omega = lip.omega();
 
-  cmpc::sim::PlantState x[2];
+  cmpc::tools::PlantState x[2];
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double t = static_cast<double>(k) * dt;
     for (int a = 0; a < 2; ++a) {
@@ -94,7 +94,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
       const double zmp = static_cast<double>(o.zmp);
       cmpc::bm::put_tick_line(out, scenario, t, a, controller, zmp, o.feasible(),
                               cmpc::bm::systick_elapsed(start, stop) * cmpc::bm::kInstructionsPerCount);
-      x[a] = cmpc::sim::integrate_tick(x[a], zmp, t, dt, kSubsteps, omega, motion[a]);
+      x[a] = cmpc::tools::integrate_tick(x[a], zmp, t, dt, paper::kSubsteps, omega, motion[a]);
     }
   }
   pair->~AxisPair<Ctrl>();
@@ -104,7 +104,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
 }  // namespace
 
 int main() {
-  return cmpc::bm::run_image(out, sizeof(Real) == 8, nullptr, [](cmpc::bm::Scenario s, bool c1) {
+  cmpc::bm::run_image(out, sizeof(Real) == 8, nullptr, [](cmpc::bm::Scenario s, bool c1) {
     return c1 ? run<C1>(s, "c1") : run<C2>(s, "c2");
   });
 }

@@ -1,21 +1,20 @@
-// Reset to main() on the MPS2 boards: vector table at 0x0, FPU on before any floating-point
-// instruction, .data copied from flash, .bss zeroed, the stack painted for its high-water mark,
-// static constructors run, main()'s return value handed to the emulator as its exit status.
+// Reset to main() on the MPS2 boards (AN500 Cortex-M7, AN386 Cortex-M4F): vector table at 0x0, FPU
+// on before any floating-point instruction, .data copied from flash, .bss zeroed, static
+// constructors run, then main(), which never returns (a return is a fault). Every fault vector
+// ends in the port's cmpc_port_fault(): a board resets or halts there, the test images report it.
 #include <cstdint>
 
-#include "cmpc_bm/semihosting.hpp"
-#include "cmpc_bm/stack_paint.hpp"
+#include "cmpc_hal/baremetal_port.h"
 
 extern "C" {
 // Linker script symbols (mps2.ld).
 extern std::uint32_t __data_load[], __data_start[], __data_end[], __bss_start[], __bss_end[];
-extern std::uint32_t __stack_bottom[], __stack_top[];
+extern std::uint32_t __stack_top[];
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 
 void Reset_Handler();
 void cmpc_bm_init();
-[[noreturn]] void cmpc_bm_finish(int status);
 }
 
 // The first instructions after reset, in assembly so that the compiler can place no VFP
@@ -37,17 +36,14 @@ Reset_Handler:
   isb
   bl cmpc_bm_init
   bl main
-  b cmpc_bm_finish
+  b cmpc_port_fault
   .ltorg
   .size Reset_Handler, . - Reset_Handler
 )");
 
 namespace {
 
-[[noreturn]] void fault_handler() {
-  cmpc::bm::semihost_write0("# fault: exception taken\n");
-  cmpc::bm::semihost_exit(0xFE);
-}
+void fault_handler() { cmpc_port_fault(); }
 
 using Vector = void (*)();
 
@@ -63,12 +59,5 @@ extern "C" __attribute__((section(".isr_vector"), used)) const Vector cmpc_bm_ve
 extern "C" void cmpc_bm_init() {
   for (std::uint32_t *src = __data_load, *dst = __data_start; dst < __data_end;) *dst++ = *src++;
   for (std::uint32_t* dst = __bss_start; dst < __bss_end;) *dst++ = 0;
-  cmpc::bm::paint_stack();
   for (void (**f)() = __init_array_start; f < __init_array_end; ++f) (*f)();
-}
-
-// main() returned `status`.
-extern "C" void cmpc_bm_finish(int status) {
-  cmpc::bm::report_stack_high_water();
-  cmpc::bm::semihost_exit(status);
 }

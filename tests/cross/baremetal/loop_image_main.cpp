@@ -1,31 +1,34 @@
-// The bare-metal firmware image: the firmware loop (firmware/, cmpc::fw::ControlLoop) on the
-// bare-metal HAL (hal/baremetal, BareMetalCanBus and BareMetalClock over src/loopback_port.cpp)
-// driving an on-target plant node (the simulator's RK4 plant, tools/sim's lip_plant.hpp) over
-// the CAN protocol (hal/protocol), in lock-step on virtual time, for the paper's sine and random
-// scenarios with C1 and C2 (N = 100, both axes; the controllers in CMPC_BM_REAL: double on the
-// Cortex-M7, float on the Cortex-M4F; the plant and the protocol in double). Output through semihosting:
+// The bare-metal firmware-loop test image: the firmware loop (firmware/, cmpc::fw::ControlLoop,
+// configured through the firmware's RobotConfig) on the bare-metal HAL (hal/baremetal,
+// BareMetalCanBus and BareMetalClock over loopback_port.cpp) driving an on-target plant node (the
+// simulator's RK4 plant and scenarios, tools/common) over the CAN protocol (hal/protocol), in
+// lock-step on virtual time, for the paper's sine and random scenarios with C1 and C2 (N = 100,
+// both axes; the controllers in CMPC_BM_REAL: double on the Cortex-M7, float on the Cortex-M4F; the
+// plant and the protocol in double). Output through semihosting:
 // `scenario,t,axis,controller,zmp,feasible,instructions`, zmp the setpoint the plant received and
 // `instructions` the loop's whole tick (drain, decode, fuse, both axes, encode, send) on the
-// x line, 0 on the y line. Exit status as main.cpp's, and 6: the loop refused its settings.
+// x line, 0 on the y line. Exit status as core_image_main.cpp's, and 6: the loop refused its
+// settings.
 #include <cstdint>
 #include <new>
+#include <type_traits>
 
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_bm/loopback_port.hpp"
 #include "cmpc_bm/semihosting.hpp"
 #include "cmpc_bm/systick.hpp"
-#include "cmpc_bm/target_scenario.hpp"
 #include "cmpc_fw/control_loop.hpp"
+#include "cmpc_fw/robot_config.hpp"
 #include "cmpc_hal/baremetal_can.hpp"
 #include "cmpc_hal/can_protocol.hpp"
-#include "cmpc_sim/lip_plant.hpp"
+#include "cmpc_tools/lip_plant.hpp"
+#include "cmpc_tools/paper_setup.hpp"
 #include "image_report.hpp"
 
 namespace {
 
-constexpr int kN = 100;
-constexpr double kHorizonTime = 1.0;
-constexpr int kSubsteps = 10;
+namespace paper = cmpc::tools::paper;
+constexpr int kN = paper::kN;
 
 #ifndef CMPC_BM_REAL
 #define CMPC_BM_REAL double
@@ -54,18 +57,20 @@ class InstructionClock final : public cmpc::hal::MonotonicClock {
 };
 
 // The plant node on the target: publishes both axes' state and the surface acceleration at t_k,
-// applies the latest setpoint over [t_k, t_k + dt) (tools/sil's PlantNode, without its noise).
+// applies the latest setpoint over [t_k, t_k + dt) (tools/sil's PlantNode, without its noise, in
+// fixed storage; the plant and the scenario are the host's code).
 class TargetPlant {
  public:
   bool configure(cmpc::bm::Scenario s, double horizon_end, const cmpc::proto::ProtocolConfig& protocol) {
+    const cmpc::tools::ScenarioConfig scenario = cmpc::bm::scenario_config(s);
     protocol_ = protocol;
     rx_ = cmpc::proto::ProtocolReceiver(protocol);
     cmpc::LipModel<double> lip;
     if (lip.configure(cmpc::LipParams<double>{}) != cmpc::Status::Ok) return false;
     omega_ = lip.omega();
     for (int a = 0; a < 2; ++a) {
-      if (!motion_[a].configure(s, static_cast<cmpc::Axis>(a), horizon_end)) return false;
-      x_[a] = cmpc::sim::PlantState{};
+      if (!motion_[a].configure(scenario, static_cast<cmpc::Axis>(a), horizon_end)) return false;
+      x_[a] = cmpc::tools::PlantState{};
       zmp_[a] = 0.0;
     }
     return true;
@@ -111,7 +116,7 @@ class TargetPlant {
   void advance(std::int64_t k) {
     const double t = static_cast<double>(k) * dt_;
     for (int a = 0; a < 2; ++a)
-      x_[a] = cmpc::sim::integrate_tick(x_[a], zmp_[a], t, dt_, kSubsteps, omega_, motion_[a]);
+      x_[a] = cmpc::tools::integrate_tick(x_[a], zmp_[a], t, dt_, paper::kSubsteps, omega_, motion_[a]);
   }
   double applied_zmp(int a) const { return zmp_[a]; }
 
@@ -120,20 +125,25 @@ class TargetPlant {
   cmpc::proto::SenderCounters tx_{};
   cmpc::proto::ProtocolReceiver rx_{};
   cmpc::bm::TargetSurfaceMotion motion_[2];
-  cmpc::sim::PlantState x_[2];
+  cmpc::tools::PlantState x_[2];
   double zmp_[2] = {0.0, 0.0};
-  double dt_ = kHorizonTime / kN, omega_ = 1.0;
+  double dt_ = paper::kHorizonTime / kN, omega_ = 1.0;
 };
 
-cmpc::AxisControllerParams<double> params_for(cmpc::Axis axis, double bound) {
-  cmpc::AxisControllerParams<double> p;
-  p.horizon_time = kHorizonTime;
-  p.rho_scale = 1e6;
-  p.bounds.a_min = -bound;
-  p.bounds.a_max = bound;
-  p.bounds.j_min = axis == cmpc::Axis::X ? -1.0 : -2.0;
-  p.bounds.j_max = axis == cmpc::Axis::X ? 1.0 : 2.0;
-  return p;
+// The firmware's configuration of the study's run: the firmware's defaults (core's model and
+// gait), the paper's horizon and weights, the scenario's own bounds (what tools/sil's
+// to_robot_config makes of the simulator's defaults), and setpoints from the start (no
+// supervisor on this rig).
+cmpc::fw::RobotConfig study_config(const TargetPlant& p, cmpc::ControllerKind kind) {
+  cmpc::fw::RobotConfig c{};
+  c.horizon.kind = kind;
+  c.horizon.N = kN;
+  c.horizon.T_c = paper::kHorizonTime;
+  c.horizon.fallback_weight = paper::kRhoScale;
+  for (int a = 0; a < 2; ++a)
+    c.bounds[a] = {-p.motion(a).bound(), p.motion(a).bound(), -paper::kJerkBound[a], paper::kJerkBound[a]};
+  c.safety.start_enabled = true;
+  return c;
 }
 
 template <typename Controller>
@@ -165,18 +175,19 @@ template <typename Controller>
 int run(cmpc::bm::Scenario scenario, const char* controller) {
   const cmpc::GaitParams<double> gait{};
   const double run_time = gait.T_init + gait.steps * (gait.T_ss + gait.T_ds);
-  const double dt = kHorizonTime / kN;
+  const double dt = paper::kHorizonTime / kN;
   const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / dt));
 
-  cmpc::fw::LoopSettings s;
-  if (!plant.configure(scenario, run_time + kHorizonTime, s.protocol)) return 5;
-  for (int a = 0; a < 2; ++a) s.axis[a] = params_for(static_cast<cmpc::Axis>(a), plant.motion(a).bound());
-  s.gait = gait;
-  // A float controller decides feasibility at the bare solver's float tolerance (5e-6), not at
-  // the double default (1e-11) that float cannot resolve.
-  if (sizeof(Real) < 8) s.solver.feasibility_tol = 5e-6;
+  cmpc::proto::ProtocolConfig protocol{};
+  if (!plant.configure(scenario, run_time + paper::kHorizonTime, protocol)) return 5;
+  const cmpc::fw::RobotConfig cfg = study_config(
+      plant, std::is_same<Controller, C1>::value ? cmpc::ControllerKind::Contingency : cmpc::ControllerKind::Regular);
+  if (!cmpc::fw::check_robot_config_for(cfg, cfg.horizon.kind, kN, 1).ok()) return 6;
+  // A float controller decides feasibility at float's tolerance (the configuration's precision
+  // default), not at the double one that float cannot resolve.
+  const cmpc::fw::LoopSettings s = cmpc::fw::to_loop_settings<Real>(cfg);
   auto* node = new (node_storage) Node<Controller>();
-  if (!node->bus.open(1000000)) return 6;
+  if (!node->bus.open(cfg.bus.bitrate)) return 6;
   if (node->loop.configure(s) != cmpc::fw::LoopStatus::Ok) return 6;
   const std::int64_t period = node->loop.period_ns();
   cmpc::bm::loopback_set_time(0);
@@ -199,7 +210,7 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
 }  // namespace
 
 int main() {
-  return cmpc::bm::run_image(out, sizeof(Real) == 8, "# image,firmware-loop\n", [](cmpc::bm::Scenario s, bool c1) {
+  cmpc::bm::run_image(out, sizeof(Real) == 8, "# image,firmware-loop\n", [](cmpc::bm::Scenario s, bool c1) {
     return c1 ? run<C1>(s, "c1") : run<C2>(s, "c2");
   });
 }

@@ -2,6 +2,7 @@
 
 #include "cmpc_bm/format_g17.hpp"
 #include "cmpc_bm/stack_paint.hpp"
+#include "cmpc_hal/baremetal_port.h"
 
 extern "C" std::uint32_t __stack_bottom[], __stack_top[];
 
@@ -65,3 +66,10 @@ void report_stack_high_water() {
 }
 
 }  // namespace cmpc::bm
+
+// The test images' port of the board's fault hook (startup.cpp's vectors, main returning,
+// operator delete): reported, and the emulator exits with status 254.
+extern "C" void cmpc_port_fault(void) {
+  cmpc::bm::semihost_write0("# fault: exception taken, main returned or operator delete called\n");
+  cmpc::bm::semihost_exit(0xFE);
+}
