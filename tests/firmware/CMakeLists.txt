@@ -51,6 +51,12 @@ if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)
                    ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-fw-lockstep>)
   # cmpc-fw --config/--print-config as a user meets them: each required key left out of the file,
   # bad values, the round trip, and cmpc-sil --fw-config with the printed file.
+  # docs/integration.md's commands, run (tests/firmware/integration_doc_test.sh).
+  if(TARGET cmpc-can)
+    add_test(NAME docs_integration_commands
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration_doc_test.sh ${PROJECT_SOURCE_DIR}/docs/integration.md
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  endif()
   add_test(NAME firmware_fw_config_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_config_cli_test.sh $<TARGET_FILE:cmpc-fw>
                    ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-sil> ${PROJECT_SOURCE_DIR}/config/paper.toml)

@@ -30,6 +30,7 @@
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sil/plant_node.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/cli.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -65,20 +66,11 @@ int main(int argc, char** argv) {
   app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw --lockstep)");
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for a status frame, ms")
       ->check(CLI::Range(1, 60000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
-    return 2;
-  }
+  if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-plant: "); rc >= 0) return rc;
   cmpc::sil::HostConfig hc;
-  try {
-    hc = cmpc::sil::load_host_config(config, sets);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
-    return 2;
-  }
+  if (const int rc = cmpc::tools::load_or_exit(hc, [&] { return cmpc::sil::load_host_config(config, sets); }, "cmpc-plant");
+      rc >= 0)
+    return rc;
   const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
   if (!(duration >= 0.0)) {
     std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");

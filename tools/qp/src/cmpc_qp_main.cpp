@@ -27,6 +27,7 @@
 #include "cmpc_qp/qp_text_format.hpp"
 #include "cmpc_qp/sine_run.hpp"
 #include "cmpc_tools/atomic_output.hpp"
+#include "cmpc_tools/cli.hpp"
 #include "cmpc_tools/horizons.hpp"
 
 namespace {
@@ -441,16 +442,8 @@ int main(int argc, char** argv) {
   gen->add_option("--horizon", gopt.horizon, "horizon N of the sine run: " + cmpc::tools::supported_horizons_text());
   gen->add_flag("--solve", gopt.solve, "add this solver's optimum as the reference x/obj");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::string what = e.what();
-    for (char& ch : what)
-      if (ch == '\n') ch = ' ';
-    std::cerr << "cmpc-qp: usage error: " << what << " (see --help)\n";
-    return 2;
-  }
+  if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-qp: usage error: ", " (see --help)"); rc >= 0)
+    return rc;
 
   if (*gen) {
     if (gopt.family.horizon_min > gopt.family.horizon_max) {

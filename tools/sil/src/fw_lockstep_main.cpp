@@ -18,6 +18,7 @@
 #include "cmpc_fw_linux/fw_runner.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_sil/lockstep_socketcan.hpp"
+#include "cmpc_tools/cli.hpp"
 
 int main(int argc, char** argv) {
   namespace host = cmpc::fw::host;
@@ -31,13 +32,7 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "key=value over the file; repeatable");
   app.add_option("--duration", duration, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
   app.add_option("--lockstep-timeout-ms", timeout_ms, "longest wait for the plant's frames, ms")->check(CLI::Range(1, 60000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "cmpc-fw-lockstep: %s\n", e.what());
-    return host::kExitUsage;
-  }
+  if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-fw-lockstep: "); rc >= 0) return rc;
   cmpc::fw::RobotConfig cfg;
   const host::ConfigLoad load = host::load_robot_config(config, sets, cfg);
   if (!load.ok) {

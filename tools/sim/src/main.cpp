@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cmpc_sim/margins.hpp"
+#include "cmpc_tools/cli.hpp"
 #include "cmpc_sim/report.hpp"
 #include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
@@ -82,16 +83,6 @@ void write_config_used(OutputDirClaim& dir, const SimConfig& c) {
   write_file_atomically(dir.path("config_used.toml"),
                         "# Effective configuration (file + --set), every key.\n" + to_toml(c));
   dir.record("config_used.toml");
-}
-
-// One line, "cmpc-sim: usage error: ...", exit 2; --help and its kin print and exit 0.
-int usage_error(const CLI::App& app, const CLI::ParseError& e) {
-  if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
-  std::string what = e.what();
-  for (char& ch : what)
-    if (ch == '\n') ch = ' ';
-  std::cerr << "cmpc-sim: usage error: " << what << " (see cmpc-sim --help)\n";
-  return 2;
 }
 
 // What each command rewrites, removed first under --force (with the previous run's manifest).
@@ -245,11 +236,8 @@ int main(int argc, char** argv) {
   sens->add_option("-j,--workers", o.workers, "worker threads (default: margins.workers)");
   sens->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return usage_error(app, e);
-  }
+  if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-sim: usage error: ", " (see cmpc-sim --help)"); rc >= 0)
+    return rc;
   if (help_config) {
     std::cout << "Configuration keys (TOML section.key; --set section.key=value):\n" << describe_keys()
               << "Supported horizons N: " << supported_horizons_text() << "; n: 1, 2, 3.\n";
