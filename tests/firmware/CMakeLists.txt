@@ -15,6 +15,8 @@ if(TARGET cmpc_fw_linux)
   target_include_directories(firmware_robot_config PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal/boards/mps2)
   target_compile_definitions(firmware_robot_config PRIVATE CMPC_ROBOT_NAO_CONFIG="${PROJECT_SOURCE_DIR}/config/robot-nao.toml"
                              CMPC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  cmpc_add_suite(firmware_systemd_watchdog test_systemd_watchdog.cpp)
+  target_link_libraries(firmware_systemd_watchdog PRIVATE cmpc::fw_linux)
 endif()
 
 # The layering the issue's "done" states: firmware/ names nothing of the simulator, the SIL or the

@@ -2,7 +2,7 @@
 // lock-step run, read back and fed through a fresh loop on a fake clock, gives the same setpoint
 // frames bit for bit, also with bus faults (drops, corruptions, duplicates, reorders) and
 // supervisor commands in the log. The lock-step replay (cmpc-replay --lockstep, the log of a
-// cmpc-fw --lockstep run) does the same on a log whose ticks are only the plant's bursts.
+// cmpc-fw-lockstep run) does the same on a log whose ticks are only the plant's bursts.
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -110,7 +110,7 @@ TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerKind:
 TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerKind::Contingency, true); }
 
 // cmpc-sil has no waiting tick, so the log's alive counters run one behind those of a lock-step
-// replay (whose first tick is cmpc-fw --lockstep's waiting one): setpoints compared by position.
+// replay (whose first tick is cmpc-fw-lockstep's waiting one): setpoints compared by position.
 double lockstep_difference(const cmpc::sil::ReplayResult& r) {
   CHECK(r.logged.size() > 50);
   CHECK_EQUAL(r.logged.size() + 2, r.replayed.size());  // + the waiting tick and the stop tick

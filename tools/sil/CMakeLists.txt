@@ -14,4 +14,4 @@ target_link_libraries(cmpc-sil PRIVATE cmpc_sil_lib CLI11::CLI11)
 
 add_executable(cmpc-fw-lockstep src/fw_lockstep_main.cpp)
 target_include_directories(cmpc-fw-lockstep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpc-fw-lockstep PRIVATE cmpc::fw_linux cmpc::hal_linux CLI11::CLI11)
+target_link_libraries(cmpc-fw-lockstep PRIVATE cmpc::fw_linux cmpc::hal_linux cmpc::tools_common CLI11::CLI11)

@@ -6,7 +6,7 @@
 // applied, com, com_vel, dcm and surface_acc true; feasible / fallback / outcome / iterations /
 // solve_us from the controller's latest status frame (iterations are the larger axis's, solve_us
 // the firmware's whole previous tick); the columns only the controller knows are 0.
-// --lockstep (with cmpc-fw --lockstep): waits for the firmware's first status frame before tick 0
+// --lockstep (with cmpc-fw-lockstep): waits for the firmware's first status frame before tick 0
 // (the start handshake), sends each period's accelerometers before its robot state, and steps only
 // once the firmware's status for that period arrived (or --lockstep-timeout-ms passed, counted
 // as a period without a setpoint); periods start on absolute 100 Hz deadlines, late ones at once.
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "section.key=value (also plant.*), repeatable");
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--duration", duration, "seconds (default: the scenario's run duration)");
-  app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw --lockstep)");
+  app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw-lockstep)");
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for a status frame, ms")
       ->check(CLI::Range(1, 60000));
   if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-plant: "); rc >= 0) return rc;

@@ -1,7 +1,7 @@
 // cmpc-replay LOG --config FILE [--set ...] --out DIR: feeds a candump log through the controller
 // offline and writes the setpoints it would have sent (DIR/setpoints.csv). With the controller's
 // own setpoints in the log it prints the largest difference and fails above --tolerance.
-// --lockstep: the log of a cmpc-fw --lockstep run (ticks released by the plant's RobotStateY
+// --lockstep: the log of a cmpc-fw-lockstep run (ticks released by the plant's RobotStateY
 // frames, not by the clock; see cmpc_sil/replay.hpp).
 // Exit codes: 0 reproduced (or nothing to compare), 1 difference above the tolerance or a run
 // error, 2 bad option, config or log.
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--fw-config", fw_config, "the firmware side from this firmware TOML file (e.g. config/robot-nao.toml) "
                                           "instead of the simulator's translated config");
   app.add_option("--out", out, "output directory for setpoints.csv")->required();
-  app.add_flag("--lockstep", lockstep, "the log of a cmpc-fw --lockstep run: ticks on the plant's RobotStateY frames");
+  app.add_flag("--lockstep", lockstep, "the log of a cmpc-fw-lockstep run: ticks on the plant's RobotStateY frames");
   app.add_option("--tolerance", tolerance, "largest accepted setpoint difference, m (default 0: bit for bit)");
   try {
     app.parse(argc, argv);

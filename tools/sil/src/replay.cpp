@@ -119,7 +119,7 @@ ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::Timestampe
     ++n;
     ++r.ticks;
   };
-  tick();  // the waiting tick cmpc-fw --lockstep runs at once
+  tick();  // the waiting tick cmpc-fw-lockstep runs at once
   for (std::size_t i = 0; i < log.size(); ++i) {
     if (!is_trigger(c.loop.protocol, log[i].frame)) continue;
     bus.set_lockstep_limit(i + 1);

@@ -38,7 +38,7 @@ std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
 
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
 // By default tick k is released at the log's first frame + k periods (a log whose times are the
-// loop's schedule: cmpc-sil's). lockstep: a log of cmpc-fw --lockstep, whose ticks were released
+// loop's schedule: cmpc-sil's). lockstep: a log of cmpc-fw-lockstep, whose ticks were released
 // by the plant's bursts: one first (waiting) tick, then one tick after each RobotStateY frame of
 // the log with the frames up to it, stamped with the tick's nominal time, and a last tick with
 // the rest; k is then the number of RobotStateY frames before the setpoint, on both sides.
