@@ -1,6 +1,7 @@
 // cmpc-fw's systemd watchdog (firmware/linux's SystemdWatchdog): with $NOTIFY_SOCKET it sends
 // READY=1 once and WATCHDOG=1 at half of $WATCHDOG_USEC, as sd_notify(3) datagrams on that socket
-// (a path or an abstract '@' name); without the variable it does nothing.
+// (a path or an abstract '@' name); without the variable it does nothing; a full queue never
+// blocks the loop.
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -66,8 +67,11 @@ TEST(SystemdWatchdog, ReadyOnceThenKicksAtHalfTheInterval) {
   CHECK(w.active());
   w.ready();
   const std::int64_t ms = 1000000;
-  for (std::int64_t t = 0; t <= 1000 * ms; t += 10 * ms) w.tick(100 * ms + t);  // ticks of 10 ms for 1 s
-  const std::vector<std::string> got = systemd.messages();
+  std::vector<std::string> got = systemd.messages();
+  for (std::int64_t t = 0; t <= 1000 * ms; t += 10 * ms) {  // ticks of 10 ms for 1 s, systemd reading
+    w.tick(100 * ms + t);
+    for (std::string& m : systemd.messages()) got.push_back(m);
+  }
   CHECK(!got.empty());
   STRCMP_EQUAL("READY=1", got.front().c_str());
   LONGS_EQUAL(static_cast<long>(got.size() - 1), static_cast<long>(w.kicks()));
@@ -98,4 +102,17 @@ TEST(SystemdWatchdog, NoKicksWithoutAnInterval) {
   LONGS_EQUAL(1, static_cast<long>(got.size()));
   STRCMP_EQUAL("READY=1", got[0].c_str());
   LONGS_EQUAL(0, static_cast<long>(w.kicks()));
+}
+
+TEST(SystemdWatchdog, AFullNotifyQueueNeverBlocksTheLoop) {
+  // Nobody reads: the kernel's datagram queue fills (net.unix.max_dgram_qlen) and the kicks beyond
+  // it are dropped instead of blocking the tick.
+  const std::string name = unique_name() + "-c";
+  FakeSystemd systemd(name);
+  setenv("NOTIFY_SOCKET", ("@" + name).c_str(), 1);
+  setenv("WATCHDOG_USEC", "2", 1);  // a kick every tick
+  cmpc::fw::host::SystemdWatchdog w;
+  for (std::int64_t t = 1; t <= 5000; ++t) w.tick(t * 1000000);
+  CHECK(w.kicks() > 0);
+  CHECK(w.kicks() < 5000);
 }

@@ -70,7 +70,8 @@ SystemdWatchdog::SystemdWatchdog() {
   std::memcpy(path_, sock, len);
   if (path_[0] == '@') path_[0] = '\0';  // an abstract socket
   path_len_ = static_cast<unsigned>(len);
-  fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  // Non-blocking: a notify queue that is full (nobody reading it) drops a kick, never stalls the loop.
+  fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (const char* usec = std::getenv("WATCHDOG_USEC")) {
     char* end = nullptr;
     const long long us = std::strtoll(usec, &end, 10);
@@ -88,7 +89,7 @@ bool SystemdWatchdog::send(const char* message) {
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, path_, path_len_);
   const auto addr_len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path_len_);
-  return sendto(fd_, message, std::strlen(message), MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr), addr_len) >= 0;
+  return sendto(fd_, message, std::strlen(message), MSG_NOSIGNAL | MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&addr), addr_len) >= 0;
 }
 
 void SystemdWatchdog::ready() { (void)send("READY=1"); }

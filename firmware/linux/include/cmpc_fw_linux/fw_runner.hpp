@@ -34,7 +34,8 @@ void pin_cpu(int cpu, const char* name);
 void enter_realtime(const RealtimeSection& rt, const char* name);
 
 // systemd's watchdog over $NOTIFY_SOCKET (sd_notify(3)'s datagram, written by hand): READY=1 once,
-// then WATCHDOG=1 at half of $WATCHDOG_USEC. Without $NOTIFY_SOCKET it does nothing.
+// then WATCHDOG=1 at half of $WATCHDOG_USEC. Without $NOTIFY_SOCKET it does nothing. It never
+// blocks: a datagram the notify socket cannot take now is dropped (kicks() counts those sent).
 class SystemdWatchdog {
  public:
   SystemdWatchdog();
