@@ -128,29 +128,24 @@ for spec in "${boards[@]}"; do
   timing+=("${preset} ${image}: $((SECONDS - t)) s")
 done
 
+# expect_link_failure TARGET SYMBOL WHAT: TARGET must fail to link, on an undefined SYMBOL.
+expect_link_failure() {
+  local target=$1 symbol=$2 what=$3 log="$out/$1.log"
+  if cmake --build build/cortex-m7 --target "$target" >"$log" 2>&1; then
+    echo "cross_check: $target linked: $what" >&2
+    status=1
+  elif ! grep -q "undefined reference to \`$symbol'" "$log"; then
+    echo "cross_check: $target failed for another reason:" >&2
+    tail -5 "$log" >&2
+    status=1
+  else
+    echo "$target: link failed on the undefined $symbol, as it must"
+  fi
+}
 echo "== port guard: the board image without its port must fail to link on the port functions"
-if cmake --build build/cortex-m7 --target cmpc-board-port-probe >"$out/port_probe.log" 2>&1; then
-  echo "cross_check: the port probe linked: hal/baremetal has defaults again (review I3: they hang)" >&2
-  status=1
-elif ! grep -q "undefined reference to \`cmpc_port_can_init'" "$out/port_probe.log"; then
-  echo "cross_check: the port probe failed for another reason:" >&2
-  tail -5 "$out/port_probe.log" >&2
-  status=1
-else
-  echo "port probe: link failed on the undefined port functions, as it must"
-fi
-
+expect_link_failure cmpc-board-port-probe cmpc_port_can_init "hal/baremetal has port defaults again (review I3: they hang)"
 echo "== heap guard: an image calling malloc must fail to link"
-if cmake --build build/cortex-m7 --target cmpc-bm-heap-probe >"$out/heap_probe.log" 2>&1; then
-  echo "cross_check: the heap probe linked: the linker script no longer stops heap use" >&2
-  status=1
-elif ! grep -q "undefined reference to \`_sbrk'" "$out/heap_probe.log"; then
-  echo "cross_check: the heap probe failed for another reason:" >&2
-  tail -5 "$out/heap_probe.log" >&2
-  status=1
-else
-  echo "heap probe: link failed on the undefined _sbrk, as it must"
-fi
+expect_link_failure cmpc-bm-heap-probe _sbrk "the linker script no longer stops heap use"
 
 {
   echo "# Cross targets: bare-metal runs and budgets"

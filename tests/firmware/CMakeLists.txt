@@ -21,8 +21,11 @@ endif()
 
 # The layering the issue's "done" states: firmware/ names nothing of the simulator, the SIL or the
 # tools (test images with a plant live in tests/cross/baremetal).
-add_test(NAME firmware_includes_no_tools
-         COMMAND sh -c "! grep -rn 'cmpc_sim\\|cmpc_sil\\|cmpc_tools' firmware/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# Host trees only: a cross tree's test list is its suite executables (scripts/cross_check.sh).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME firmware_includes_no_tools
+           COMMAND sh -c "! grep -rn 'cmpc_sim\\|cmpc_sil\\|cmpc_tools' firmware/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
 
 if(NOT TARGET cmpc_sil_lib)
   return()

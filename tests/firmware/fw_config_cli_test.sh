@@ -9,15 +9,7 @@ set -u
 fw=$1 robot=$2 sil=$3 paper=$4
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-expect() {
-  want=$1; shift
-  "$@" > "$dir/out.txt" 2> "$dir/err.txt"
-  rc=$?
-  [ $rc -eq "$want" ] || fail "exit $rc (want $want) for: $* -> $(cat "$dir/err.txt")"
-  [ "$want" -eq 0 ] || [ "$(wc -l < "$dir/err.txt")" -eq 1 ] || fail "not one line on stderr for: $* -> $(cat "$dir/err.txt")"
-}
-names() { grep -q -- "$1" "$dir/err.txt" || fail "'$1' is not named: $(cat "$dir/err.txt")"; }
+. "$(dirname "$0")/cli_expect.sh"
 
 # Each bound left out of a copy of the file: no defaults.
 for axis in x y; do

@@ -8,15 +8,7 @@ set -u
 fw=$1 plant=$2 cfg=$3 robot=$4 lockstep=$5
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-expect() {
-  want=$1; shift
-  "$@" > "$dir/out.txt" 2> "$dir/err.txt"
-  rc=$?
-  [ $rc -eq "$want" ] || fail "exit $rc (want $want) for: $* -> $(cat "$dir/err.txt")"
-  [ "$(wc -l < "$dir/err.txt")" -eq 1 ] || fail "not one line on stderr for: $* -> $(cat "$dir/err.txt")"
-}
-names() { grep -q -- "$1" "$dir/err.txt" || fail "'$1' is not named: $(cat "$dir/err.txt")"; }
+. "$(dirname "$0")/cli_expect.sh"
 for tool in "$fw" "$lockstep"; do
   expect 2 "$tool" --config "$robot"                                                       # no --can
   expect 2 "$tool" --can cmpcnone0 --config "$dir/missing.toml"

@@ -164,104 +164,124 @@ void add_bounds(std::vector<Field>& f, int a) {
   f.push_back(real(s + "j_max", "m/s^3, REQUIRED, > 0: highest jerk", jmax));
 }
 
+// [robot], [controller], [horizon].
+void add_model_fields(std::vector<Field>& f) {
+  f.push_back(real("robot.g", "m/s^2: gravity", [](RobotConfig& c) -> double& { return c.robot.g; }));
+  f.push_back(real("robot.com_height", "m: height of the centre of mass (pendulum length)",
+                   [](RobotConfig& c) -> double& { return c.robot.com_height; }));
+  f.push_back(choice<ControllerKind>("controller.kind", "c1 (contingency MPC) | c2 (regular MPC)",
+                                     [](RobotConfig& c) -> ControllerKind& { return c.horizon.kind; },
+                                     {{"c1", ControllerKind::Contingency}, {"c2", ControllerKind::Regular}}));
+  f.push_back(integer<int>("horizon.N", "slices of the horizon (cmpc-fw is built for the values of --help)",
+                           [](RobotConfig& c) -> int& { return c.horizon.N; }, 1, 100000));
+  f.push_back(integer<int>("horizon.n", "C1's contingency length, 1..3",
+                           [](RobotConfig& c) -> int& { return c.horizon.n; }, 1, 100));
+  f.push_back(real("horizon.T_c", "s: horizon length; the loop's period is T_c / N",
+                   [](RobotConfig& c) -> double& { return c.horizon.T_c; }));
+  f.push_back(choice<TailMode>("horizon.tail", "hold | truncated (the paper's literal eq. 9)",
+                               [](RobotConfig& c) -> TailMode& { return c.horizon.tail; },
+                               {{"hold", TailMode::Hold}, {"truncated", TailMode::Truncated}}));
+  f.push_back(real("horizon.w_prev", "m^-2: weight of (U[0] - z_prev)^2",
+                   [](RobotConfig& c) -> double& { return c.horizon.w_prev; }));
+  f.push_back(real("horizon.fallback_weight", "the soft fallback's slack weight, times the Hessian's largest diagonal",
+                   [](RobotConfig& c) -> double& { return c.horizon.fallback_weight; }));
+}
+
+// [gait]: the straight walk.
+void add_gait_fields(std::vector<Field>& f) {
+  f.push_back(choice<GaitSource>("gait.source", "straight_walk (the paper's gait, the keys below)",
+                                 [](RobotConfig& c) -> GaitSource& { return c.gait.source; },
+                                 {{"straight_walk", GaitSource::StraightWalk}}));
+  f.push_back(real("gait.s_x", "m: stride", [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_x; }));
+  f.push_back(real("gait.s_y", "m: step width (between the feet's centres)",
+                   [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_y; }));
+  f.push_back(real("gait.d_x", "m: foot length (ZMP box)", [](RobotConfig& c) -> double& { return c.gait.straight_walk.d_x; }));
+  f.push_back(real("gait.d_y", "m: foot width (ZMP box)", [](RobotConfig& c) -> double& { return c.gait.straight_walk.d_y; }));
+  f.push_back(integer<int>("gait.steps", "steps of the plan (plan_end decides what follows)",
+                           [](RobotConfig& c) -> int& { return c.gait.straight_walk.steps; }, 1, 1000000));
+  f.push_back(real("gait.T_ss", "s: single stance", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_ss; }));
+  f.push_back(real("gait.T_ds", "s: double stance after each step", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_ds; }));
+  f.push_back(real("gait.T_init", "s: initial double stance", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_init; }));
+  f.push_back(choice<InitRegion>("gait.init_region", "hull | moving",
+                                 [](RobotConfig& c) -> InitRegion& { return c.gait.straight_walk.init_region; },
+                                 {{"hull", InitRegion::Hull}, {"moving", InitRegion::Moving}}));
+  f.push_back(choice<PlanEnd>("gait.plan_end", "continue | stop",
+                              [](RobotConfig& c) -> PlanEnd& { return c.gait.straight_walk.plan_end; },
+                              {{"continue", PlanEnd::Continue}, {"stop", PlanEnd::Stop}}));
+  f.push_back(choice<Foot>("gait.first", "right | left: the foot that swings first",
+                           [](RobotConfig& c) -> Foot& { return c.gait.straight_walk.first; },
+                           {{"right", Foot::Right}, {"left", Foot::Left}}));
+}
+
+// [solver], [bus], [accelerometers].
+void add_io_fields(std::vector<Field>& f) {
+  f.push_back(integer<int>("solver.max_iterations", "active-set changes per solve; 0: the solver's cap",
+                           [](RobotConfig& c) -> int& { return c.solver.max_iterations; }, 0, 1000000));
+  f.push_back(real("solver.feasibility_tol", "m; 0: by the controller's precision (1e-11 double, 5e-6 float)",
+                   [](RobotConfig& c) -> double& { return c.solver.feasibility_tol; }));
+  Field base = integer<std::uint16_t>("bus.base_id", "CAN identifier base (11-bit; messages at base + offset)",
+                                      [](RobotConfig& c) -> std::uint16_t& { return c.bus.base_id; }, 0, 0x7FF);
+  base.write = [](const RobotConfig& c) {  // hex, as identifiers are written
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%03x", static_cast<unsigned>(c.bus.base_id));
+    return std::string(hex);
+  };
+  f.push_back(std::move(base));
+  f.push_back(integer<std::uint32_t>("bus.bitrate", "bit/s: the bus's bit rate (set on the interface: ip link)",
+                                     [](RobotConfig& c) -> std::uint32_t& { return c.bus.bitrate; }, 0, 1000000000));
+  f.push_back(integer<std::uint8_t>("bus.timeout_periods", "periods: a periodic message is stale after this many",
+                                    [](RobotConfig& c) -> std::uint8_t& { return c.bus.timeout_periods; }, 0, 255));
+  f.push_back(integer<std::uint32_t>("bus.recovery_every", "ticks between bus-off recovery attempts",
+                                     [](RobotConfig& c) -> std::uint32_t& { return c.bus.recovery_every; }, 0, 1000000000));
+  f.push_back(integer<std::uint32_t>("bus.counters_every", "ticks between ControllerCounters frames",
+                                     [](RobotConfig& c) -> std::uint32_t& { return c.bus.counters_every; }, 0, 1000000000));
+  f.push_back(integer<std::uint8_t>("accelerometers.count", "SurfaceAccel0 .. SurfaceAccel<count-1> are fused, 1..4",
+                                    [](RobotConfig& c) -> std::uint8_t& { return c.accelerometers.count; }, 0, 255));
+  f.push_back(real("accelerometers.fusion_band", "m/s^2: a source farther from the others' median is excluded",
+                   [](RobotConfig& c) -> double& { return c.accelerometers.fusion_band; }));
+  f.push_back(real("accelerometers.limit", "m/s^2: |a| above it is out of range",
+                   [](RobotConfig& c) -> double& { return c.accelerometers.limit; }));
+  f.push_back(duration("accelerometers.max_age_ms", "ms: an older reading is stale; 0: 1.5 periods",
+                       [](RobotConfig& c) -> std::int64_t& { return c.accelerometers.max_age_ns; }, 1e6));
+}
+
+// [safety], [realtime].
+void add_safety_fields(std::vector<Field>& f) {
+  f.push_back(boolean("safety.start_enabled", "true: setpoints before a supervisor Enable (test rigs only)",
+                      [](RobotConfig& c) -> bool& { return c.safety.start_enabled; }));
+  f.push_back(duration("safety.heartbeat_timeout_ms", "ms: supervisor silent this long leaves the running state",
+                       [](RobotConfig& c) -> std::int64_t& { return c.safety.heartbeat_timeout_ns; }, 1e6));
+  f.push_back(duration("safety.state_max_age_ms", "ms: an older robot state is stale; 0: 1.5 periods",
+                       [](RobotConfig& c) -> std::int64_t& { return c.safety.state_max_age_ns; }, 1e6));
+  f.push_back(duration("safety.safe_after_stale_ms", "ms: a stale robot state this long starts the safe stop",
+                       [](RobotConfig& c) -> std::int64_t& { return c.safety.safe_after_stale_ns; }, 1e6));
+  f.push_back(integer<std::uint32_t>("safety.overrun_limit", "deadline overruns in a row that start the safe stop; 0: never",
+                                     [](RobotConfig& c) -> std::uint32_t& { return c.safety.overrun_limit; }, 0, 1000000000));
+  f.push_back(duration("safety.budget_us", "us: a tick ending later than release + budget overruns; 0: the period",
+                       [](RobotConfig& c) -> std::int64_t& { return c.safety.budget_ns; }, 1e3));
+  f.push_back(choice<SafeStopPolicy>("safety.safe_stop_policy", "freeze_gait | follow_plan (the old behaviour)",
+                                     [](RobotConfig& c) -> SafeStopPolicy& { return c.safety.safe_stop_policy; },
+                                     {{"freeze_gait", SafeStopPolicy::FreezeGait}, {"follow_plan", SafeStopPolicy::FollowPlan}}));
+  f.push_back(real("safety.zmp_slew", "m/s: the most a setpoint transition moves per second",
+                   [](RobotConfig& c) -> double& { return c.safety.zmp_slew; }));
+  f.push_back(integer<int>("realtime.priority", "SCHED_FIFO priority, 1..99 (cmpc-fw --rt)",
+                           [](RobotConfig& c) -> int& { return c.realtime.priority; }, -1000000, 1000000));
+  f.push_back(integer<int>("realtime.cpu", "CPU to pin the loop to; -1: none",
+                           [](RobotConfig& c) -> int& { return c.realtime.cpu; }, -1000000, 1000000));
+  f.push_back(boolean("realtime.lock_memory", "mlockall and a prefaulted stack before the first tick (cmpc-fw --rt)",
+                      [](RobotConfig& c) -> bool& { return c.realtime.lock_memory; }));
+}
+
 // Every key, in the order of the file and of --print-config.
 const std::vector<Field>& fields() {
   static const std::vector<Field> all = [] {
     std::vector<Field> f;
-    f.push_back(real("robot.g", "m/s^2: gravity", [](RobotConfig& c) -> double& { return c.robot.g; }));
-    f.push_back(real("robot.com_height", "m: height of the centre of mass (pendulum length)",
-                     [](RobotConfig& c) -> double& { return c.robot.com_height; }));
-    f.push_back(choice<ControllerKind>("controller.kind", "c1 (contingency MPC) | c2 (regular MPC)",
-                                       [](RobotConfig& c) -> ControllerKind& { return c.horizon.kind; },
-                                       {{"c1", ControllerKind::Contingency}, {"c2", ControllerKind::Regular}}));
-    f.push_back(integer<int>("horizon.N", "slices of the horizon (cmpc-fw is built for the values of --help)",
-                             [](RobotConfig& c) -> int& { return c.horizon.N; }, 1, 100000));
-    f.push_back(integer<int>("horizon.n", "C1's contingency length, 1..3",
-                             [](RobotConfig& c) -> int& { return c.horizon.n; }, 1, 100));
-    f.push_back(real("horizon.T_c", "s: horizon length; the loop's period is T_c / N",
-                     [](RobotConfig& c) -> double& { return c.horizon.T_c; }));
-    f.push_back(choice<TailMode>("horizon.tail", "hold | truncated (the paper's literal eq. 9)",
-                                 [](RobotConfig& c) -> TailMode& { return c.horizon.tail; },
-                                 {{"hold", TailMode::Hold}, {"truncated", TailMode::Truncated}}));
-    f.push_back(real("horizon.w_prev", "m^-2: weight of (U[0] - z_prev)^2",
-                     [](RobotConfig& c) -> double& { return c.horizon.w_prev; }));
-    f.push_back(real("horizon.fallback_weight", "the soft fallback's slack weight, times the Hessian's largest diagonal",
-                     [](RobotConfig& c) -> double& { return c.horizon.fallback_weight; }));
+    add_model_fields(f);
     add_bounds(f, 0);
     add_bounds(f, 1);
-    f.push_back(choice<GaitSource>("gait.source", "straight_walk (the paper's gait, the keys below)",
-                                   [](RobotConfig& c) -> GaitSource& { return c.gait.source; },
-                                   {{"straight_walk", GaitSource::StraightWalk}}));
-    f.push_back(real("gait.s_x", "m: stride", [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_x; }));
-    f.push_back(real("gait.s_y", "m: step width (between the feet's centres)",
-                     [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_y; }));
-    f.push_back(real("gait.d_x", "m: foot length (ZMP box)", [](RobotConfig& c) -> double& { return c.gait.straight_walk.d_x; }));
-    f.push_back(real("gait.d_y", "m: foot width (ZMP box)", [](RobotConfig& c) -> double& { return c.gait.straight_walk.d_y; }));
-    f.push_back(integer<int>("gait.steps", "steps of the plan (plan_end decides what follows)",
-                             [](RobotConfig& c) -> int& { return c.gait.straight_walk.steps; }, 1, 1000000));
-    f.push_back(real("gait.T_ss", "s: single stance", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_ss; }));
-    f.push_back(real("gait.T_ds", "s: double stance after each step", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_ds; }));
-    f.push_back(real("gait.T_init", "s: initial double stance", [](RobotConfig& c) -> double& { return c.gait.straight_walk.T_init; }));
-    f.push_back(choice<InitRegion>("gait.init_region", "hull | moving",
-                                   [](RobotConfig& c) -> InitRegion& { return c.gait.straight_walk.init_region; },
-                                   {{"hull", InitRegion::Hull}, {"moving", InitRegion::Moving}}));
-    f.push_back(choice<PlanEnd>("gait.plan_end", "continue | stop",
-                                [](RobotConfig& c) -> PlanEnd& { return c.gait.straight_walk.plan_end; },
-                                {{"continue", PlanEnd::Continue}, {"stop", PlanEnd::Stop}}));
-    f.push_back(choice<Foot>("gait.first", "right | left: the foot that swings first",
-                             [](RobotConfig& c) -> Foot& { return c.gait.straight_walk.first; },
-                             {{"right", Foot::Right}, {"left", Foot::Left}}));
-    f.push_back(integer<int>("solver.max_iterations", "active-set changes per solve; 0: the solver's cap",
-                             [](RobotConfig& c) -> int& { return c.solver.max_iterations; }, 0, 1000000));
-    f.push_back(real("solver.feasibility_tol", "m; 0: by the controller's precision (1e-11 double, 5e-6 float)",
-                     [](RobotConfig& c) -> double& { return c.solver.feasibility_tol; }));
-    Field base = integer<std::uint16_t>("bus.base_id", "CAN identifier base (11-bit; messages at base + offset)",
-                                        [](RobotConfig& c) -> std::uint16_t& { return c.bus.base_id; }, 0, 0x7FF);
-    base.write = [](const RobotConfig& c) {  // hex, as identifiers are written
-      char hex[16];
-      std::snprintf(hex, sizeof hex, "0x%03x", static_cast<unsigned>(c.bus.base_id));
-      return std::string(hex);
-    };
-    f.push_back(std::move(base));
-    f.push_back(integer<std::uint32_t>("bus.bitrate", "bit/s: the bus's bit rate (set on the interface: ip link)",
-                                       [](RobotConfig& c) -> std::uint32_t& { return c.bus.bitrate; }, 0, 1000000000));
-    f.push_back(integer<std::uint8_t>("bus.timeout_periods", "periods: a periodic message is stale after this many",
-                                      [](RobotConfig& c) -> std::uint8_t& { return c.bus.timeout_periods; }, 0, 255));
-    f.push_back(integer<std::uint32_t>("bus.recovery_every", "ticks between bus-off recovery attempts",
-                                       [](RobotConfig& c) -> std::uint32_t& { return c.bus.recovery_every; }, 0, 1000000000));
-    f.push_back(integer<std::uint32_t>("bus.counters_every", "ticks between ControllerCounters frames",
-                                       [](RobotConfig& c) -> std::uint32_t& { return c.bus.counters_every; }, 0, 1000000000));
-    f.push_back(integer<std::uint8_t>("accelerometers.count", "SurfaceAccel0 .. SurfaceAccel<count-1> are fused, 1..4",
-                                      [](RobotConfig& c) -> std::uint8_t& { return c.accelerometers.count; }, 0, 255));
-    f.push_back(real("accelerometers.fusion_band", "m/s^2: a source farther from the others' median is excluded",
-                     [](RobotConfig& c) -> double& { return c.accelerometers.fusion_band; }));
-    f.push_back(real("accelerometers.limit", "m/s^2: |a| above it is out of range",
-                     [](RobotConfig& c) -> double& { return c.accelerometers.limit; }));
-    f.push_back(duration("accelerometers.max_age_ms", "ms: an older reading is stale; 0: 1.5 periods",
-                         [](RobotConfig& c) -> std::int64_t& { return c.accelerometers.max_age_ns; }, 1e6));
-    f.push_back(boolean("safety.start_enabled", "true: setpoints before a supervisor Enable (test rigs only)",
-                        [](RobotConfig& c) -> bool& { return c.safety.start_enabled; }));
-    f.push_back(duration("safety.heartbeat_timeout_ms", "ms: supervisor silent this long leaves the running state",
-                         [](RobotConfig& c) -> std::int64_t& { return c.safety.heartbeat_timeout_ns; }, 1e6));
-    f.push_back(duration("safety.state_max_age_ms", "ms: an older robot state is stale; 0: 1.5 periods",
-                         [](RobotConfig& c) -> std::int64_t& { return c.safety.state_max_age_ns; }, 1e6));
-    f.push_back(duration("safety.safe_after_stale_ms", "ms: a stale robot state this long starts the safe stop",
-                         [](RobotConfig& c) -> std::int64_t& { return c.safety.safe_after_stale_ns; }, 1e6));
-    f.push_back(integer<std::uint32_t>("safety.overrun_limit", "deadline overruns in a row that start the safe stop; 0: never",
-                                       [](RobotConfig& c) -> std::uint32_t& { return c.safety.overrun_limit; }, 0, 1000000000));
-    f.push_back(duration("safety.budget_us", "us: a tick ending later than release + budget overruns; 0: the period",
-                         [](RobotConfig& c) -> std::int64_t& { return c.safety.budget_ns; }, 1e3));
-    f.push_back(choice<SafeStopPolicy>("safety.safe_stop_policy", "freeze_gait | follow_plan (the old behaviour)",
-                                       [](RobotConfig& c) -> SafeStopPolicy& { return c.safety.safe_stop_policy; },
-                                       {{"freeze_gait", SafeStopPolicy::FreezeGait}, {"follow_plan", SafeStopPolicy::FollowPlan}}));
-    f.push_back(real("safety.zmp_slew", "m/s: the most a setpoint transition moves per second",
-                     [](RobotConfig& c) -> double& { return c.safety.zmp_slew; }));
-    f.push_back(integer<int>("realtime.priority", "SCHED_FIFO priority, 1..99 (cmpc-fw --rt)",
-                             [](RobotConfig& c) -> int& { return c.realtime.priority; }, -1000000, 1000000));
-    f.push_back(integer<int>("realtime.cpu", "CPU to pin the loop to; -1: none",
-                             [](RobotConfig& c) -> int& { return c.realtime.cpu; }, -1000000, 1000000));
-    f.push_back(boolean("realtime.lock_memory", "mlockall and a prefaulted stack before the first tick (cmpc-fw --rt)",
-                        [](RobotConfig& c) -> bool& { return c.realtime.lock_memory; }));
+    add_gait_fields(f);
+    add_io_fields(f);
+    add_safety_fields(f);
     return f;
   }();
   return all;

@@ -18,6 +18,7 @@
 #include "cmpc_fw_linux/fw_runner.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_sil/lockstep_socketcan.hpp"
+#include "cmpc_sil/lockstep_trigger.hpp"
 #include "cmpc_tools/cli.hpp"
 
 int main(int argc, char** argv) {
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   }
   host::install_stop_handlers();
   const cmpc::proto::ProtocolConfig pc{cfg.bus.base_id};
-  cmpc::sil::LockstepBus bus(opened.bus, cmpc::proto::can_id(pc, cmpc::proto::Message::RobotStateY));
+  cmpc::sil::LockstepBus bus(opened.bus, cmpc::proto::can_id(pc, cmpc::sil::kBurstEnd));
   auto stop = [] { return host::stop_requested(); };
   cmpc::sil::LockstepClock<decltype(stop)> clock(bus, static_cast<std::int64_t>(timeout_ms) * 1000000, stop);
   cmpc::hal::LinuxMonotonicClock real;

@@ -10,6 +10,7 @@
 #include "cmpc_fw/control_loop.hpp"
 #include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_hal/fake_clock.hpp"
+#include "cmpc_sil/lockstep_trigger.hpp"
 
 namespace cmpc::sil {
 
@@ -68,9 +69,7 @@ bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, Re
   return true;
 }
 
-bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) {
-  return !f.extended() && f.id == proto::can_id(pc, proto::Message::RobotStateY);
-}
+bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) { return is_burst_end(pc, f); }
 
 // Matches each logged setpoint with the replayed one of its alive counter at its tick or up to 3
 // before, and records the differences.
