@@ -69,6 +69,17 @@ fw::RobotConfig to_robot_config(const sim::SimConfig& c) {
   return r;
 }
 
+void retranslate_from_sim(HostConfig& h) {
+  const fw::RobotConfig t = to_robot_config(h.sim);
+  h.robot.robot = t.robot;
+  h.robot.horizon = t.horizon;
+  h.robot.bounds[0] = t.bounds[0];
+  h.robot.bounds[1] = t.bounds[1];
+  h.robot.gait = t.gait;
+  h.robot.solver = t.solver;
+  h.loop = fw::to_loop_settings<double>(h.robot);
+}
+
 namespace {
 
 // A firmware file instead of the translation: it must run the simulator's controller.

@@ -46,6 +46,11 @@ sim::ControllerKind firmware_controller(const sim::SimConfig& c);
 // the scenario resolves (sim::axis_params); the other sections keep the firmware's defaults.
 fw::RobotConfig to_robot_config(const sim::SimConfig& c);
 
+// After a change of h.sim (a study's next scenario): the firmware's robot, horizon, bounds, gait and
+// solver translated again (to_robot_config), its other sections (the firmware.* keys) kept, and
+// h.loop derived again.
+void retranslate_from_sim(HostConfig& h);
+
 // `fw_file` empty: the firmware side is to_robot_config(sim) with the firmware.* keys; else it is
 // that firmware file (firmware.* keys are then refused: set them in the file), which must name
 // the simulator's controller, N, n and T_c.
