@@ -37,8 +37,13 @@ for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
   echo "== ${preset}: configure, build, test under qemu-user"
   cmake --preset "$preset"
   # Only the suites the test preset runs (its filter leaves some out): not the tools, fuzzers or
-  # excluded suites. Every registered test here is a suite executable of the same name.
-  mapfile -t suites < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
+  # excluded suites; a registered test that is no target of this tree (a suite registered as
+  # skipped, e.g. the physics suites without MuJoCo for the target) is left to ctest to report.
+  mapfile -t listed < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
+  declare -A is_target=()
+  while IFS= read -r t; do is_target[$t]=1; done < <(ninja -C "build/$preset" -t targets all | sed 's/:.*//')
+  suites=()
+  for t in "${listed[@]}"; do if [ -n "${is_target[$t]:-}" ]; then suites+=("$t"); fi; done
   if [ "${#suites[@]}" -eq 0 ]; then
     echo "cross_check: ${preset}: the test preset lists no test" >&2
     exit 1
