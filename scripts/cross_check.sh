@@ -41,9 +41,9 @@ for preset in ${linux_presets[@]+"${linux_presets[@]}"}; do
   # skipped, e.g. the physics suites without MuJoCo for the target) is left to ctest to report.
   mapfile -t listed < <(ctest --preset "$preset" -N | awk '/Test +#/ {print $3}')
   declare -A is_target=()
-  while IFS= read -r t; do is_target[$t]=1; done < <(ninja -C "build/$preset" -t targets all | sed 's/:.*//')
+  while IFS= read -r name; do is_target[$name]=1; done < <(ninja -C "build/$preset" -t targets all | sed 's/:.*//')
   suites=()
-  for t in "${listed[@]}"; do if [ -n "${is_target[$t]:-}" ]; then suites+=("$t"); fi; done
+  for name in "${listed[@]}"; do if [ -n "${is_target[$name]:-}" ]; then suites+=("$name"); fi; done
   if [ "${#suites[@]}" -eq 0 ]; then
     echo "cross_check: ${preset}: the test preset lists no test" >&2
     exit 1
