@@ -22,6 +22,7 @@
 
 #include "cmpc_fw_linux/fw_config.hpp"
 #include "cmpc_fw_linux/fw_runner.hpp"
+#include "cmpc_hal/can_link.hpp"
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
 
@@ -110,11 +111,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-fw: %s\n", cmpc::hal::describe(opened, line, sizeof line));
     return kExitNoInterface;
   }
+  // How the link is set up (bit rate, restart-ms), or a warning when it will not recover by itself.
+  char setup_line[256];
+  if (cmpc::hal::describe_link_setup(opened.bus.link(), o.iface.c_str(), setup_line, sizeof setup_line) != nullptr)
+    std::fprintf(stderr, "cmpc-fw: %s\n", setup_line);
   cmpc::fw::host::pin_cpu(cfg.realtime.cpu, "cmpc-fw");
   cmpc::fw::host::install_stop_handlers();
   cmpc::hal::LinuxMonotonicClock clock;
   cmpc::fw::host::RunOptions ro;
   ro.duration_s = o.duration;
   ro.realtime = o.rt;
+  ro.bus_name = opened.bus.interface_name();
   return cmpc::fw::host::run_configured(opened.bus, clock, clock, cfg, ro);
 }

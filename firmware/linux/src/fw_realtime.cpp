@@ -102,12 +102,23 @@ void SystemdWatchdog::tick(std::int64_t now_ns) {
 
 void print_summary(const LoopCounters& c, const ScheduleCounters& sc, const ComputeStats& cs, const PeriodStats& period,
                    const PeriodStats& jitter, std::int64_t period_ns, std::uint64_t fault_ticks, std::uint16_t flags_seen,
-                   const std::string& note) {
+                   const std::string& note, const hal::CanBus& bus, const char* bus_name) {
   using ull = unsigned long long;
+  // The bus as the controller saw it (what a board's fault handling lives on).
+  const hal::CanBusStats& b = bus.stats();
+  char bus_note[256];
+  std::snprintf(bus_note, sizeof bus_note,
+                "; bus %s %s: error frames %llu, warning %llu passive %llu bus-off %llu, TEC %u REC %u, recoveries %llu "
+                "(%llu attempts), sends refused %llu, rx overflows %llu",
+                bus_name, hal::to_string(bus.state()), static_cast<ull>(b.error_frames), static_cast<ull>(b.warning_events),
+                static_cast<ull>(b.passive_events), static_cast<ull>(b.bus_off_events),
+                static_cast<unsigned>(b.tx_error_counter), static_cast<unsigned>(b.rx_error_counter),
+                static_cast<ull>(b.recoveries), static_cast<ull>(c.recovery_attempts), static_cast<ull>(b.tx_rejected),
+                static_cast<ull>(b.rx_overflows));
   std::printf("cmpc-fw: ticks %llu, missed periods %llu, overruns %llu, fault ticks %llu (flags 0x%04x), safe-mode "
               "entries %llu, setpoints %llu, frames in %llu rejected %llu, tick compute median %.1f us p99 %.1f us max "
               "%.1f us; period median %.1f us max %.1f us (dt %.1f us), jitter |period - dt| median %.1f us max %.1f "
-              "us%s\n",
+              "us%s%s\n",
               static_cast<ull>(c.ticks), static_cast<ull>(sc.missed_periods), static_cast<ull>(sc.overruns),
               static_cast<ull>(fault_ticks), static_cast<unsigned>(flags_seen), static_cast<ull>(c.safe_mode_entries),
               static_cast<ull>(c.setpoints_sent), static_cast<ull>(c.frames_received), static_cast<ull>(c.frames_rejected),
@@ -115,7 +126,7 @@ void print_summary(const LoopCounters& c, const ScheduleCounters& sc, const Comp
               static_cast<double>(cs.max_ns()) / 1e3, static_cast<double>(period.quantile_ns(0.5)) / 1e3,
               static_cast<double>(period.max_ns()) / 1e3, static_cast<double>(period_ns) / 1e3,
               static_cast<double>(jitter.quantile_ns(0.5)) / 1e3, static_cast<double>(jitter.max_ns()) / 1e3,
-              note.c_str());
+              note.c_str(), bus_note);
   std::fflush(stdout);
 }
 

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   host::RunOptions ro;
   ro.name = "cmpc-fw-lockstep";
   ro.duration_s = duration;
+  ro.bus_name = opened.bus.interface_name();
   ro.note = [&clock] {
     return "; lock-step on the plant's frames (" + std::to_string(clock.timeouts()) +
            " timeouts; missed periods and overruns not counted)";

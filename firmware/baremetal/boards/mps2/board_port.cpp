@@ -45,6 +45,8 @@ int cmpc_port_can_filters_clear(void) { return -1; }
 void cmpc_port_can_get_status(cmpc_port_can_status* status) {
   status->state = CMPC_PORT_CAN_DOWN;
   status->rx_overruns = 0;
+  status->tx_errors = 0;
+  status->rx_errors = 0;
 }
 int cmpc_port_can_restart(void) { return -1; }
 

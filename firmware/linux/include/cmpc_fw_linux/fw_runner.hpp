@@ -60,6 +60,7 @@ class SystemdWatchdog {
 
 struct RunOptions {
   const char* name = "cmpc-fw";
+  const char* bus_name = "the bus";  // the interface, in the summary and the filter warning
   double duration_s = 0.0;          // 0: until SIGINT/SIGTERM
   bool realtime = false;            // --rt
   std::function<std::string()> note;  // appended to the summary line (the lock-step harness's)
@@ -69,9 +70,10 @@ struct RunOptions {
 // emulation is far past the loop's 20 ms compute histogram), one overflow bin.
 using PeriodStats = ComputeStatsT<100000, 10000>;
 
+// `note` after the timing figures (the lock-step harness's), then the bus as the controller saw it.
 void print_summary(const LoopCounters& c, const ScheduleCounters& sc, const ComputeStats& cs, const PeriodStats& period,
                    const PeriodStats& jitter, std::int64_t period_ns, std::uint64_t fault_ticks, std::uint16_t flags_seen,
-                   const std::string& note);
+                   const std::string& note, const hal::CanBus& bus, const char* bus_name);
 
 // Configures the loop from `cfg`, enters real time, runs until the duration or a stop, prints the
 // summary. `clock` releases the ticks; `real` measures compute and the periods as they happened.
@@ -94,6 +96,9 @@ int run_loop(hal::CanBus& bus, hal::MonotonicClock& clock, const hal::MonotonicC
   SystemdWatchdog watchdog;
   watchdog.ready();
   loop->start();
+  if (!loop->filters_installed())
+    std::fprintf(stderr, "%s: warning: %s refused the receive filters: every frame on the bus reaches the loop\n", o.name,
+                 o.bus_name);
   std::uint64_t fault_ticks = 0;
   std::uint16_t flags_seen = 0;
   std::int64_t last_release = -1;
@@ -114,7 +119,7 @@ int run_loop(hal::CanBus& bus, hal::MonotonicClock& clock, const hal::MonotonicC
     watchdog.tick(real.now_ns());
   }
   print_summary(loop->counters(), loop->schedule(), loop->compute(), *period_stats, *jitter_stats, loop->period_ns(),
-                fault_ticks, flags_seen, o.note ? o.note() : std::string());
+                fault_ticks, flags_seen, o.note ? o.note() : std::string(), bus, o.bus_name);
   return kExitOk;
 }
 
