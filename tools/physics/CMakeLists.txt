@@ -3,6 +3,11 @@
 # Debian's mujocoConfig.cmake needs OpenGL found (find_dependency(OpenGL)) and lists
 # /usr/include/libqhull_r/ as an include directory (only libqhull-dev creates it), although a
 # simulation-only program needs neither; without them, a plain find_library / find_path.
+option(CMPC_WITH_MUJOCO "Build cmpc-physics when MuJoCo is found (OFF: skip it, as without MuJoCo)" ON)
+if(NOT CMPC_WITH_MUJOCO)
+  message(STATUS "CMPC_WITH_MUJOCO is OFF: cmpc-physics is not built and the physics tests are skipped")
+  return()
+endif()
 find_package(CLI11 REQUIRED)
 find_package(mujoco 2.2 CONFIG QUIET)
 set(cmpc_mujoco "")
@@ -37,7 +42,7 @@ message(STATUS "MuJoCo found (${cmpc_mujoco}): building cmpc-physics")
 add_library(cmpc_physics_lib STATIC src/physics_config.cpp src/robot_model.cpp src/legged_plant.cpp
             src/physics_node.cpp src/physics_run.cpp src/physics_study.cpp)
 target_include_directories(cmpc_physics_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpc_physics_lib PUBLIC cmpc_sil_lib ${cmpc_mujoco} PRIVATE cmpc::candump)
+target_link_libraries(cmpc_physics_lib PUBLIC cmpc_sil_lib ${cmpc_mujoco})
 
 add_executable(cmpc-physics src/physics_main.cpp)
 target_link_libraries(cmpc-physics PRIVATE cmpc_physics_lib CLI11::CLI11)

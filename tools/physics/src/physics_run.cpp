@@ -2,14 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
-#include "cmpc_can/candump.hpp"
 #include "cmpc_hal/fake_clock.hpp"
 #include "cmpc_hal/memory_bus.hpp"
 #include "cmpc_physics/physics_node.hpp"
+#include "cmpc_sil/bus_recorder.hpp"
+#include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_tools/atomic_output.hpp"
 
@@ -31,23 +31,8 @@ PhysicsRunResult run_with(const PhysicsConfig& c, sim::ControllerKind id, const 
   PhysicsNode node(c, plant_bus, plant);
   loop->start_at(0);
 
-  std::unique_ptr<can::CandumpFileWriter> log;
-  if (!o.out_dir.empty()) {
-    std::filesystem::create_directories(o.out_dir);
-    log = std::make_unique<can::CandumpFileWriter>(o.out_dir + "/bus.log");
-    if (!log->ok()) throw std::runtime_error("cannot write " + log->path() + ".tmp");
-  }
-  can::CandumpRecord rec;
-  std::snprintf(rec.iface, sizeof rec.iface, "%s", "vcan0");
-  auto drain_logger = [&] {
-    hal::TimestampedFrame f;
-    while (logger.receive(f) == hal::ReceiveResult::Frame)
-      if (log) {
-        rec.time_ns = f.rx_time_ns;
-        rec.frame = f.frame;
-        log->write(rec);
-      }
-  };
+  sil::BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
+  auto drain_logger = [&] { recorder.drain(); };
 
   PhysicsRunResult res;
   res.controller = id;
@@ -104,14 +89,8 @@ PhysicsRunResult run_with(const PhysicsConfig& c, sim::ControllerKind id, const 
   if (o.record) res.samples = plant.samples();
 
   if (!o.out_dir.empty()) {
-    const std::string scen = sim::to_string(c.host.sim.scenario.kind);
-    for (Axis axis : sim::moving_axes(c.host.sim)) {
-      const sim::AxisRunResult& r = res.runs[axis == Axis::X ? 0 : 1];
-      const std::string name = scen + "_" + sim::to_string(id) + "_" + sim::axis_name(axis) + ".csv";
-      sim::write_trace_csv(o.out_dir + "/" + name, r);
-      res.files.push_back(name);
-    }
-    if (!log->commit()) throw std::runtime_error("error writing " + log->path());
+    sil::write_axis_traces(o.out_dir, c.host.sim, id, res.runs, res.files);
+    recorder.commit();
     res.files.push_back("bus.log");
     write_physics_csv(o.out_dir + "/physics.csv", plant.samples(), plant.geometry().legs);
     res.files.push_back("physics.csv");

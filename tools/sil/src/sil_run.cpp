@@ -1,12 +1,11 @@
 #include "cmpc_sil/sil_run.hpp"
 
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
 #include "cmpc_hal/fake_clock.hpp"
-#include "cmpc_can/candump.hpp"
+#include "cmpc_sil/bus_recorder.hpp"
 #include "cmpc_sil/host_clock.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 
@@ -32,24 +31,8 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   PlantNode plant(c, plant_node);
   loop->start_at(0);
 
-  // The bus as a candump log (tools/can's writer: complete or absent).
-  std::unique_ptr<can::CandumpFileWriter> log;
-  if (!o.out_dir.empty()) {
-    std::filesystem::create_directories(o.out_dir);
-    log = std::make_unique<can::CandumpFileWriter>(o.out_dir + "/bus.log");
-    if (!log->ok()) throw std::runtime_error("cannot write " + log->path() + ".tmp");
-  }
-  can::CandumpRecord rec;
-  std::snprintf(rec.iface, sizeof rec.iface, "%s", "vcan0");
-  auto drain_logger = [&] {
-    hal::TimestampedFrame f;
-    while (logger.receive(f) == hal::ReceiveResult::Frame)
-      if (log) {
-        rec.time_ns = f.rx_time_ns;
-        rec.frame = f.frame;
-        log->write(rec);
-      }
-  };
+  BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
+  auto drain_logger = [&] { recorder.drain(); };
 
   SilResult res;
   res.controller = id;
@@ -136,20 +119,24 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   res.compute_max_ns = loop->compute().max_ns();
 
   if (!o.out_dir.empty()) {
-    const std::string scen = sim::to_string(c.sim.scenario.kind);
-    for (Axis axis : sim::moving_axes(c.sim)) {
-      const sim::AxisRunResult& r = res.runs[axis == Axis::X ? 0 : 1];
-      const std::string name = scen + "_" + sim::to_string(id) + "_" + sim::axis_name(axis) + ".csv";
-      sim::write_trace_csv(o.out_dir + "/" + name, r);
-      res.files.push_back(name);
-    }
-    if (!log->commit()) throw std::runtime_error("error writing " + log->path());
+    write_axis_traces(o.out_dir, c.sim, id, res.runs, res.files);
+    recorder.commit();
     res.files.push_back("bus.log");
   }
   return res;
 }
 
 }  // namespace
+
+void write_axis_traces(const std::string& dir, const sim::SimConfig& c, sim::ControllerKind id,
+                       const std::vector<sim::AxisRunResult>& runs, std::vector<std::string>& files) {
+  const std::string scen = sim::to_string(c.scenario.kind);
+  for (Axis axis : sim::moving_axes(c)) {
+    const std::string name = scen + "_" + sim::to_string(id) + "_" + sim::axis_name(axis) + ".csv";
+    sim::write_trace_csv(dir + "/" + name, runs[axis == Axis::X ? 0 : 1]);
+    files.push_back(name);
+  }
+}
 
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {
   if (c.sim.n != 1 && id == sim::ControllerKind::Contingency)

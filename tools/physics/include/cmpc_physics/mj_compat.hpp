@@ -5,6 +5,7 @@
 #pragma once
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -18,7 +19,11 @@ inline void quiet_mujoco_warnings() {
   mju_user_warning = [](const char*) {};
 }
 
+// The MJCF parser and compiler are not documented as thread-safe in 2.2.2: the margin sweeps load
+// their models on several threads, so loading is serialised (it is short; stepping is not).
 inline mjModel* load_model_from_string(const std::string& xml) {
+  static std::mutex parser;
+  const std::lock_guard<std::mutex> lock(parser);
   auto vfs = std::make_unique<mjVFS>();  // large struct: off the stack
   mj_defaultVFS(vfs.get());
   char err[1000] = "";

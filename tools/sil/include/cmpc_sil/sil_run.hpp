@@ -62,4 +62,9 @@ struct SilResult {
 // horizon or a configuration the loop refuses.
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o);
 
+// Writes <scenario>_<controller>_<axis>.csv (cmpc-sim run's trace format) of the scenario's moving
+// axes into dir, appending their names to `files`. Shared with cmpc-physics.
+void write_axis_traces(const std::string& dir, const sim::SimConfig& c, sim::ControllerKind id,
+                       const std::vector<sim::AxisRunResult>& runs, std::vector<std::string>& files);
+
 }  // namespace cmpc::sil
