@@ -173,12 +173,8 @@ double LeggedPlant::accel_reading(int sensor, int axis) const {
   return adr < 0 ? 0.0 : d_->sensordata[adr + (axis & 1)];
 }
 
-// The whole robot's COM and its velocity in the deck frame, for the current qpos/qvel (fresh
-// kinematics: after mj_step2 they would belong to the state before the step).
-void LeggedPlant::refresh_state() {
-  mj_kinematics(m_, d_);
-  mj_comPos(m_, d_);
-  mj_comVel(m_, d_);
+// The whole robot's COM and its velocity in the deck frame, from the current kinematics.
+void LeggedPlant::read_com() {
   mj_subtreeVel(m_, d_);
   const Ids& I = *ids_;
   for (int a = 0; a < 3; ++a) {
@@ -187,6 +183,15 @@ void LeggedPlant::refresh_state() {
     com_[a] = d_->subtree_com[3 * I.torso + a] - deck_p;
     com_vel_[a] = d_->subtree_linvel[3 * I.torso + a] - deck_v;
   }
+}
+
+// The same for the current qpos/qvel after a step (fresh kinematics: after mj_step2 they would
+// belong to the state before the step).
+void LeggedPlant::refresh_state() {
+  mj_kinematics(m_, d_);
+  mj_comPos(m_, d_);
+  mj_comVel(m_, d_);
+  read_com();
 }
 
 void LeggedPlant::advance(double zmp_x, double zmp_y, int steps) {
@@ -214,6 +219,54 @@ void LeggedPlant::drive_deck(double t) {
 
 // Stance and swing from the gait plan (the firmware's own plan: the gait config), and the shares of
 // the ground force. Monopod: its one foot is always the stance foot.
+void LeggedPlant::touch_down(Leg& L) {
+  if (!L.stance) {  // the slip reference, and how fast the foot still moved
+    L.land[0] = d_->xpos[3 * L.foot] - d_->qpos[ids_->deck_q[0]];
+    L.land[1] = d_->xpos[3 * L.foot + 1] - d_->qpos[ids_->deck_q[1]];
+    double v6[6];
+    mj_objectVelocity(m_, d_, mjOBJ_BODY, L.foot, v6, 0);
+    const double vx = v6[3] - d_->qvel[ids_->deck_v[0]], vy = v6[4] - d_->qvel[ids_->deck_v[1]];
+    stats_.max_touchdown_speed = std::fmax(stats_.max_touchdown_speed, std::sqrt(vx * vx + vy * vy + v6[5] * v6[5]));
+  }
+  L.stance = true;
+}
+
+// The path from here to the plan's foothold of `step`.
+void LeggedPlant::lift_off(Leg& W, int step) {
+  const GaitParams<double>& g = plan_.gait();
+  W.swing_step = step;
+  W.stance = false;
+  W.lift[0] = d_->xpos[3 * W.foot] - d_->qpos[ids_->deck_q[0]];
+  W.lift[1] = d_->xpos[3 * W.foot + 1] - d_->qpos[ids_->deck_q[1]];
+  W.lift[2] = d_->xpos[3 * W.foot + 2];
+  W.target[0] = plan_.landing(step, Axis::X);
+  W.target[1] = plan_.landing(step, Axis::Y);
+  W.swing_t0 = g.T_init + (step - 1) * plan_.step_period();
+  W.swing_T = g.T_ss;
+}
+
+// Initial and final double stance: the share of foot 1 by the lever rule, from the ZMP's
+// projection on the segment between the feet; the first swing foot unloads before it lifts.
+void LeggedPlant::lever_shares(double t, bool initial) {
+  const GaitParams<double>& g = plan_.gait();
+  const V3 f0 = vec(d_->xpos + 3 * legs_[0].foot), f1 = vec(d_->xpos + 3 * legs_[1].foot);
+  const V3 p(zmp_[0] + d_->qpos[ids_->deck_q[0]], zmp_[1] + d_->qpos[ids_->deck_q[1]], 0.0);
+  V3 seg = f1 - f0, rel = p - f0;
+  seg.z() = 0.0;
+  rel.z() = 0.0;
+  double s1 = std::clamp(rel.dot(seg) / std::max(seg.squaredNorm(), 1e-9), 0.0, 1.0);
+  if (initial) {
+    const bool sw_is_1 = g.first == Foot::Left;
+    const double cap = std::clamp((g.T_init - t) / kLiftRamp, 0.0, 1.0);
+    const double s_sw = std::min(sw_is_1 ? s1 : 1.0 - s1, cap);
+    s1 = sw_is_1 ? s_sw : 1.0 - s_sw;
+  }
+  legs_[0].share = 1.0 - s1;
+  legs_[1].share = s1;
+}
+
+// Stance and swing from the gait plan (the firmware's own plan: the gait config), and the shares of
+// the ground force. Monopod: its one foot is always the stance foot.
 void LeggedPlant::plan_legs(double t) {
   if (geo_.legs == 1) {
     legs_[0].stance = true;
@@ -222,79 +275,33 @@ void LeggedPlant::plan_legs(double t) {
   }
   const GaitParams<double>& g = plan_.gait();
   const GaitPhase<double> ph = plan_.phase(t);
-  auto index = [](Foot f) { return f == Foot::Right ? 0 : 1; };
-  const Foot other_first = g.first == Foot::Right ? Foot::Left : Foot::Right;
-  auto set_stance = [&](Leg& L) {
-    if (!L.stance) {  // touchdown: the slip reference, and how fast the foot still moved
-      L.land[0] = d_->xpos[3 * L.foot] - d_->qpos[ids_->deck_q[0]];
-      L.land[1] = d_->xpos[3 * L.foot + 1] - d_->qpos[ids_->deck_q[1]];
-      double v6[6];
-      mj_objectVelocity(m_, d_, mjOBJ_BODY, L.foot, v6, 0);
-      const double vx = v6[3] - d_->qvel[ids_->deck_v[0]], vy = v6[4] - d_->qvel[ids_->deck_v[1]];
-      stats_.max_touchdown_speed = std::fmax(stats_.max_touchdown_speed, std::sqrt(vx * vx + vy * vy + v6[5] * v6[5]));
-    }
-    L.stance = true;
-  };
-  switch (ph.phase) {
-    case StancePhase::InitialDouble:
-    case StancePhase::Final: {
-      for (Leg& L : legs_) set_stance(L);
-      // Lever rule: the share of foot 1 from the ZMP's projection on the segment between the feet.
-      const V3 f0 = vec(d_->xpos + 3 * legs_[0].foot), f1 = vec(d_->xpos + 3 * legs_[1].foot);
-      const V3 p(zmp_[0] + d_->qpos[ids_->deck_q[0]], zmp_[1] + d_->qpos[ids_->deck_q[1]], 0.0);
-      V3 seg = f1 - f0;
-      seg.z() = 0.0;
-      V3 rel = p - f0;
-      rel.z() = 0.0;
-      double s1 = std::clamp(rel.dot(seg) / std::max(seg.squaredNorm(), 1e-9), 0.0, 1.0);
-      if (ph.phase == StancePhase::InitialDouble) {
-        // The first swing foot unloads before it lifts.
-        const int sw = index(g.first);
-        const double cap = std::clamp((g.T_init - t) / kLiftRamp, 0.0, 1.0);
-        double s_sw = sw == 1 ? s1 : 1.0 - s1;
-        s_sw = std::min(s_sw, cap);
-        s1 = sw == 1 ? s_sw : 1.0 - s_sw;
-      }
-      legs_[0].share = 1.0 - s1;
-      legs_[1].share = s1;
-      return;
-    }
-    case StancePhase::Single: {
-      const int sw = index((ph.step % 2) != 0 ? g.first : other_first);
-      Leg& S = legs_[static_cast<std::size_t>(1 - sw)];
-      Leg& W = legs_[static_cast<std::size_t>(sw)];
-      set_stance(S);
-      S.share = 1.0;
-      W.share = 0.0;
-      if (W.swing_step == ph.step) {
-        // Early touchdown: a sole that meets the deck in its final descent stands from
-        // then on (with no share of the load until the double stance); pushing its path on into
-        // the deck would only load it through the swing leg's PD.
-        if (!W.stance && (t - W.swing_t0) > kHorizontalEnd * W.swing_T && sole_touches(W.sole)) set_stance(W);
-        return;
-      }
-      {  // lift-off: the path from here to the plan's foothold
-        W.swing_step = ph.step;
-        W.stance = false;
-        W.lift[0] = d_->xpos[3 * W.foot] - d_->qpos[ids_->deck_q[0]];
-        W.lift[1] = d_->xpos[3 * W.foot + 1] - d_->qpos[ids_->deck_q[1]];
-        W.lift[2] = d_->xpos[3 * W.foot + 2];
-        W.target[0] = plan_.landing(ph.step, Axis::X);
-        W.target[1] = plan_.landing(ph.step, Axis::Y);
-        W.swing_t0 = g.T_init + (ph.step - 1) * plan_.step_period();
-        W.swing_T = g.T_ss;
-      }
-      return;
-    }
-    case StancePhase::Double: {
-      const int sw = index((ph.step % 2) != 0 ? g.first : other_first);
-      for (Leg& L : legs_) set_stance(L);
-      // The plan's region moves from the old stance foot to the new one over T_ds: so do the shares.
-      legs_[static_cast<std::size_t>(sw)].share = ph.fraction;
-      legs_[static_cast<std::size_t>(1 - sw)].share = 1.0 - ph.fraction;
-      return;
-    }
+  if (ph.phase == StancePhase::InitialDouble || ph.phase == StancePhase::Final) {
+    for (Leg& L : legs_) touch_down(L);
+    lever_shares(t, ph.phase == StancePhase::InitialDouble);
+    return;
   }
+  const Foot swing = (ph.step % 2) != 0 ? g.first : (g.first == Foot::Right ? Foot::Left : Foot::Right);
+  Leg& W = legs_[swing == Foot::Right ? 0 : 1];
+  Leg& S = legs_[swing == Foot::Right ? 1 : 0];
+  if (ph.phase == StancePhase::Double) {
+    touch_down(W);
+    touch_down(S);
+    // The plan's region moves from the old stance foot to the new one over T_ds: so do the shares.
+    W.share = ph.fraction;
+    S.share = 1.0 - ph.fraction;
+    return;
+  }
+  touch_down(S);
+  S.share = 1.0;
+  W.share = 0.0;
+  if (W.swing_step != ph.step) {
+    lift_off(W, ph.step);
+    return;
+  }
+  // Early touchdown: a sole that meets the deck in its final descent stands from then on (with no
+  // share of the load until the double stance); pushing its path on into the deck would only load
+  // it through the swing leg's PD.
+  if (!W.stance && (t - W.swing_t0) > kHorizontalEnd * W.swing_T && sole_touches(W.sole)) touch_down(W);
 }
 
 // Swing leg: joint PD to the closed-form inverse kinematics of the path, with MuJoCo's bias forces
@@ -360,17 +367,10 @@ void LeggedPlant::swing_control(Leg& L, double t) {
   }
 }
 
-// The stance legs: see the header. All vectors in world coordinates; accelerations relative to the
-// deck, with the deck's acceleration in the effective gravity g_eff = (-a_x, -a_y, -g).
-void LeggedPlant::stance_control(double t) {
-  const Ids& I = *ids_;
-  const double g = cfg_.host.sim.g;
-  const V3 deck(d_->qpos[I.deck_q[0]], d_->qpos[I.deck_q[1]], 0.0);
-  const V3 g_eff(-motion_[0].acceleration(t), -motion_[1].acceleration(t), -g);
-  const double M = geo_.total_mass();
-
-  // Each stance foot's COP: the plan-shared point plus the ZMP's offset from it, clamped to the sole.
-  V3 p_cmd(zmp_[0] + deck.x(), zmp_[1] + deck.y(), 0.0);
+// Each stance foot's COP: the plan-shared point plus the ZMP's offset from it, clamped to the sole.
+// Returns the ZMP the soles can realise (world), the shares' mean of the feet's COPs.
+V3 LeggedPlant::sole_cops(const V3& deck) {
+  const V3 p_cmd(zmp_[0] + deck.x(), zmp_[1] + deck.y(), 0.0);
   V3 centre = V3::Zero();
   for (const Leg& L : legs_)
     if (L.stance) centre += L.share * V3(d_->xpos[3 * L.foot], d_->xpos[3 * L.foot + 1], 0.0);
@@ -381,7 +381,7 @@ void LeggedPlant::stance_control(double t) {
   for (Leg& L : legs_) {
     if (!L.stance) continue;
     const V3 fc(d_->xpos[3 * L.foot], d_->xpos[3 * L.foot + 1], 0.0);
-    V3 c = fc + offset;
+    const V3 c = fc + offset;
     const double cx = std::clamp(c.x(), fc.x() - hx, fc.x() + hx), cy = std::clamp(c.y(), fc.y() - hy, fc.y() + hy);
     clamped = clamped || cx != c.x() || cy != c.y();
     L.cop = V3(cx, cy, 0.0);
@@ -390,76 +390,100 @@ void LeggedPlant::stance_control(double t) {
   last_.clamped = clamped;
   last_.zmp_real[0] = P.x() - deck.x();
   last_.zmp_real[1] = P.y() - deck.y();
+  return P;
+}
 
-  // The upper body: everything but the stance feet. Its COM, mass, and the swing leg's planned
-  // accelerations relative to the torso's.
-  double m_u = 0.0;
-  V3 c_u = V3::Zero(), swing_force = V3::Zero(), swing_moment = V3::Zero(), foot_moment = V3::Zero();
-  V3 foot_weight = V3::Zero();
+// The upper body: everything but the stance feet. Its mass and COM, the swing leg's planned
+// inertial forces (relative to the torso's) with their moment about P, the stance feet's weights
+// and their moment about P.
+struct LeggedPlant::UpperBody {
+  double mass = 0.0;
+  V3 com = V3::Zero(), swing_force = V3::Zero(), swing_moment = V3::Zero();
+  V3 foot_weight = V3::Zero(), foot_moment = V3::Zero();
+};
+
+LeggedPlant::UpperBody LeggedPlant::upper_body(const V3& P, const V3& g_eff) const {
+  UpperBody u;
   for (int b = 1; b < m_->nbody; ++b) {
-    if (b == I.deck) continue;
+    if (b == ids_->deck) continue;
     bool stance_foot = false;
     for (const Leg& L : legs_) stance_foot = stance_foot || (L.stance && b == L.foot);
     const double mb = m_->body_mass[b];
     const V3 x = vec(d_->xipos + 3 * b);
     if (stance_foot) {
-      foot_moment += (x - P).cross(mb * g_eff);
-      foot_weight += mb * g_eff;
+      u.foot_moment += (x - P).cross(mb * g_eff);
+      u.foot_weight += mb * g_eff;
       continue;
     }
-    m_u += mb;
-    c_u += mb * x;
+    u.mass += mb;
+    u.com += mb * x;
     for (const Leg& L : legs_) {
       if (L.stance) continue;
       const int part = b == L.thigh ? 0 : b == L.shank ? 1 : b == L.foot ? 2 : -1;
       if (part < 0) continue;
       const V3 f = mb * kSwingFraction[part] * L.plan_acc;
-      swing_force += f;
-      swing_moment += (x - P).cross(f);
+      u.swing_force += f;
+      u.swing_moment += (x - P).cross(f);
     }
   }
-  c_u /= m_u;
+  u.com /= u.mass;
+  return u;
+}
 
-  // Torso attitude: the angular momentum rate that levels it (roll and pitch; yaw is the legs').
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * I.torso);
+// The torso attitude loop: the angular momentum rate that levels it (roll and pitch; its yaw is
+// the legs').
+V3 LeggedPlant::torso_attitude_rate() const {
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * ids_->torso);
   double v6[6];
-  mj_objectVelocity(m_, d_, mjOBJ_BODY, I.torso, v6, 0);
+  mj_objectVelocity(m_, d_, mjOBJ_BODY, ids_->torso, v6, 0);
   const V3 up_err(R(1, 2), -R(0, 2), 0.0);  // z_torso x z_world
   const double wt = 2.0 * kPi * cfg_.phys.torso_hz;
-  const double* inertia = m_->body_inertia + 3 * I.torso;
-  const V3 L_dot(inertia[0] * (wt * wt * up_err.x() - 2.0 * wt * v6[0]),
-                 inertia[1] * (wt * wt * up_err.y() - 2.0 * wt * v6[1]), 0.0);
+  const double* inertia = m_->body_inertia + 3 * ids_->torso;
+  return V3(inertia[0] * (wt * wt * up_err.x() - 2.0 * wt * v6[0]), inertia[1] * (wt * wt * up_err.y() - 2.0 * wt * v6[1]),
+            0.0);
+}
 
+// One stance leg carrying its share of the ground force G: the foot's moment balance about its COP
+// gives the ankle torque, the massless leg's balance the hip torque, the knee pushes along the leg.
+void LeggedPlant::leg_torques(const Leg& L, const V3& G, const V3& g_eff) {
+  const double mf = m_->body_mass[L.foot];
+  const V3 Fi = L.share * G + mf * g_eff;  // through the ankle
+  const V3 xf = vec(d_->xipos + 3 * L.foot), xa = vec(d_->xanchor + 3 * L.joint[3]);
+  const V3 xh = vec(d_->xanchor + 3 * L.joint[0]);
+  const V3 tau_a = (xf - L.cop).cross(mf * g_eff) - (xa - L.cop).cross(Fi);  // foot on shank
+  const V3 tau_h = tau_a + (xa - xh).cross(Fi);                             // leg on torso
+  double u1, u2;
+  decompose(-tau_a, vec(d_->xaxis + 3 * L.joint[3]), vec(d_->xaxis + 3 * L.joint[4]), u1, u2);
+  d_->ctrl[L.motor[3]] = u1;
+  d_->ctrl[L.motor[4]] = u2;
+  decompose(-tau_h, vec(d_->xaxis + 3 * L.joint[0]), vec(d_->xaxis + 3 * L.joint[1]), u1, u2);
+  d_->ctrl[L.motor[0]] = u1;
+  d_->ctrl[L.motor[1]] = u2;
+  d_->ctrl[L.motor[2]] = -Fi.dot(vec(d_->xaxis + 3 * L.joint[2]));  // the knee pushes the hip away
+}
+
+// The stance legs: see the header. All vectors in world coordinates; accelerations relative to the
+// deck, with the deck's acceleration in the effective gravity g_eff = (-a_x, -a_y, -g).
+void LeggedPlant::stance_control(double t) {
+  const double g = cfg_.host.sim.g;
+  const V3 deck(d_->qpos[ids_->deck_q[0]], d_->qpos[ids_->deck_q[1]], 0.0);
+  const V3 g_eff(-motion_[0].acceleration(t), -motion_[1].acceleration(t), -g);
+  const V3 P = sole_cops(deck);
+  const UpperBody u = upper_body(P, g_eff);
   // COM height: its vertical acceleration, then the upper body's vertical force.
   const double wh = 2.0 * kPi * cfg_.phys.height_hz;
   const double zdd = wh * wh * (cfg_.host.sim.l - com_[2]) - 2.0 * wh * com_vel_[2];
   V3 Q;
-  Q.z() = m_u * g + M * zdd - swing_force.z();
+  Q.z() = u.mass * g + geo_.total_mass() * zdd - u.swing_force.z();
   // Moment balance about P: (c_u - P) x Q = R_m, horizontal components.
-  const V3 r = c_u - P;
-  const V3 Rm = foot_moment - L_dot - swing_moment;
+  const V3 r = u.com - P;
+  const V3 Rm = u.foot_moment - torso_attitude_rate() - u.swing_moment;
   Q.x() = (Rm.y() + r.x() * Q.z()) / r.z();
   Q.y() = (r.y() * Q.z() - Rm.x()) / r.z();
-  const V3 F = Q + swing_force;          // what the stance legs carry into the upper body
-  const V3 G = F - foot_weight;          // the ground's force on the robot
-
-  for (Leg& L : legs_) {
-    if (!L.stance) continue;
-    const double mf = m_->body_mass[L.foot];
-    const V3 Fi = L.share * G + mf * g_eff;  // through the ankle
-    const V3 xf = vec(d_->xipos + 3 * L.foot), xa = vec(d_->xanchor + 3 * L.joint[3]);
-    const V3 xh = vec(d_->xanchor + 3 * L.joint[0]);
-    const V3 tau_a = (xf - L.cop).cross(mf * g_eff) - (xa - L.cop).cross(Fi);  // foot on shank
-    const V3 tau_h = tau_a + (xa - xh).cross(Fi);                             // leg on torso
-    double u1, u2;
-    decompose(-tau_a, vec(d_->xaxis + 3 * L.joint[3]), vec(d_->xaxis + 3 * L.joint[4]), u1, u2);
-    d_->ctrl[L.motor[3]] = u1;
-    d_->ctrl[L.motor[4]] = u2;
-    decompose(-tau_h, vec(d_->xaxis + 3 * L.joint[0]), vec(d_->xaxis + 3 * L.joint[1]), u1, u2);
-    d_->ctrl[L.motor[0]] = u1;
-    d_->ctrl[L.motor[1]] = u2;
-    d_->ctrl[L.motor[2]] = -Fi.dot(vec(d_->xaxis + 3 * L.joint[2]));  // the knee pushes the hip away
-  }
+  const V3 F = Q + u.swing_force;  // what the stance legs carry into the upper body
+  const V3 G = F - u.foot_weight;  // the ground's force on the robot
+  for (const Leg& L : legs_)
+    if (L.stance) leg_torques(L, G, g_eff);
 }
 
 void LeggedPlant::step_once() {
@@ -471,30 +495,8 @@ void LeggedPlant::step_once() {
   d_->xfrc_applied[6 * I.torso + 1] = pushing ? cfg_.phys.push_y : 0.0;
 
   mj_step1(m_, d_);  // kinematics, collisions and velocities of the current state
-  mj_subtreeVel(m_, d_);
-  for (int a = 0; a < 3; ++a) {
-    const double dp = a < 2 ? d_->qpos[I.deck_q[a]] : 0.0, dv = a < 2 ? d_->qvel[I.deck_v[a]] : 0.0;
-    com_[a] = d_->subtree_com[3 * I.torso + a] - dp;
-    com_vel_[a] = d_->subtree_linvel[3 * I.torso + a] - dv;
-  }
-  // The LIP-implied ZMP of the previous step, now that its velocity change is known.
-  if (have_last_) {
-    for (int a = 0; a < 2; ++a) {
-      const double cdd = (com_vel_[a] - prev_com_vel_[a]) / dt_;
-      last_.lip_zmp[a] = last_.com[a] - (cdd + last_.deck_acc_ref[a]) / (omega_ * omega_);
-    }
-    const bool loaded = last_.fz > 0.5 * geo_.total_mass() * cfg_.host.sim.g && !failure_.failed();
-    if (loaded && last_.t > 0.05) {
-      const double e = std::hypot(last_.lip_zmp[0] - last_.cop[0], last_.lip_zmp[1] - last_.cop[1]);
-      stats_.max_lip_gap = std::fmax(stats_.max_lip_gap, e);
-      stats_.sum_sq_lip_gap += e * e;
-      ++stats_.lip_samples;
-    }
-    if (record_) {
-      samples_.back().lip_zmp[0] = last_.lip_zmp[0];
-      samples_.back().lip_zmp[1] = last_.lip_zmp[1];
-    }
-  }
+  read_com();
+  if (have_last_) close_lip_sample();
   prev_com_vel_[0] = com_vel_[0];
   prev_com_vel_[1] = com_vel_[1];
 
@@ -525,16 +527,39 @@ void LeggedPlant::step_once() {
   last_ = s;
   have_last_ = true;
   if (record_) samples_.push_back(s);
-  for (int i = 0; i < m_->nq; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &d_->qpos[i], sizeof bits);
-    hash_ = (hash_ ^ bits) * 1099511628211ull;
+  hash_state();
+}
+
+// The LIP-implied ZMP of the previous step, now that its velocity change is known.
+void LeggedPlant::close_lip_sample() {
+  for (int a = 0; a < 2; ++a) {
+    const double cdd = (com_vel_[a] - prev_com_vel_[a]) / dt_;
+    last_.lip_zmp[a] = last_.com[a] - (cdd + last_.deck_acc_ref[a]) / (omega_ * omega_);
   }
-  for (int i = 0; i < m_->nv; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &d_->qvel[i], sizeof bits);
-    hash_ = (hash_ ^ bits) * 1099511628211ull;
+  const bool loaded = last_.fz > 0.5 * geo_.total_mass() * cfg_.host.sim.g && !failure_.failed();
+  if (loaded && last_.t > 0.05) {
+    const double e = std::hypot(last_.lip_zmp[0] - last_.cop[0], last_.lip_zmp[1] - last_.cop[1]);
+    stats_.max_lip_gap = std::fmax(stats_.max_lip_gap, e);
+    stats_.sum_sq_lip_gap += e * e;
+    ++stats_.lip_samples;
   }
+  if (record_) {
+    samples_.back().lip_zmp[0] = last_.lip_zmp[0];
+    samples_.back().lip_zmp[1] = last_.lip_zmp[1];
+  }
+}
+
+// FNV-1a over the bits of qpos and qvel.
+void LeggedPlant::hash_state() {
+  auto mix = [&](const mjtNum* v, int n) {
+    for (int i = 0; i < n; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &v[i], sizeof bits);
+      hash_ = (hash_ ^ bits) * 1099511628211ull;
+    }
+  };
+  mix(d_->qpos, m_->nq);
+  mix(d_->qvel, m_->nv);
 }
 
 int LeggedPlant::deck_partner(const mjContact& con) const {

@@ -65,7 +65,6 @@ RobotGeometry robot_geometry(const PhysicsConfig& c) {
   // the hip (thigh COM 0.2 L below the hip, shank COM 0.2 L above the ankle, foot at the sole's
   // centre). Linear in z_t, solved for COM = l.
   const double ankle = g.ankle_height, foot_c = g.foot_half[2];
-  const double leg_mass = g.thigh_mass + g.shank_mass;
   // hip = z_t - hip_below, L = hip - ankle; thigh COM at hip - 0.2 L, shank COM at ankle + 0.2 L.
   // sum m z = m_t z_t + legs (m_th (hip - 0.2 L) + m_sh (ankle + 0.2 L) + m_f foot_c)
   const double M = g.total_mass();
@@ -73,7 +72,6 @@ RobotGeometry robot_geometry(const PhysicsConfig& c) {
   const double a = g.torso_mass + g.legs * (0.8 * g.thigh_mass + 0.2 * g.shank_mass);
   const double b = g.legs * (g.thigh_mass * (-0.8 * g.hip_below + 0.2 * ankle) +
                              g.shank_mass * (0.8 * ankle - 0.2 * g.hip_below) + g.foot_mass * foot_c);
-  (void)leg_mass;
   g.torso_z = (g.com_height * M - b) / a;
   g.leg_rest = g.torso_z - g.hip_below - ankle;
   return g;

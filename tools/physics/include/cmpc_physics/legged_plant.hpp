@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <mujoco/mujoco.h>
 
 #include "cmpc/zmp_region_plan.hpp"
@@ -114,10 +115,21 @@ class LeggedPlant {
   struct Ids;
   void step_once();
   void refresh_state();
+  void read_com();
+  void close_lip_sample();
+  void hash_state();
   void drive_deck(double t);
   void plan_legs(double t);
+  void touch_down(Leg& leg);
+  void lift_off(Leg& leg, int step);
+  void lever_shares(double t, bool initial);
   void swing_control(Leg& leg, double t);
+  struct UpperBody;
   void stance_control(double t);
+  Eigen::Vector3d sole_cops(const Eigen::Vector3d& deck);
+  UpperBody upper_body(const Eigen::Vector3d& P, const Eigen::Vector3d& g_eff) const;
+  Eigen::Vector3d torso_attitude_rate() const;
+  void leg_torques(const Leg& leg, const Eigen::Vector3d& G, const Eigen::Vector3d& g_eff);
   void measure(PhysicsSample& s);
   void check_failure(const PhysicsSample& s);
   void fail(FailureKind k, const std::string& detail);
