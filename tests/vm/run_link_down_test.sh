@@ -4,8 +4,9 @@
 # the firmware's summary line and the plant side's candump log:
 #  - the firmware saw the outage: FaultFlags bit 0x0080 (bus off / down: recovery attempted), at
 #    least one recovery, and the bus active again at exit;
-#  - the robot was stopped while it could not be controlled: the stale state latched the safe mode
-#    (bit 0x0400, safe-mode entries >= 1; firmware.safe_after_stale_ms=200 here);
+#  - the robot was stopped while it could not be controlled: the stale state latched the loop's safe
+#    stop (the summary's safe-stop entries >= 1; firmware.safe_after_stale_ms=200 here; overruns
+#    only counted);
 #  - the outage is on the bus: the plant side's log has a gap of at least 0.5 s in the firmware's
 #    ZmpSetpoint frames, and ZmpSetpoint and ControllerStatus frames after it (the loop resumed by
 #    itself, in the safe mode it latched; only a supervisor ResetFaults leaves that).
@@ -49,9 +50,9 @@ echo "link-down: firmware summary (under emulation): $summary"
 flags=$(sed -n 's/.*(flags 0x\([0-9a-f]*\)).*/\1/p' <<<"$summary")
 [ -n "$flags" ] || fail "no flags in the summary"
 (( (16#$flags & 0x0080) != 0 )) || fail "FaultFlags 0x$flags: no bus off / down (0x0080) although can0 went down"
-(( (16#$flags & 0x0400) != 0 )) || fail "FaultFlags 0x$flags: the stale state did not latch the safe mode (0x0400)"
-entries=$(sed -n 's/.*safe-mode entries \([0-9]*\).*/\1/p' <<<"$summary")
-[ "${entries:-0}" -ge 1 ] || fail "no safe-mode entry"
+# "safe-mode entries" before the loop's state machine, "safe-stop entries" since.
+entries=$(sed -n 's/.*safe-\(mode\|stop\) entries \([0-9]*\).*/\2/p' <<<"$summary")
+[ "${entries:-0}" -ge 1 ] || fail "the loop never entered its safe stop although its robot state went stale"
 recoveries=$(sed -n 's/.*recoveries \([0-9]*\) (\([0-9]*\) attempts).*/\1/p' <<<"$summary")
 [ "${recoveries:-0}" -ge 1 ] || fail "the bus was never recovered"
 grep -q 'bus can0 active' <<<"$summary" || fail "can0 is not active at exit"
