@@ -4,7 +4,7 @@
 # logs through tools/can's library (cmpc::candump). cmpc-fw-lockstep: the firmware's Linux loop
 # behind the lock-step harness of the host-loop tests (dependencies: tools -> firmware).
 find_package(CLI11 REQUIRED)
-add_library(cmpc_sil_lib STATIC src/host_config.cpp src/plant_node.cpp src/sil_run.cpp src/replay.cpp)
+add_library(cmpc_sil_lib STATIC src/host_config.cpp src/plant_node.cpp src/sil_run.cpp src/replay.cpp src/bus_recorder.cpp)
 target_include_directories(cmpc_sil_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cmpc_sil_lib PUBLIC cmpc::firmware cmpc::fw_linux cmpc_hal_memory cmpc_sim_lib cmpc::tools_common
                       PRIVATE cmpc::candump)
