@@ -5,11 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
-<<<<<<< HEAD
-#include "cmpc_can/candump.hpp"
 #include "cmpc_fw/loop_dispatch.hpp"
-=======
->>>>>>> main
 #include "cmpc_hal/fake_clock.hpp"
 #include "cmpc_hal/memory_bus.hpp"
 #include "cmpc_physics/physics_node.hpp"
