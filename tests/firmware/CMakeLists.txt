@@ -9,6 +9,26 @@ target_link_libraries(firmware_int_math PRIVATE cmpc::firmware)
 cmpc_add_suite(firmware_loop_state test_loop_state.cpp)
 target_link_libraries(firmware_loop_state PRIVATE cmpc::firmware)
 
+# The firmware's configuration: the struct's checks, the Linux TOML reader and writer, the example
+# robot file starting the loop on the in-memory bus.
+if(TARGET cmpc_fw_linux)
+  cmpc_add_suite(firmware_robot_config test_robot_config.cpp)
+  target_link_libraries(firmware_robot_config PRIVATE cmpc::fw_linux cmpc_hal_memory)
+  target_include_directories(firmware_robot_config PRIVATE ${PROJECT_SOURCE_DIR}/firmware/baremetal/boards/mps2)
+  target_compile_definitions(firmware_robot_config PRIVATE CMPC_ROBOT_NAO_CONFIG="${PROJECT_SOURCE_DIR}/config/robot-nao.toml"
+                             CMPC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  cmpc_add_suite(firmware_systemd_watchdog test_systemd_watchdog.cpp)
+  target_link_libraries(firmware_systemd_watchdog PRIVATE cmpc::fw_linux)
+endif()
+
+# The layering the issue's "done" states: firmware/ names nothing of the simulator, the SIL or the
+# tools (test images with a plant live in tests/cross/baremetal).
+# Host trees only: a cross tree's test list is its suite executables (scripts/cross_check.sh).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME firmware_includes_no_tools
+           COMMAND sh -c "! grep -rn 'cmpc_sim\\|cmpc_sil\\|cmpc_tools' firmware/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
 if(NOT TARGET cmpc_sil_lib)
   return()
 endif()
@@ -39,10 +59,22 @@ if(TARGET cmpc-sil AND TARGET cmpc-can)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/can_monitor_cli_test.sh $<TARGET_FILE:cmpc-sil>
                    $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
-if(TARGET cmpc-fw AND TARGET cmpc-plant)
+if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)
   add_test(NAME firmware_fw_plant_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_plant_cli_test.sh $<TARGET_FILE:cmpc-fw>
-                   $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+                   $<TARGET_FILE:cmpc-plant> ${PROJECT_SOURCE_DIR}/config/paper.toml
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-fw-lockstep>)
+  # cmpc-fw --config/--print-config as a user meets them: each required key left out of the file,
+  # bad values, the round trip, and cmpc-sil --fw-config with the printed file.
+  # docs/integration.md's commands, run (tests/firmware/integration_doc_test.sh).
+  if(TARGET cmpc-can)
+    add_test(NAME docs_integration_commands
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration_doc_test.sh ${PROJECT_SOURCE_DIR}/docs/integration.md
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  endif()
+  add_test(NAME firmware_fw_config_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_config_cli_test.sh $<TARGET_FILE:cmpc-fw>
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-sil> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
 
 # The loop core for bare metal, when the cross compiler is installed (scripts/setup.sh lists it).

@@ -2,7 +2,7 @@
 // lock-step run, read back and fed through a fresh loop on a fake clock, gives the same setpoint
 // frames bit for bit, also with bus faults (drops, corruptions, duplicates, reorders) and
 // supervisor commands in the log. The lock-step replay (cmpc-replay --lockstep, the log of a
-// cmpc-fw --lockstep run) does the same on a log whose ticks are only the plant's bursts.
+// cmpc-fw-lockstep run) does the same on a log whose ticks are only the plant's bursts.
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -126,7 +126,7 @@ TEST(ReplayReproducesSil, SineC1) { check("sine", cmpc::sim::ControllerKind::Con
 TEST(ReplayReproducesSil, RandomC2) { check("random", cmpc::sim::ControllerKind::Regular, false); }
 TEST(ReplayReproducesSil, SineC1WithFaultsAndSupervisor) { check("sine", cmpc::sim::ControllerKind::Contingency, true); }
 
-// A lock-step replay's first tick is cmpc-fw --lockstep's waiting one (no frame yet: no
+// A lock-step replay's first tick is cmpc-fw-lockstep's waiting one (no frame yet: no
 // setpoint), its last the stop tick: setpoints compared by position.
 double lockstep_difference(const cmpc::sil::ReplayResult& r) {
   CHECK(r.logged.size() > 50);

@@ -48,8 +48,9 @@ add_test(NAME vm_vcan_socketcan
 # 77: the kernel package could not be fetched (one "vm-test: SKIP:" line): a skip, not a pass.
 set_tests_properties(vm_vcan_socketcan PROPERTIES TIMEOUT 270 RESOURCE_LOCK cmpc_vm_cache SKIP_RETURN_CODE 77)
 
-# ---- The host-side loop on vcan (issue 8): cmpc-fw and cmpc-plant as two processes on vcan0,
-# candump recording, compared with cmpc-sil, decoded with the DBC, replayed with cmpc-replay.
+# ---- The host-side loop on vcan (issue 8): the firmware loop (cmpc-fw-lockstep, with the example
+# robot config config/robot-nao.toml through cmpc-fw --print-config) and cmpc-plant as two
+# processes on vcan0, candump recording, compared with cmpc-sil, decoded with the DBC, replayed.
 # Registered once the firmware executables and the protocol's DBC exist in this tree.
 set(CMPC_DBC_FILE "" CACHE FILEPATH "The protocol's DBC (default: the one committed under hal/)")
 set(vm_dbc ${CMPC_DBC_FILE})
@@ -61,7 +62,7 @@ if(NOT vm_dbc)
   endif()
 endif()
 set(vm_loop_missing "")
-foreach(t cmpc-fw cmpc-plant cmpc-sil cmpc-replay)
+foreach(t cmpc-fw cmpc-fw-lockstep cmpc-plant cmpc-sil cmpc-replay)
   if(NOT TARGET ${t})
     list(APPEND vm_loop_missing ${t})
   endif()
@@ -74,7 +75,8 @@ if(vm_loop_missing)
 else()
   add_test(NAME vm_vcan_host_loop
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh
-                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep $<TARGET_FILE:cmpc-fw-lockstep>
+                   --plant $<TARGET_FILE:cmpc-plant> --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
                    --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
                    --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
                    --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-work
@@ -88,13 +90,14 @@ endif()
 # tree's sanitised binaries would check nothing more here).
 # vm_can_controller: the same lock-step loop on two emulated Kvaser PCI cards (SJA1000s on one QEMU
 # can-bus), configured with iproute2 as a board is: every frame crosses the sja1000 driver twice.
-# vm_arm64_host_loop: the aarch64 cross builds of cmpc-fw and cmpc-plant (preset
+# vm_arm64_host_loop: the aarch64 cross builds of cmpc-fw-lockstep and cmpc-plant (preset
 # aarch64-linux-tools, which scripts/run_tests.sh builds first) in lock-step on vcan inside
 # qemu-system-aarch64 -M virt -cpu cortex-a53 with Debian's arm64 kernel; both equal cmpc-sil here.
 if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
   add_test(NAME vm_can_controller
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --can-controllers 2
-                   --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep $<TARGET_FILE:cmpc-fw-lockstep>
+                   --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml --plant $<TARGET_FILE:cmpc-plant>
                    --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
                    --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
                    --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/can-controller-work
@@ -122,17 +125,19 @@ if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
   add_test(NAME vm_can_link_down
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_link_down_test.sh
                    --fw $<TARGET_FILE:cmpc-fw> --plant $<TARGET_FILE:cmpc-plant>
-                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --cache ${CMPC_VM_CACHE_DIR}
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
+                   --cache ${CMPC_VM_CACHE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/link-down-work
                    --artifacts ${CMAKE_BINARY_DIR}/artifacts/can_link_down --timeout 180)
   set_tests_properties(vm_can_link_down PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
                        SKIP_RETURN_CODE 77)
 
   set(CMPC_AARCH64_TOOLS_DIR ${PROJECT_SOURCE_DIR}/build/aarch64-linux-tools CACHE PATH
-      "Build tree of the aarch64-linux-tools preset (cmpc-fw, cmpc-plant for the arm64 board VM)")
+      "Build tree of the aarch64-linux-tools preset (cmpc-fw-lockstep, cmpc-plant for the arm64 board VM)")
   add_test(NAME vm_arm64_host_loop
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --arch arm64
-                   --fw ${CMPC_AARCH64_TOOLS_DIR}/firmware/linux/cmpc-fw
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep ${CMPC_AARCH64_TOOLS_DIR}/tools/sil/cmpc-fw-lockstep
+                   --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
                    --plant ${CMPC_AARCH64_TOOLS_DIR}/tools/plant/cmpc-plant
                    --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
                    --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
@@ -143,7 +148,8 @@ if(NOT CMPC_SANITIZE AND NOT vm_loop_missing)
   # aarch64 plant on can1 of the second (the virt machine's PCIe host maps the cards' I/O BARs).
   add_test(NAME vm_arm64_board
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh --arch arm64 --can-controllers 2
-                   --fw ${CMPC_AARCH64_TOOLS_DIR}/firmware/linux/cmpc-fw
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep ${CMPC_AARCH64_TOOLS_DIR}/tools/sil/cmpc-fw-lockstep
+                   --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
                    --plant ${CMPC_AARCH64_TOOLS_DIR}/tools/plant/cmpc-plant
                    --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
                    --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}

@@ -1,13 +1,14 @@
 #!/bin/sh
 # The host-side loop on vcan, run by run_vm_test.sh inside the VM (BusyBox sh) or natively:
-# cmpc-plant and cmpc-fw as two processes on $CMPC_VCAN_IF, candump recording the bus.
-# $CMPC_EMULATED is 1 in the VM. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, the config (config.toml) and host_loop.args (one
-# --set per line, shared by both processes), host_loop.duration (the firmware's upper limit, s). Outputs in $CMPC_OUT: plant/ (simulator CSVs),
-# bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
+# cmpc-plant and the firmware loop (cmpc-fw-lockstep) as two processes on $CMPC_VCAN_IF, candump
+# recording the bus. $CMPC_EMULATED is 1 in the VM. Inputs in $CMPC_HOOK_DIR: cmpc-fw-lockstep,
+# cmpc-plant, the simulator's config (config.toml) and host_loop.args (one --set per line, the
+# plant's), the firmware's config (fw.toml), host_loop.duration (the firmware's upper limit, s).
+# Outputs in $CMPC_OUT: plant/ (simulator CSVs), bus.log (candump -L), fw.txt, plant.txt. Exit status 0 only when both processes exit 0 and the
 # log holds frames.
 # With CMPC_CAN_CONTROLLERS >= 2 (the VM's kvaser_pci cards on one QEMU can-bus) the loop runs as
 # on a board: each link configured with iproute2 (bit rate 1 Mbit/s, restart-ms 100, txqueuelen
-# 10), cmpc-fw on can0 and cmpc-plant on can1, so every frame crosses two SJA1000s and their
+# 10), cmpc-fw-lockstep on can0 and cmpc-plant on can1, so every frame crosses two SJA1000s and their
 # driver; candump records can0 (the firmware's side: its own frames are echoed by the driver once
 # sent). Outputs then also links.txt (ip -details -statistics before and after, the driver bound to
 # each link) and the drivers' frame counters are checked against the log.
@@ -43,7 +44,7 @@ fi
 candump -L -r 4194304 "$ifc" >"$out/bus.log" 2>"$out/candump.err" &
 cpid=$!
 sleep 1
-# Lock-step over the real bus (cmpc-plant --lockstep, cmpc-fw --lockstep): the plant starts tick 0
+# Lock-step over the real bus (cmpc-plant --lockstep, cmpc-fw-lockstep): the plant starts tick 0
 # once the firmware's first status frame is on the bus, publishes each period at 100 Hz and steps
 # on the firmware's status for it; the firmware releases each tick on the plant's burst. Both count
 # the same ticks however long a tick takes under emulation. The plant first, so that it is
@@ -54,7 +55,7 @@ sleep 1
 ppid=$!
 sleep 0.5
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can "$fw_if" --config "$d/config.toml" $sets --duration "$duration" --lockstep >"$out/fw.txt" 2>&1 &
+"$d/cmpc-fw-lockstep" --can "$fw_if" --config "$d/fw.toml" --duration "$duration" >"$out/fw.txt" 2>&1 &
 fpid=$!
 wait $ppid
 prc=$?
@@ -65,9 +66,9 @@ sleep 0.2
 kill -INT $cpid
 wait $cpid
 sed 's/^/host-loop: cmpc-plant| /' "$out/plant.txt"
-sed 's/^/host-loop: cmpc-fw| /' "$out/fw.txt"
+sed 's/^/host-loop: cmpc-fw-lockstep| /' "$out/fw.txt"
 frames=$(wc -l <"$out/bus.log")
-echo "host-loop: cmpc-plant exit $prc, cmpc-fw exit $frc, candump recorded $frames frames"
+echo "host-loop: cmpc-plant exit $prc, cmpc-fw-lockstep exit $frc, candump recorded $frames frames"
 links_ok=0
 if [ "${CMPC_CAN_CONTROLLERS:-0}" -ge 2 ]; then
   echo "---- after the run" >>"$out/links.txt"

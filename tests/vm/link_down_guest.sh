@@ -2,8 +2,8 @@
 # The loop on a real controller whose link goes down and comes back (run_vm_test.sh's hook, in the
 # VM with two kvaser_pci cards): cmpc-plant on can1 and cmpc-fw on can0 run free on their clocks
 # (not lock-step: a dead link must not stop the firmware's clock); 1.5 s in, `ip link set can0
-# down` for 0.6 s, then up again. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, config.toml,
-# host_loop.args (one --set per line, both processes). Outputs in $CMPC_OUT: fw.txt, plant.txt,
+# down` for 0.6 s, then up again. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, config.toml and
+# host_loop.args (the plant's file and --set keys, one per line), fw.toml (the firmware's file). Outputs in $CMPC_OUT: fw.txt, plant.txt,
 # can1.log (candump -L of the plant's side), events.txt (CLOCK_MONOTONIC-free: uptime stamps).
 # Exit status 0 when both processes ended normally; the checks are the host's (CMakeLists.txt).
 d=$CMPC_HOOK_DIR
@@ -23,7 +23,7 @@ sleep 0.5
 "$d/cmpc-plant" --can can1 --config "$d/config.toml" $sets --out "$out/plant" >"$out/plant.txt" 2>&1 &
 ppid=$!
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can can0 --config "$d/config.toml" $sets --duration 4 >"$out/fw.txt" 2>&1 &
+"$d/cmpc-fw" --can can0 --config "$d/fw.toml" --duration 4 >"$out/fw.txt" 2>&1 &
 fpid=$!
 stamp start
 sleep 1.5

@@ -2,14 +2,15 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
-#include "cmpc_can/candump.hpp"
+#include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_hal/fake_clock.hpp"
 #include "cmpc_hal/memory_bus.hpp"
 #include "cmpc_physics/physics_node.hpp"
+#include "cmpc_sil/bus_recorder.hpp"
+#include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_tools/atomic_output.hpp"
 
@@ -31,23 +32,8 @@ PhysicsRunResult run_with(const PhysicsConfig& c, sim::ControllerKind id, const 
   PhysicsNode node(c, plant_bus, plant);
   loop->start_at(0);
 
-  std::unique_ptr<can::CandumpFileWriter> log;
-  if (!o.out_dir.empty()) {
-    std::filesystem::create_directories(o.out_dir);
-    log = std::make_unique<can::CandumpFileWriter>(o.out_dir + "/bus.log");
-    if (!log->ok()) throw std::runtime_error("cannot write " + log->path() + ".tmp");
-  }
-  can::CandumpRecord rec;
-  std::snprintf(rec.iface, sizeof rec.iface, "%s", "vcan0");
-  auto drain_logger = [&] {
-    hal::TimestampedFrame f;
-    while (logger.receive(f) == hal::ReceiveResult::Frame)
-      if (log) {
-        rec.time_ns = f.rx_time_ns;
-        rec.frame = f.frame;
-        log->write(rec);
-      }
-  };
+  sil::BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
+  auto drain_logger = [&] { recorder.drain(); };
 
   PhysicsRunResult res;
   res.controller = id;
@@ -104,14 +90,8 @@ PhysicsRunResult run_with(const PhysicsConfig& c, sim::ControllerKind id, const 
   if (o.record) res.samples = plant.samples();
 
   if (!o.out_dir.empty()) {
-    const std::string scen = sim::to_string(c.host.sim.scenario.kind);
-    for (Axis axis : sim::moving_axes(c.host.sim)) {
-      const sim::AxisRunResult& r = res.runs[axis == Axis::X ? 0 : 1];
-      const std::string name = scen + "_" + sim::to_string(id) + "_" + sim::axis_name(axis) + ".csv";
-      sim::write_trace_csv(o.out_dir + "/" + name, r);
-      res.files.push_back(name);
-    }
-    if (!log->commit()) throw std::runtime_error("error writing " + log->path());
+    sil::write_axis_traces(o.out_dir, c.host.sim, id, res.runs, res.files);
+    recorder.commit();
     res.files.push_back("bus.log");
     write_physics_csv(o.out_dir + "/physics.csv", plant.samples(), plant.geometry().legs);
     res.files.push_back("physics.csv");
@@ -138,16 +118,15 @@ double PhysicsRunResult::contract_fail_time() const {
 
 PhysicsRunResult run_physics(const PhysicsConfig& c, sim::ControllerKind id, const PhysicsRunOptions& o) {
   const sim::SimConfig& s = c.host.sim;
-  if (s.n != 1 && id == sim::ControllerKind::Contingency)
-    throw std::runtime_error("cmpc-physics runs C1 with n = 1 only (horizon.n = " + std::to_string(s.n) + ")");
-  if (id == sim::ControllerKind::Contingency) {
-    if (s.N == 100) return run_with<ContingencyAxisController<double, 100, 1>>(c, id, o);
-    if (s.N == 20) return run_with<ContingencyAxisController<double, 20, 1>>(c, id, o);
-  } else {
-    if (s.N == 100) return run_with<RegularAxisController<double, 100>>(c, id, o);
-    if (s.N == 20) return run_with<RegularAxisController<double, 20>>(c, id, o);
-  }
-  throw std::runtime_error("cmpc-physics supports horizon.N = 20 or 100 (got " + std::to_string(s.N) + ")");
+  PhysicsRunResult r;
+  const bool built = fw::dispatch_controller<double>(id, s.N, s.n, [&](auto tag) {
+    r = run_with<typename decltype(tag)::type>(c, id, o);
+  });
+  if (!built)
+    throw std::runtime_error(std::string("cmpc-physics runs the firmware's controllers: horizon.N in {") +
+                             fw::kFirmwareHorizonsText + "}, C1 with horizon.n = 1 (got N = " + std::to_string(s.N) +
+                             ", n = " + std::to_string(s.n) + ")");
+  return r;
 }
 
 void write_physics_csv(const std::string& path, const std::vector<PhysicsSample>& samples, int legs) {

@@ -56,14 +56,7 @@ void walk_physics(const PhysicsConfig& base, PhysicsMarginRow& row) {
 
 }  // namespace
 
-void refresh_loop_settings(PhysicsConfig& c) {
-  const double end = c.host.sim.run_duration() + c.host.sim.T_c;
-  for (int a = 0; a < 2; ++a) {
-    const Axis axis = a == 0 ? Axis::X : Axis::Y;
-    c.host.loop.axis[a] = sim::axis_params(c.host.sim, axis, sim::SurfaceMotion(c.host.sim.scenario, axis, end));
-  }
-  c.host.loop.gait = c.host.sim.gait;
-}
+void refresh_loop_settings(PhysicsConfig& c) { sil::retranslate_from_sim(c.host); }
 
 std::vector<PhysicsMarginRow> run_physics_margins(const PhysicsConfig& base_in, bool full, std::FILE* progress,
                                                   MarginKinds kinds) {

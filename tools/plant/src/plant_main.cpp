@@ -6,7 +6,7 @@
 // applied, com, com_vel, dcm and surface_acc true; feasible / fallback / outcome / iterations /
 // solve_us from the controller's latest status frame (iterations are the larger axis's, solve_us
 // the firmware's whole previous tick); the columns only the controller knows are 0.
-// --lockstep (with cmpc-fw --lockstep): waits for the firmware's first status frame before tick 0
+// --lockstep (with cmpc-fw-lockstep): waits for the firmware's first status frame before tick 0
 // (the start handshake), sends each period's accelerometers before its robot state, and steps only
 // once the firmware's status for that period arrived (or --lockstep-timeout-ms passed, counted
 // as a period without a setpoint); periods start on absolute 100 Hz deadlines, late ones at once.
@@ -30,6 +30,7 @@
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sil/plant_node.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/cli.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -62,23 +63,14 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "section.key=value (also plant.*), repeatable");
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--duration", duration, "seconds (default: the scenario's run duration)");
-  app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw --lockstep)");
+  app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw-lockstep)");
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for a status frame, ms")
       ->check(CLI::Range(1, 60000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
-    return 2;
-  }
+  if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-plant: "); rc >= 0) return rc;
   cmpc::sil::HostConfig hc;
-  try {
-    hc = cmpc::sil::load_host_config(config, sets);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
-    return 2;
-  }
+  if (const int rc = cmpc::tools::load_or_exit(hc, [&] { return cmpc::sil::load_host_config(config, sets); }, "cmpc-plant");
+      rc >= 0)
+    return rc;
   const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
   if (!(duration >= 0.0)) {
     std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");
