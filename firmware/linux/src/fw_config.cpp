@@ -411,7 +411,7 @@ std::string derived_comments(const RobotConfig& c) {
     const bool used = !accel || proto::index(m.message) - proto::index(proto::Message::SurfaceAccel0) < c.accelerometers.count;
     std::snprintf(line, sizeof line, " %s 0x%03x%s", m.name, static_cast<unsigned>(proto::can_id(pc, m.message)),
                   used ? "" : " (not fused)");
-    o << line << (m.message == proto::Message::ControllerCounters ? "\n" : ",");
+    o << line << (proto::index(m.message) + 1 == proto::kMessageCount ? "\n" : ",");
   }
   return o.str();
 }
