@@ -62,6 +62,10 @@ int parse(int argc, char** argv, Options& o) {
     return kExitUsage;
   }
   if (o.help_config) return -1;
+  if (!cmpc::fw::host::valid_duration(o.duration)) {
+    std::fprintf(stderr, "cmpc-fw: --duration: must be a number of seconds in [0, %.3g]\n", cmpc::fw::host::kMaxDurationS);
+    return kExitUsage;
+  }
   if (o.config.empty()) {
     std::fprintf(stderr, "cmpc-fw: --config is required (the firmware's TOML file, e.g. config/robot-nao.toml)\n");
     return kExitUsage;

@@ -72,6 +72,17 @@ if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration_doc_test.sh ${PROJECT_SOURCE_DIR}/docs/integration.md
                      ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   endif()
+  # The CAN-side tools under careless and hostile input, one test per class (can_tools_cli_test.sh).
+  if(TARGET cmpc-can AND TARGET cmpc-sil AND TARGET cmpc-replay)
+    foreach(cls unbounded verdict failed_run output big_numbers exit_codes)
+      add_test(NAME can_tools_cli_${cls}
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/can_tools_cli_test.sh ${cls} $<TARGET_FILE:cmpc-sil>
+                       $<TARGET_FILE:cmpc-replay> $<TARGET_FILE:cmpc-can> $<TARGET_FILE:cmpc-plant> $<TARGET_FILE:cmpc-fw>
+                       $<TARGET_FILE:cmpc-fw-lockstep> ${PROJECT_SOURCE_DIR}/config/paper.toml
+                       ${PROJECT_SOURCE_DIR}/config/robot-nao.toml)
+      set_tests_properties(can_tools_cli_${cls} PROPERTIES TIMEOUT 300)
+    endforeach()
+  endif()
   add_test(NAME firmware_fw_config_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_config_cli_test.sh $<TARGET_FILE:cmpc-fw>
                    ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-sil> ${PROJECT_SOURCE_DIR}/config/paper.toml)

@@ -2,10 +2,12 @@
 // remote frames, stamps); a hand-written log with odd spacing, tabs, CRLF, extended and remote
 // frames, an error frame, an FD frame, malformed and over-long lines gives exactly its frames and
 // counts every other line; the writer leaves no file behind unless committed.
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <streambuf>
 #include <string>
 
 #include "cmpc_can/candump.hpp"
@@ -104,8 +106,7 @@ TEST(CandumpLogs, HandWrittenLogWithOddLines) {
       {0x321, 2, 0, 7},
       {0x0A1, 2, 0, 13},
       {0x0A1, 2, 0, 13},
-      {0x456, 2, 0, 15},
-  };
+  };  // line 18 (0x456, no newline) comes after the too-long line 17, which ends the reading
   std::size_t n = 0;
   while (reader.next(r)) {
     CHECK(n < sizeof expected / sizeof expected[0]);
@@ -117,8 +118,9 @@ TEST(CandumpLogs, HandWrittenLogWithOddLines) {
   }
   CHECK_EQUAL(sizeof expected / sizeof expected[0], n);
   const CandumpCounts& c = reader.counts();
-  CHECK_EQUAL(18u, c.lines);
-  CHECK_EQUAL(9u, c.frames);
+  CHECK_TRUE(reader.stopped());
+  CHECK_EQUAL(17u, c.lines);
+  CHECK_EQUAL(8u, c.frames);
   CHECK_EQUAL(2u, c.remote);
   CHECK_EQUAL(1u, c.blank);
   CHECK_EQUAL(1u, c.error_frames);
@@ -145,6 +147,48 @@ TEST(CandumpLogs, ParserRejectsWithoutWritingTheRecord) {
   CandumpRecord r;
   const std::string long_line(kMaxLineLength + 1, ' ');
   CHECK(parse_candump_line(long_line.data(), long_line.size(), r) == LineStatus::TooLong);
+}
+
+namespace {
+// An endless stream of one byte (as /dev/zero) that counts what was read from it.
+class EndlessBuf : public std::streambuf {
+ public:
+  explicit EndlessBuf(char c) { std::fill(buf_, buf_ + sizeof buf_, c); }
+  std::size_t read = 0;
+
+ protected:
+  int_type underflow() override {
+    read += sizeof buf_;
+    setg(buf_, buf_, buf_ + sizeof buf_);
+    return traits_type::to_int_type(buf_[0]);
+  }
+
+ private:
+  char buf_[64];
+};
+}  // namespace
+
+TEST(CandumpLogs, ReaderBoundsWhatItReadsOfALineWithoutNewline) {
+  for (char c : {'\0', 'A', ' '}) {
+    EndlessBuf buf(c);
+    std::istream in(&buf);
+    CandumpReader reader(in);
+    CandumpRecord r;
+    CHECK_FALSE(reader.next(r));
+    CHECK_TRUE(reader.stopped());
+    CHECK_EQUAL(1u, reader.counts().too_long);
+    CHECK_EQUAL(1u, reader.counts().first_bad_line);
+    CHECK_TEXT(buf.read <= kMaxLineLength + 1 + 64, "read past the line cap");
+    CHECK_FALSE(reader.next(r));  // stays stopped, reads nothing more
+    CHECK_TEXT(buf.read <= kMaxLineLength + 1 + 64, "read after stopping");
+  }
+  // A line of exactly the cap is still a line.
+  std::istringstream ok("(1.000000) can0 123#" + std::string(kMaxLineLength - 20, ' ') + "\n(2.000000) can0 124#\n");
+  CandumpReader reader(ok);
+  CandumpRecord r;
+  CHECK_TRUE(reader.next(r));
+  CHECK_TRUE(reader.next(r));
+  CHECK_FALSE(reader.stopped());
 }
 
 TEST(CandumpLogs, UncommittedWriterLeavesNothing) {

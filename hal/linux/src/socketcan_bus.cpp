@@ -72,7 +72,7 @@ bool state_from_ctrl(std::uint8_t ctrl, BusState& out) {
 const char* to_string(SocketCanOpenStatus s) {
   switch (s) {
     case SocketCanOpenStatus::Ok: return "ok";
-    case SocketCanOpenStatus::BadName: return "bad interface name";
+    case SocketCanOpenStatus::BadName: return "bad interface name: empty, or longer than the kernel's 15 characters (IFNAMSIZ - 1)";
     case SocketCanOpenStatus::NoCanSupport: return "the kernel has no CAN support (AF_CAN)";
     case SocketCanOpenStatus::NoSuchInterface: return "no such interface";
     case SocketCanOpenStatus::SocketError: return "socket setup failed";
@@ -84,6 +84,9 @@ const char* describe(const SocketCanOpenResult& r, char* buffer, std::size_t siz
   if (buffer == nullptr || size == 0) return buffer;
   if (r.ok()) {
     std::snprintf(buffer, size, "CAN interface '%s' open", r.interface_name);
+  } else if (r.status == SocketCanOpenStatus::BadName) {
+    // The name as given does not fit the result's buffer: say what is wrong with it, not the name.
+    std::snprintf(buffer, size, "cannot open CAN interface: %s", to_string(r.status));
   } else {
     std::snprintf(buffer, size, "cannot open CAN interface '%s': %s (%s)", r.interface_name,
                   to_string(r.status), r.sys_errno != 0 ? std::strerror(r.sys_errno) : "-");

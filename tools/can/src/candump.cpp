@@ -2,7 +2,10 @@
 #include "cmpc_can/candump.hpp"
 
 #include <cstdio>
+#include <stdexcept>
 #include <utility>
+
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::can {
 namespace {
@@ -160,7 +163,9 @@ std::string format_candump_line(const CandumpRecord& r) {
 
 bool CandumpReader::next(CandumpRecord& out) {
   for (;;) {
-    // Read one line into the fixed buffer; a longer one is consumed to its end and counted.
+    if (stopped_) return false;
+    // Read one line into the fixed buffer; one byte past the cap makes it too long and ends the
+    // reading there (what is read is bounded, not only what is kept).
     std::size_t n = 0;
     bool too_long = false;
     bool any = false;
@@ -168,11 +173,12 @@ bool CandumpReader::next(CandumpRecord& out) {
     while ((ch = in_.get()) != std::char_traits<char>::eof()) {
       any = true;
       if (ch == '\n') break;
-      if (n < kMaxLineLength) {
-        line_[n++] = static_cast<char>(ch);
-      } else {
+      if (n == kMaxLineLength) {
         too_long = true;
+        stopped_ = true;
+        break;
       }
+      line_[n++] = static_cast<char>(ch);
     }
     if (!any) return false;
     ++counts_.lines;
@@ -198,34 +204,43 @@ bool CandumpReader::next(CandumpRecord& out) {
   }
 }
 
-CandumpFileWriter::CandumpFileWriter(std::string path)
-    : path_(std::move(path)), tmp_(path_ + ".tmp"), out_(tmp_, std::ios::out | std::ios::trunc) {}
-
-CandumpFileWriter::~CandumpFileWriter() {
-  if (!committed_) {
-    out_.close();
-    std::remove(tmp_.c_str());
+CandumpFileWriter::CandumpFileWriter(std::string path) : path_(std::move(path)) {
+  try {
+    file_ = std::make_unique<tools::AtomicFile>(path_);
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    failed_ = true;
   }
 }
 
+CandumpFileWriter::~CandumpFileWriter() = default;  // AtomicFile discards an uncommitted temporary
+
+bool CandumpFileWriter::ok() const { return file_ && !failed_ && static_cast<bool>(file_->stream()); }
+
 void CandumpFileWriter::write(const CandumpRecord& r) {
   if (!ok()) return;
-  out_ << format_candump_line(r) << '\n';
-  if (!out_) failed_ = true;
+  const std::string line = format_candump_line(r);
+  file_->write(line);
+  file_->write("\n");
+  if (!file_->stream()) failed_ = true;
 }
 
 bool CandumpFileWriter::commit() {
   if (committed_) return false;
-  out_.flush();
-  const bool good = ok();
-  out_.close();
-  if (!good || out_.fail() || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    std::remove(tmp_.c_str());
-    failed_ = true;
-    committed_ = true;
+  committed_ = true;
+  if (!file_) return false;
+  if (failed_) {
+    if (error_.empty()) error_ = "error writing " + path_;
+    file_.reset();  // discards the temporary
     return false;
   }
-  committed_ = true;
+  try {
+    file_->commit();
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    failed_ = true;
+    return false;
+  }
   return true;
 }
 

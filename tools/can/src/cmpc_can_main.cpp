@@ -12,10 +12,13 @@
 //                                            (cmpc_can/monitor.hpp)
 //   --period-ms MS (dbc, table, monitor)     the control period the timeouts follow (default 10)
 //   cmpc-can table [-o FILE | --check FILE]  the message table as Markdown (hal/protocol/messages.md)
-// Exit codes: 0 done, 1 --check mismatch, 2 bad usage or input, 3 output not written.
+// Exit codes: 0 done, 1 --check mismatch, 2 bad usage or input (a directory or a line longer than
+// 256 characters for a log), 3 output not written. -o writes complete or absent (a FIFO or device
+// as a stream); SIGINT/SIGTERM remove a temporary being written and end the tool.
 // Errors are one line on stderr naming the file or option.
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -28,29 +31,20 @@
 #include "cmpc_can/monitor.hpp"
 #include "cmpc_can/signal_format.hpp"
 #include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_tools/atomic_output.hpp"
+#include "cmpc_tools/interrupt.hpp"
 
 namespace {
 
 using namespace cmpc;
 
-bool write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::out | std::ios::trunc | std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return false;
-    }
-    out.close();
-    if (out.fail()) {
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
+// Complete or absent (cmpc_tools/atomic_output.hpp): a FIFO or device at `path` is written as a
+// stream, never replaced by a rename; a directory is refused.
+bool write_output(const std::string& path, const std::string& text) {
+  try {
+    cmpc::tools::write_file_atomically(path, text);
+  } catch (const std::exception& e) {
+    std::cerr << "cmpc-can: " << e.what() << "\n";
     return false;
   }
   return true;
@@ -77,10 +71,7 @@ int emit_or_check(const std::string& text, const std::string& what, const std::s
     std::cout << text;
     return std::cout ? 0 : 3;
   }
-  if (!write_file_atomically(out, text)) {
-    std::cerr << "cmpc-can: cannot write " << out << "\n";
-    return 3;
-  }
+  if (!write_output(out, text)) return 3;
   return 0;
 }
 
@@ -100,7 +91,7 @@ int run_sample(const std::string& path, std::uint64_t seed, int count, const std
   }
   can::CandumpFileWriter w(path);
   if (!w.ok()) {
-    std::cerr << "cmpc-can: cannot write " << path << "\n";
+    std::cerr << "cmpc-can: " << (w.error().empty() ? "cannot write " + path : w.error()) << "\n";
     return 3;
   }
   const proto::ProtocolConfig config{};
@@ -138,13 +129,18 @@ int run_sample(const std::string& path, std::uint64_t seed, int count, const std
     if (!emit(m.message, v)) return 2;
   }
   if (!w.commit()) {
-    std::cerr << "cmpc-can: cannot write " << path << "\n";
+    std::cerr << "cmpc-can: " << (w.error().empty() ? "cannot write " + path : w.error()) << "\n";
     return 3;
   }
   return 0;
 }
 
 int run_decode(const proto::ProtocolConfig& config, const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    std::cerr << "cmpc-can: " << path << ": is a directory, not a log\n";
+    return 2;
+  }
   std::ifstream in(path);
   if (!in) {
     std::cerr << "cmpc-can: cannot read " << path << "\n";
@@ -182,6 +178,11 @@ int run_decode(const proto::ProtocolConfig& config, const std::string& path) {
               static_cast<unsigned long long>(ok), static_cast<unsigned long long>(rejected),
               static_cast<unsigned long long>(c.error_frames), static_cast<unsigned long long>(c.fd_frames),
               static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(c.too_long));
+  if (reader.stopped()) {
+    std::cerr << "cmpc-can: " << path << ": line " << c.lines << " is longer than " << can::kMaxLineLength
+              << " characters: not a candump log, reading stopped there\n";
+    return 2;
+  }
   if (c.first_bad_line != 0) {
     std::cerr << "cmpc-can: " << path << ": line " << c.first_bad_line << " is not a candump -l frame (skipped)\n";
   }
@@ -238,6 +239,16 @@ int main(int argc, char** argv) {
     std::cerr << "cmpc-can: " << e.what() << " (see --help)\n";
     return 2;
   }
+  // CLI::Range lets NaN through: every number is checked here before it is converted.
+  if (!(period_ms >= 0.001 && period_ms <= 60000.0)) {
+    std::cerr << "cmpc-can: --period-ms: must be a number in [0.001, 60000]\n";
+    return 2;
+  }
+  if (!(mo.duration_s >= 0.0 && mo.duration_s <= 1e7)) {
+    std::cerr << "cmpc-can: --duration: must be a number of seconds in [0, 1e7]\n";
+    return 2;
+  }
+  cmpc::tools::install_interrupt_handlers(cmpc::tools::InterruptMode::Exit);  // monitor installs its own
   proto::ProtocolConfig config;
   config.base_id = static_cast<std::uint16_t>(base_id);
   config.period_ns = static_cast<std::int64_t>(period_ms * 1e6 + 0.5);

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -52,6 +53,11 @@ class Screen {
 
 int monitor_log(const proto::ProtocolConfig& config, const std::string& path) {
   std::ifstream file;
+  std::error_code ec;
+  if (path != "-" && std::filesystem::is_directory(path, ec)) {
+    std::cerr << "cmpc-can: " << path << ": is a directory, not a log\n";
+    return 2;
+  }
   if (path != "-") {
     file.open(path);
     if (!file) {
@@ -74,6 +80,11 @@ int monitor_log(const proto::ProtocolConfig& config, const std::string& path) {
   screen.show(m);
   if (in.bad()) {
     std::cerr << "cmpc-can: " << path << ": read error\n";
+    return 2;
+  }
+  if (reader.stopped()) {
+    std::cerr << "cmpc-can: " << path << ": line " << reader.counts().lines << " is longer than " << kMaxLineLength
+              << " characters: not a candump log, reading stopped there\n";
     return 2;
   }
   if (reader.counts().first_bad_line != 0)

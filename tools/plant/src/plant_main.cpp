@@ -29,6 +29,7 @@
 #include "cmpc_hal/socketcan_bus.hpp"
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sil/plant_node.hpp"
+#include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_tools/cli.hpp"
 
@@ -72,8 +73,13 @@ int main(int argc, char** argv) {
       rc >= 0)
     return rc;
   const std::vector<cmpc::sim::ControllerKind> ids = {cmpc::sil::firmware_controller(hc.sim)};
-  if (!(duration >= 0.0)) {
-    std::fprintf(stderr, "cmpc-plant: --duration must be >= 0 s\n");
+  // The periods it will record, bounded before the bus is opened: every period keeps a row per
+  // axis until the CSVs are written (cmpc-sim's memory limit).
+  const double run_s = duration > 0.0 ? duration : hc.sim.run_duration();
+  const double max_s = cmpc::sim::kMaxEstimatedBytes / (2.0 * sizeof(cmpc::sim::TickRecord)) * hc.sim.dt();
+  if (!(duration >= 0.0 && run_s <= max_s)) {
+    std::fprintf(stderr, "cmpc-plant: --duration: must be a number of seconds in [0, %.0f] (the rows kept until the "
+                 "CSVs are written)\n", max_s);
     return 2;
   }
   cmpc::hal::SocketCanOpenResult opened = cmpc::hal::SocketCanBus::open(iface.c_str());

@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
   app.add_option("--lockstep-timeout-ms", timeout_ms, "longest wait for the plant's frames, ms")->check(CLI::Range(1, 60000));
   if (const int rc = cmpc::tools::parse_or_exit(app, argc, argv, "cmpc-fw-lockstep: "); rc >= 0) return rc;
+  if (!host::valid_duration(duration)) {
+    std::fprintf(stderr, "cmpc-fw-lockstep: --duration: must be a number of seconds in [0, %.3g]\n", host::kMaxDurationS);
+    return host::kExitUsage;
+  }
   cmpc::fw::RobotConfig cfg;
   const host::ConfigLoad load = host::load_robot_config(config, sets, cfg);
   if (!load.ok) {

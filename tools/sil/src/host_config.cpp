@@ -4,20 +4,44 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_fw_linux/fw_config.hpp"
 #include "cmpc_sim/closed_loop.hpp"
+#include "cmpc_tools/checked_number.hpp"
 
 namespace cmpc::sil {
 
 namespace {
 
+// The firmware's own limits on its times (robot_config.hpp's check: at most an hour) and the
+// plant node's sensor options (the accelerometer signal carries +-200 m/s^2).
+constexpr std::int64_t kHourNs = 3600LL * 1000000000LL;
+constexpr double kMaxNoise = 50.0;  // m/s^2 std dev
+constexpr double kMaxBias = 100.0;  // m/s^2
+
 double parse_double(const std::string& key, const std::string& v) {
-  errno = 0;
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || errno != 0 || !std::isfinite(d))
-    throw sim::ConfigError(key, "expected a finite number, got '" + v + "'");
-  return d;
+  try {
+    return tools::parse_real(key, v);
+  } catch (const tools::NumberError& e) {
+    throw sim::ConfigError(key, e.problem());
+  }
+}
+
+double in_range(const std::string& key, const std::string& v, double lo, double hi) {
+  try {
+    return tools::checked_real(key, tools::parse_real(key, v), lo, hi);
+  } catch (const tools::NumberError& e) {
+    throw sim::ConfigError(key, e.problem());
+  }
+}
+
+// A time key in its unit (ns_per_unit: 1e6 for _ms, 1e3 for _us), checked before it becomes ns.
+std::int64_t time_ns(const std::string& key, const std::string& v, double ns_per_unit) {
+  try {
+    return tools::scaled_integer<std::int64_t>(key, tools::parse_real(key, v), ns_per_unit, 0, kHourNs);
+  } catch (const tools::NumberError& e) {
+    throw sim::ConfigError(key, e.problem());
+  }
 }
 
 long long parse_int(const std::string& key, const std::string& v, long long lo, long long hi) {
@@ -122,9 +146,9 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
     if (key == "firmware.accel_sources") R.accelerometers.count = static_cast<std::uint8_t>(parse_int(key, v, 1, 4));
     else if (key == "firmware.fusion_band") R.accelerometers.fusion_band = nonneg(key, parse_double(key, v));
     else if (key == "firmware.accel_limit") R.accelerometers.limit = nonneg(key, parse_double(key, v));
-    else if (key == "firmware.safe_after_stale_ms") R.safety.safe_after_stale_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e6);
+    else if (key == "firmware.safe_after_stale_ms") R.safety.safe_after_stale_ns = time_ns(key, v, 1e6);
     else if (key == "firmware.overrun_limit") R.safety.overrun_limit = static_cast<std::uint32_t>(parse_int(key, v, 0, 1000000));
-    else if (key == "firmware.budget_us") R.safety.budget_ns = static_cast<std::int64_t>(nonneg(key, parse_double(key, v)) * 1e3);
+    else if (key == "firmware.budget_us") R.safety.budget_ns = time_ns(key, v, 1e3);
     else if (key == "firmware.base_id") R.bus.base_id = static_cast<std::uint16_t>(parse_int(key, v, 0, 0x7FF - proto::kMaxIdOffset));
     else if (key == "firmware.start_enabled") {
       if (v != "true" && v != "false") throw sim::ConfigError(key, "expected true or false, got '" + v + "'");
@@ -133,15 +157,23 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
       if (v != "true" && v != "false") throw sim::ConfigError(key, "expected true or false, got '" + v + "'");
       h.plant.supervisor = v == "true";
     } else if (key == "plant.accel_count") h.plant.accel_count = static_cast<int>(parse_int(key, v, 1, 4));
-    else if (key == "plant.noise") h.plant.noise = nonneg(key, parse_double(key, v));
+    else if (key == "plant.noise") h.plant.noise = in_range(key, v, 0.0, kMaxNoise);
     else if (key.rfind("plant.bias", 0) == 0 && key.size() == 11 && key[10] >= '0' && key[10] <= '3')
-      h.plant.bias[key[10] - '0'] = parse_double(key, v);
+      h.plant.bias[key[10] - '0'] = in_range(key, v, -kMaxBias, kMaxBias);
     else if (key == "plant.dropout") {
       h.plant.dropout = parse_double(key, v);
       if (h.plant.dropout < 0.0 || h.plant.dropout > 1.0) throw sim::ConfigError(key, "must be in [0, 1]");
     } else if (key == "plant.seed") h.plant.seed = static_cast<std::uint64_t>(parse_int(key, v, 0, 0x7FFFFFFFFFFFFFFFll));
     else throw sim::ConfigError(key, "unknown key (see --help-config)");
   }
+  // A horizon this build has no controller for is a configuration error in every tool (as cmpc-fw).
+  const sim::ControllerKind kind = firmware_controller(h.sim);
+  if (!(kind == sim::ControllerKind::Regular || h.sim.n == fw::kFirmwareContingency))
+    throw sim::ConfigError("horizon.n", "the firmware's C1 runs with n = " + std::to_string(fw::kFirmwareContingency) +
+                                            " (got " + std::to_string(h.sim.n) + ")");
+  if (!fw::firmware_horizon(h.sim.N))
+    throw sim::ConfigError("horizon.N", std::string("the firmware is built for N in {") + fw::kFirmwareHorizonsText +
+                                            "} (got " + std::to_string(h.sim.N) + ")");
   const fw::ConfigCheck check = fw::check_robot_config(R);
   if (!check.ok()) throw sim::ConfigError(check.key, std::string(check.problem) + " (the firmware's configuration)");
   h.loop = fw::to_loop_settings<double>(R);
@@ -152,13 +184,13 @@ std::string host_keys_help() {
   return "firmware.accel_sources (int 1..4, default 1)\n"
          "firmware.fusion_band (m/s^2, default 0.05): a source farther from the others' median is excluded\n"
          "firmware.accel_limit (m/s^2, default 50): |a| above it is out of range\n"
-         "firmware.safe_after_stale_ms (ms, default 50): stale robot state this long enters the safe mode\n"
+         "firmware.safe_after_stale_ms (ms, 0..3600000, default 50): stale robot state this long enters the safe mode\n"
          "firmware.overrun_limit (int, default 3): consecutive deadline overruns that enter the safe mode\n"
-         "firmware.budget_us (us, default 0 = the period): a tick ending later overruns\n"
+         "firmware.budget_us (us, 0..3.6e9, default 0 = the period): a tick ending later overruns\n"
          "firmware.base_id (int, default 0x100): CAN identifier base\n"
          "firmware.start_enabled (true|false, default false): true takes the enable as given, without the\n"
          "  supervisor's heartbeat (bench runs only)\n"
-         "plant.accel_count (int 1..4, default 1), plant.noise (m/s^2 std dev), plant.bias0..3 (m/s^2),\n"
+         "plant.accel_count (int 1..4, default 1), plant.noise (m/s^2 std dev, 0..50), plant.bias0..3 (m/s^2, -100..100),\n"
          "plant.dropout (probability per sensor and period), plant.seed (int),\n"
          "plant.supervisor (true|false, default true): the plant node sends the supervisor's heartbeat\n";
 }

@@ -40,7 +40,12 @@ void PlantNode::publish(std::int64_t k, bool states_last) {
       m.axis = a == 0 ? proto::Axis::X : proto::Axis::Y;
       m.com_position_m = x_[a].com;
       m.com_velocity_mps = x_[a].com_vel;
-      send(proto::encode(protocol_, m, tx_.take(proto::message_of(m.axis)), f));
+      const proto::EncodeStatus es = proto::encode(protocol_, m, tx_.take(proto::message_of(m.axis)), f);
+      if (es != proto::EncodeStatus::Ok) {
+        ++counters_.state_encode_failures;
+        if (counters_.first_state_failure_k < 0) counters_.first_state_failure_k = k;
+      }
+      send(es);
     }
   };
   if (heartbeat_on_) {

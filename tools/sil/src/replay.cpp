@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #include "cmpc_fw/control_loop.hpp"
 #include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_hal/fake_clock.hpp"
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::sil {
 
@@ -89,8 +91,33 @@ void match(ReplayResult& r) {
   }
 }
 
+void check_stop(bool (*stop)()) {
+  if (stop && stop()) throw ReplayInterrupted();
+}
+
+std::string ns_text(std::int64_t ns) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6f s", static_cast<double>(ns) * 1e-9);
+  return b;
+}
+
+// The clocked replay's work, bounded before it starts: no gap beyond kMaxLogGapNs, at most
+// kMaxReplayTicks periods (timestamps are known to be non-decreasing).
+void check_span(const std::vector<hal::TimestampedFrame>& log, std::int64_t period) {
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const std::int64_t gap = log[i].rx_time_ns - log[i - 1].rx_time_ns;
+    if (gap > kMaxLogGapNs)
+      throw BadLog("frame " + std::to_string(i + 1) + " comes " + ns_text(gap) + " after the one before it (at most " +
+                   ns_text(kMaxLogGapNs) + " of silence in a replayed log)");
+  }
+  const std::int64_t span = log.back().rx_time_ns - log.front().rx_time_ns;
+  if (span / period >= kMaxReplayTicks)
+    throw BadLog("the log spans " + ns_text(span) + ", " + std::to_string(span / period) + " periods (at most " +
+                 std::to_string(kMaxReplayTicks) + ")");
+}
+
 template <typename Controller>
-ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log) {
+ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log, bool (*stop)()) {
   hal::FakeClock clock(0);
   LogBus bus(log, clock);
   bus.set_lockstep_limit(0);
@@ -103,6 +130,7 @@ ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::Timestampe
   ReplayResult r;
   std::int64_t bursts = 0, n = 0;
   auto tick = [&] {
+    check_stop(stop);
     clock.set(n * period);
     bus.sent().clear();
     const fw::TickReport& rep = loop->step();
@@ -140,7 +168,7 @@ ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::Timestampe
 }
 
 template <typename Controller>
-ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log) {
+ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFrame>& log, bool (*stop)()) {
   hal::FakeClock clock(0);
   LogBus bus(log, clock);
   auto loop = std::make_unique<fw::ControlLoop<Controller>>(bus, clock, clock);
@@ -148,11 +176,13 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
   if (ls != fw::LoopStatus::Ok) throw std::runtime_error(std::string("firmware refused the configuration: ") + fw::to_string(ls));
   const std::int64_t t0 = log.front().rx_time_ns;
   const std::int64_t period = loop->period_ns();
+  check_span(log, period);
   clock.set(t0);
   loop->start_at(t0);
   ReplayResult r;
   const std::int64_t end = log.back().rx_time_ns;
   for (std::int64_t k = 0; t0 + k * period <= end; ++k) {
+    check_stop(stop);
     clock.set(t0 + k * period);
     bus.sent().clear();
     const fw::TickReport& rep = loop->step();
@@ -181,12 +211,23 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
 }  // namespace
 
 ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
-                        bool lockstep) {
-  if (log.empty()) throw std::runtime_error("empty log");
+                        bool lockstep, bool (*stop)()) {
+  if (log.empty()) throw BadLog("empty log");
+  std::size_t ours = 0;
+  for (const hal::TimestampedFrame& f : log) {
+    proto::Message m{};
+    if (f.frame.flags == 0 && proto::message_for_id(c.loop.protocol, f.frame.id, m)) ++ours;
+  }
+  if (ours == 0) {
+    char b[120];
+    std::snprintf(b, sizeof b, "no frame of the log is one of the protocol's at base id 0x%03X (firmware.base_id)",
+                  static_cast<unsigned>(c.loop.protocol.base_id));
+    throw BadLog(b);
+  }
   ReplayResult r;
   const bool built = fw::dispatch_controller<double>(id, c.sim.N, c.sim.n, [&](auto tag) {
     using Controller = typename decltype(tag)::type;
-    r = lockstep ? run_lockstep<Controller>(c, log) : run_with<Controller>(c, log);
+    r = lockstep ? run_lockstep<Controller>(c, log, stop) : run_with<Controller>(c, log, stop);
   });
   if (!built)
     throw std::runtime_error(std::string("replay runs the firmware's controllers: N in {") + fw::kFirmwareHorizonsText +
@@ -195,35 +236,40 @@ ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::
 }
 
 void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoint>& s) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + tmp);
-  std::fputs("k,t,zmp_x,zmp_y,fault_flags\n", f);
+  tools::AtomicFile f(path);  // complete or absent, also on SIGINT
+  f.write("k,t,zmp_x,zmp_y,fault_flags\n");
   for (const ReplaySetpoint& p : s)
-    std::fprintf(f, "%lld,%.9g,%.17g,%.17g,%u\n", static_cast<long long>(p.k), p.t, p.x, p.y, static_cast<unsigned>(p.flags));
-  const bool bad = std::ferror(f) != 0;
-  if (std::fclose(f) != 0 || bad || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("error writing " + path);
-  }
+    f.printf("%lld,%.9g,%.17g,%.17g,%u\n", static_cast<long long>(p.k), p.t, p.x, p.y, static_cast<unsigned>(p.flags));
+  f.commit();
 }
 
 std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw BadLog(path + ": is a directory, not a log");
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the log");
+  if (!in) throw BadLog(path + ": cannot read the log");
   can::CandumpReader reader(in);
   std::vector<hal::TimestampedFrame> frames;
   can::CandumpRecord r;
   while (reader.next(r)) {
+    const std::uint64_t line = reader.counts().lines;
+    if (frames.size() == kMaxLogFrames)
+      throw BadLog(path + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxLogFrames) + " frames");
+    if (!frames.empty() && r.time_ns < frames.back().rx_time_ns)
+      throw BadLog(path + ":" + std::to_string(line) + ": the timestamp goes backwards (" +
+                   ns_text(r.time_ns) + " after " + ns_text(frames.back().rx_time_ns) + ")");
     hal::TimestampedFrame f;
     f.frame = r.frame;
     f.rx_time_ns = r.time_ns;
     frames.push_back(f);
   }
-  if (in.bad()) throw std::runtime_error(path + ": read error");
+  if (in.bad()) throw BadLog(path + ": read error");
+  if (reader.stopped())
+    throw BadLog(path + ":" + std::to_string(reader.counts().lines) + ": a line longer than " +
+                 std::to_string(can::kMaxLineLength) + " characters (reading stopped there)");
   if (reader.bad_lines() > 0)
-    throw std::runtime_error(path + ":" + std::to_string(reader.counts().first_bad_line) + ": not a candump -L line");
-  if (frames.empty()) throw std::runtime_error(path + ": no frames in the log");
+    throw BadLog(path + ":" + std::to_string(reader.counts().first_bad_line) + ": not a candump -L line");
+  if (frames.empty()) throw BadLog(path + ": no frames in the log");
   return frames;
 }
 

@@ -1,7 +1,12 @@
 // cmpc-sil: the firmware loop and the plant node in one process, lock-step over the in-memory bus.
-// Exit codes: 0 done, 1 the run failed (I/O, unsupported horizon), 2 bad option or config.
+// Exit codes: 0 done (a controller failing is a result), 1 run-time error (a write failed), 2 bad
+// option or config (an unsupported horizon, a run beyond the cost limits without --allow-large, a
+// non-empty --out without --force), 3 --out in use by another run, 4 the run is not valid: the
+// plant's state left what the protocol carries (RobotState frames could not be encoded), 130
+// SIGINT/SIGTERM (the run stopped, nothing of it written).
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -10,7 +15,10 @@
 
 #include "cmpc_sil/host_clock.hpp"
 #include "cmpc_sil/sil_run.hpp"
+#include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/interrupt.hpp"
+#include "cmpc_tools/output_dir.hpp"
 
 namespace {
 
@@ -31,6 +39,37 @@ bool parse_fault(const std::string& s, cmpc::hal::FaultConfig& fc) {
   return false;
 }
 
+constexpr int kExitInvalidRun = 4;
+
+// --fault-seed: a decimal (or 0x hex) integer in [0, 2^64 - 1]; no sign, no fraction, no wrap.
+bool parse_seed(const std::string& s, std::uint64_t& out) {
+  if (s.empty() || s.find_first_not_of("0123456789abcdefABCDEFxX") != std::string::npos) return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(s.c_str(), &end, 0);
+  if (*end != '\0' || errno == ERANGE) return false;
+  out = v;
+  return true;
+}
+
+bool stop_requested() { return cmpc::tools::interrupted(); }
+
+// What the loop did: the states in the order entered (at most the first 12 changes), the ticks in
+// each, the safe stops and what the plant could not send.
+void print_loop_summary(const char* name, const cmpc::sil::SilResult& r) {
+  std::string order;
+  for (std::size_t i = 0; i < r.states_entered.size() && i < 12; ++i)
+    order += std::string(i ? " > " : "") + cmpc::proto::to_string(r.states_entered[i]);
+  if (r.states_entered.size() > 12) order += " > ... (" + std::to_string(r.states_entered.size()) + " in all)";
+  std::printf("%s: states entered: %s; ticks", name, order.c_str());
+  for (std::size_t s = 0; s < cmpc::proto::kLoopStateCount; ++s)
+    std::printf("%s %s %llu", s ? "," : "", cmpc::proto::kLoopStateNames[s], static_cast<unsigned long long>(r.state_ticks[s]));
+  std::printf("; safe stops %llu; frames the plant could not encode %llu (robot state %llu)\n",
+              static_cast<unsigned long long>(r.loop.safe_stop_entries),
+              static_cast<unsigned long long>(r.plant.encode_failures),
+              static_cast<unsigned long long>(r.plant.state_encode_failures));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,7 +77,8 @@ int main(int argc, char** argv) {
   std::string config, out, fw_config;
   std::vector<std::string> sets, faults;
   std::uint64_t seed = 1;
-  bool no_timing = false, help_config = false, wall = false;
+  std::string seed_text = "1";
+  bool no_timing = false, help_config = false, wall = false, force = false, allow_large = false;
   app.add_option("--config", config, "simulator TOML file (default: the built-in paper config)");
   app.add_option("--set", sets, "section.key=value (also firmware.* and plant.*, see --help-config)");
   app.add_option("--fw-config", fw_config, "the firmware side from this firmware TOML file (e.g. config/robot-nao.toml) "
@@ -46,7 +86,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output directory: <scenario>_<controller>_<axis>.csv and bus.log");
   app.add_option("--fault", faults, "KIND=PPM random fault of the in-memory bus (drop, delay, corrupt, reorder, "
                                     "duplicate, sender_stopped, bus_off), repeatable");
-  app.add_option("--fault-seed", seed, "seed of the fault stream");
+  app.add_option("--fault-seed", seed_text, "seed of the fault stream (0 .. 2^64-1)");
+  app.add_flag("--force", force, "replace a previous run's files in --out (else a non-empty --out is refused)");
+  app.add_flag("--allow-large", allow_large, "run even when the estimated cost is beyond the limits (as cmpc-sim)");
   app.add_flag("--no-timing", no_timing, "write solve_us as 0");
   app.add_flag("--wall-time", wall, "measure tick compute on steady_clock (default: the thread's CPU time)");
   app.add_flag("--help-config", help_config, "list the firmware.* and plant.* keys");
@@ -65,6 +107,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-sil: --out DIR is required\n");
     return 2;
   }
+  if (!parse_seed(seed_text, seed)) {
+    std::fprintf(stderr, "cmpc-sil: --fault-seed: expected an integer in [0, 18446744073709551615], got '%s'\n",
+                 seed_text.c_str());
+    return 2;
+  }
   cmpc::sil::SilOptions o;
   o.faults.seed = seed;
   o.faults.delay_min_ns = 1000000;
@@ -78,20 +125,29 @@ int main(int argc, char** argv) {
       return 2;
     }
   o.timing = !no_timing;
+  o.keep_reports = false;  // the summary needs the counters only: per tick, the two CSV rows are kept
   cmpc::sil::ThreadCpuClock cpu_clock;
   if (!wall) o.timing_clock = &cpu_clock;
   o.out_dir = out;
   cmpc::sil::HostConfig hc;
   try {
     hc = cmpc::sil::load_host_config(config, sets, fw_config);
+    // One controller on two axes: cmpc-sim run's estimate of its time and memory, refused beyond
+    // the same limits (run.duration / gait.steps / horizon.T_c named).
+    cmpc::sim::check_cost(cmpc::sim::estimate_cost(hc.sim, cmpc::sim::Command::Run, 1), allow_large);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
     return 2;
   }
+  cmpc::tools::install_interrupt_handlers(cmpc::tools::InterruptMode::Poll);
+  o.stop = stop_requested;
   try {
+    cmpc::tools::OutputDirClaim claim(out, force, {"*.csv", "bus.log"});
     {
       const cmpc::sim::ControllerKind id = cmpc::sil::firmware_controller(hc.sim);
       const cmpc::sil::SilResult r = cmpc::sil::run_sil(hc, id, o);
+      for (const std::string& f : r.files) claim.record(f);
+      claim.write_manifest();
       std::uint64_t injected = 0;
       for (std::uint64_t n : r.bus.faults) injected += n;
       // Stale events of the inputs the loop uses (the others are never sent to it).
@@ -135,10 +191,39 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(r.schedule.overruns),
                   static_cast<unsigned long long>(r.loop.safe_stop_entries),
                   static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
-      for (const auto& a : r.runs)
-        std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis),
-                    a.failed ? ("first infeasible tick " + std::to_string(a.fail_tick)).c_str() : "feasible at every tick");
+      print_loop_summary(cmpc::sim::to_string(id), r);
+      if (r.plant.state_encode_failures > 0) {
+        // Past the protocol's range the loop no longer sees the plant: no verdict on the controller.
+        std::fprintf(stderr,
+                     "cmpc-sil: the run is not valid: the plant's state left what RobotState carries (ComPosition "
+                     "+-%g m, ComVelocity +-%g m/s) at t = %.2f s; %llu state frames not sent (see gait.steps, "
+                     "run.duration)\n",
+                     cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 0).max(),
+                     cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 1).max(),
+                     static_cast<double>(r.plant.first_state_failure_k) * hc.sim.dt(),
+                     static_cast<unsigned long long>(r.plant.state_encode_failures));
+        return kExitInvalidRun;
+      }
+      const bool always_running = r.state_ticks[static_cast<std::size_t>(cmpc::proto::LoopState::Running)] ==
+                                  static_cast<std::uint64_t>(r.ticks);
+      for (const auto& a : r.runs) {
+        std::string verdict = a.failed ? "first infeasible tick " + std::to_string(a.fail_tick)
+                              : always_running ? std::string("feasible at every tick")
+                                               : "feasible at every tick the controller ran (running " +
+                                                     std::to_string(r.state_ticks[2]) + " of " + std::to_string(r.ticks) + ")";
+        std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis), verdict.c_str());
+      }
     }
+  } catch (const cmpc::sil::SilInterrupted&) {
+    std::fprintf(stderr, "cmpc-sil: interrupted (signal %d): the run stopped, nothing of it written\n",
+                 cmpc::tools::interrupt_signal());
+    return cmpc::tools::kExitInterrupted;
+  } catch (const cmpc::tools::OutputDirError& e) {
+    std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
+    return e.kind() == cmpc::tools::OutputDirError::Kind::Busy ? 3 : e.kind() == cmpc::tools::OutputDirError::Kind::NotEmpty ? 2 : 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "cmpc-sil: out of memory (lower run.duration or gait.steps)\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
     return 1;

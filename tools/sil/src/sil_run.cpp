@@ -53,6 +53,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     res.received.reserve(static_cast<std::size_t>(ticks));
   }
   for (std::int64_t k = 0; k < ticks; ++k) {
+    if (o.stop && o.stop()) throw SilInterrupted();  // the recorder's temporary is discarded
     clock.set(k * period);
     for (const SilEvent& e : o.events) {
       if (e.k != k) continue;
@@ -81,6 +82,8 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     // The plant reads at the end of the period; stalls and delays have played out by then.
     const bool got = plant.consume(clock.now_ns());
     res.flags_seen = static_cast<std::uint16_t>(res.flags_seen | rep.flags);
+    ++res.state_ticks[static_cast<std::size_t>(rep.state) % proto::kLoopStateCount];
+    if (res.states_entered.empty() || res.states_entered.back() != rep.state) res.states_entered.push_back(rep.state);
     if (o.keep_reports) {
       res.reports.push_back(rep);
       res.received.push_back(ReceivedSetpoint{got, plant.last_setpoint()});

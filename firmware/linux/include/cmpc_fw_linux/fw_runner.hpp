@@ -58,6 +58,11 @@ class SystemdWatchdog {
   unsigned path_len_ = 0;
 };
 
+// --duration's range, s (a year): checked by the mains before the run (NaN and inf refused), so
+// the tick count below is a defined conversion.
+inline constexpr double kMaxDurationS = 3.2e7;
+inline bool valid_duration(double s) { return s >= 0.0 && s <= kMaxDurationS; }
+
 struct RunOptions {
   const char* name = "cmpc-fw";
   const char* bus_name = "the bus";  // the interface, in the summary and the filter warning
@@ -91,7 +96,7 @@ int run_loop(hal::CanBus& bus, hal::MonotonicClock& clock, const hal::MonotonicC
     return kExitUsage;
   }
   const auto max_ticks =
-      o.duration_s > 0.0 ? static_cast<std::int64_t>(o.duration_s * 1e9 / static_cast<double>(loop->period_ns())) : -1;
+      o.duration_s > 0.0 && valid_duration(o.duration_s) ? static_cast<std::int64_t>(o.duration_s * 1e9 / static_cast<double>(loop->period_ns())) : -1;
   if (o.realtime) enter_realtime(cfg.realtime, o.name);
   SystemdWatchdog watchdog;
   watchdog.ready();

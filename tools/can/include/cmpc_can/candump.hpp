@@ -10,11 +10,15 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
 #include <istream>
+#include <memory>
 #include <string>
 
 #include "cmpc_hal/can_frame.hpp"
+
+namespace cmpc::tools {
+class AtomicFile;
+}
 
 namespace cmpc::can {
 
@@ -55,7 +59,10 @@ struct CandumpCounts {
   std::uint64_t first_bad_line = 0;  // 1-based number of the first malformed or too-long line, 0: none
 };
 
-// Reads frames from a stream, skipping (and counting) every line that is not one.
+// Reads frames from a stream, skipping (and counting) every line that is not one. A line longer
+// than kMaxLineLength ends the reading: at most kMaxLineLength + 1 bytes of it are read (input
+// with no newline, /dev/zero, is never read to its end), it is counted as too long and next()
+// returns false from then on (stopped() tells).
 class CandumpReader {
  public:
   explicit CandumpReader(std::istream& in) : in_(in) {}
@@ -64,15 +71,21 @@ class CandumpReader {
   const CandumpCounts& counts() const { return counts_; }
   // Malformed or too-long lines seen (error and FD frames are not errors).
   std::uint64_t bad_lines() const { return counts_.malformed + counts_.too_long; }
+  // True after a too-long line stopped the reading (the rest of the stream was not read).
+  bool stopped() const { return stopped_; }
 
  private:
   std::istream& in_;
   CandumpCounts counts_{};
+  bool stopped_ = false;
   char line_[kMaxLineLength + 1] = {};
 };
 
-// Writes a log completely or not at all: lines go to PATH.tmp, commit() flushes, closes, checks
-// and renames it to PATH. Destroyed without commit(), the temporary is removed.
+// Writes a log completely or not at all (cmpc_tools/atomic_output.hpp): lines go to a temporary
+// beside PATH, commit() flushes, closes, checks and renames it to PATH; a FIFO or device at PATH is
+// written as a stream, never replaced. Destroyed without commit() (or on SIGINT, see
+// cmpc_tools/interrupt.hpp), the temporary is removed. ok() is false when PATH cannot be opened
+// (a directory, a missing parent, no permission): error() says why.
 class CandumpFileWriter {
  public:
   explicit CandumpFileWriter(std::string path);
@@ -80,16 +93,17 @@ class CandumpFileWriter {
   CandumpFileWriter(const CandumpFileWriter&) = delete;
   CandumpFileWriter& operator=(const CandumpFileWriter&) = delete;
 
-  bool ok() const { return static_cast<bool>(out_) && !failed_; }
+  bool ok() const;
   void write(const CandumpRecord& r);
-  // False when anything failed: then PATH is untouched.
+  // False when anything failed: then PATH is untouched (error() says why).
   [[nodiscard]] bool commit();
   const std::string& path() const { return path_; }
+  const std::string& error() const { return error_; }
 
  private:
   std::string path_;
-  std::string tmp_;
-  std::ofstream out_;
+  std::unique_ptr<tools::AtomicFile> file_;
+  std::string error_;
   bool failed_ = false;
   bool committed_ = false;
 };

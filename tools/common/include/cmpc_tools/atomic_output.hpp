@@ -23,10 +23,13 @@
 #include <string_view>
 #include <system_error>
 
+#include "cmpc_tools/interrupt.hpp"
+
 namespace cmpc::tools {
 
 class AtomicFile {
  public:
+  // Also writes into a FIFO or device in place (a stream), never replacing it.
   explicit AtomicFile(std::string path) : path_(std::move(path)) {
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -37,6 +40,8 @@ class AtomicFile {
     errno = 0;
     os_.open(temp_, std::ios::out | std::ios::trunc | std::ios::binary);
     if (!os_) throw std::runtime_error("cannot write " + path_ + ": " + reason(errno));
+    // A signal removes the temporary (interrupt.hpp); an in-place destination is never removed.
+    if (!in_place_) registered_ = register_temp(temp_.c_str());
   }
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -89,6 +94,7 @@ class AtomicFile {
         throw std::runtime_error("error writing " + path_ + ": cannot rename into place: " + ec.message());
       }
     }
+    release();
     committed_ = true;
   }
 
@@ -101,13 +107,20 @@ class AtomicFile {
       std::error_code ec;
       std::filesystem::remove(temp_, ec);
     }
+    release();
     committed_ = true;  // nothing more to do
+  }
+
+  void release() {
+    if (registered_) release_temp(temp_.c_str());
+    registered_ = false;
   }
 
   std::string path_;
   std::string temp_;
   std::ofstream os_;
   bool in_place_ = false;
+  bool registered_ = false;
   bool committed_ = false;
 };
 

@@ -19,6 +19,9 @@ struct PlantCounters {
   std::uint64_t frames_sent = 0;
   std::uint64_t send_failures = 0;
   std::uint64_t encode_failures = 0;
+  std::uint64_t state_encode_failures = 0;  // of which RobotState frames: the plant's state left what
+                                            // the protocol carries (ComPosition, ComVelocity ranges)
+  std::int64_t first_state_failure_k = -1;  // the period of the first one, -1: none
   std::uint64_t accel_dropouts = 0;
   std::uint64_t setpoints = 0;      // usable setpoint frames received
   std::uint64_t rx_rejected = 0;    // frames failing decode or E2E

@@ -3,6 +3,7 @@
 // controller's own setpoints too, each is compared with the replayed setpoint it must be.
 #pragma once
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,9 +32,28 @@ struct ReplayResult {
   std::int64_t ticks = 0;
 };
 
+// The work a log may ask for, bounded before the replay starts (a log is input, not a budget):
+// frames kept in memory, a silent gap between two frames (the replay steps every period across
+// it), and the periods of the whole replay.
+inline constexpr std::size_t kMaxLogFrames = 5000000;
+inline constexpr std::int64_t kMaxLogGapNs = 60LL * 1000000000LL;  // 60 s
+inline constexpr std::int64_t kMaxReplayTicks = 1000000;
+
+// A log that cannot be replayed as it is (cmpc-replay exits 2): what() names the file or line.
+struct BadLog : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Thrown when ReplayOptions::stop said so (SIGINT): nothing was written.
+struct ReplayInterrupted : std::runtime_error {
+  ReplayInterrupted() : std::runtime_error("interrupted") {}
+};
+
 // Reads a candump log (tools/can's reader) as the frames a replay feeds; error and CAN FD frames
-// are skipped. Throws std::runtime_error naming the file (and the first bad line's number) when
-// it cannot be read, has a malformed or too-long line, or holds no frame.
+// are skipped. Throws BadLog naming the file (and the bad line's number) when it cannot be read,
+// has a malformed or too-long line (reading stops there: a file without newlines is not read to
+// its end), holds no frame or more than kMaxLogFrames, or a timestamp earlier than the one
+// before it.
 std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
 
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
@@ -42,8 +62,11 @@ std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
 // by the plant's bursts: one first (waiting) tick, then one tick after each RobotStateY frame of
 // the log with the frames up to it, stamped with the tick's nominal time, and a last tick with
 // the rest; k is then the number of RobotStateY frames before the setpoint, on both sides.
+// Throws BadLog when no frame of the log belongs to the protocol at the firmware's base id, or
+// (clocked replay) a gap between frames exceeds kMaxLogGapNs or the log spans more than
+// kMaxReplayTicks periods. `stop` is asked every period; true ends the replay (ReplayInterrupted).
 ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
-                        bool lockstep = false);
+                        bool lockstep = false, bool (*stop)() = nullptr);
 
 // Writes setpoints.csv (k,t,x,y,flags) into out_dir, complete or absent.
 void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoint>& s);

@@ -7,6 +7,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,12 @@ struct SilOptions {
   std::string out_dir;            // empty: nothing written
   bool keep_reports = true;
   const hal::MonotonicClock* timing_clock = nullptr;  // measures tick compute; null: steady_clock
+  bool (*stop)() = nullptr;       // asked before every tick; true: the run ends with SilInterrupted
+};
+
+// Thrown by run_sil when SilOptions::stop said so: nothing of the run was written.
+struct SilInterrupted : std::runtime_error {
+  SilInterrupted() : std::runtime_error("interrupted") {}
 };
 
 // What the plant node received in one tick: a setpoint frame (got), as decoded.
@@ -65,6 +72,9 @@ struct SilResult {
   // Injected faults by sender (0 firmware, 1 plant node) and FaultKind, from the bus's fault log.
   std::uint64_t faults_by_sender[2][hal::kFaultKindCount] = {};
   std::uint16_t flags_seen = 0;  // OR over every tick
+  // Ticks spent in each loop state (proto::LoopState), and the order the states were entered in.
+  std::uint64_t state_ticks[proto::kLoopStateCount] = {};
+  std::vector<proto::LoopState> states_entered;
   std::int64_t ticks = 0;
   std::int64_t compute_median_ns = 0, compute_p99_ns = 0, compute_max_ns = 0;
   std::uint64_t iteration_cap_hits = 0;
