@@ -83,6 +83,25 @@ if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)
       set_tests_properties(can_tools_cli_${cls} PROPERTIES TIMEOUT 300)
     endforeach()
   endif()
+  # cmpc-replay on mutated logs, seeded and bounded: every replay ends within its time limit with a
+  # documented exit code and no sanitizer report (the sanitizer build runs fewer: each is slower).
+  if(CMPC_SANITIZE)
+    set(campaign_count 400)
+  else()
+    set(campaign_count 2000)
+  endif()
+  add_test(NAME replay_mutated_log_campaign
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/replay_mutation_campaign.py --sil $<TARGET_FILE:cmpc-sil>
+                   --replay $<TARGET_FILE:cmpc-replay> --config ${PROJECT_SOURCE_DIR}/config/paper.toml
+                   --count ${campaign_count} --seed 22 --timeout 20 --work ${CMAKE_CURRENT_BINARY_DIR}/replay_campaign)
+  set_tests_properties(replay_mutated_log_campaign PROPERTIES TIMEOUT 600)
+  # libFuzzer over cmpc-replay's whole path (log text -> reader -> receiver -> loop), built by clang
+  # in the script (its first build compiles the firmware and simulator sources: minutes; ccache
+  # keeps the objects), 30 s of fuzzing with a 10 s per-input and a 1 GB memory limit.
+  add_test(NAME firmware_fuzz_replay
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_replay_fuzzer.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay 30 $<TARGET_FILE:cmpc-sil>)
+  set_tests_properties(firmware_fuzz_replay PROPERTIES TIMEOUT 1200)
   add_test(NAME firmware_fw_config_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fw_config_cli_test.sh $<TARGET_FILE:cmpc-fw>
                    ${PROJECT_SOURCE_DIR}/config/robot-nao.toml $<TARGET_FILE:cmpc-sil> ${PROJECT_SOURCE_DIR}/config/paper.toml)

@@ -44,6 +44,7 @@ if(TARGET cmpc-sim AND TARGET cmpc-qp)
   endforeach()
 endif()
 cmpc_add_sim_suite(sim_atomic_output test_atomic_output.cpp)
+cmpc_add_sim_suite(tools_checked_number test_checked_number.cpp)
 
 # libFuzzer targets (built with clang by the script), run briefly: the config parser with --set,
 # and the QP text reader with the structure recogniser.

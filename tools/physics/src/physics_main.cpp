@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpc_tools/interrupt.hpp"
 #include "cmpc_physics/physics_run.hpp"
 #include "cmpc_physics/physics_study.hpp"
 #include "cmpc_tools/output_dir.hpp"
@@ -53,6 +54,8 @@ void print_run(const cmpc::physics::PhysicsRunResult& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // SIGINT/SIGTERM: the temporary being written is removed, then the default action (complete or absent).
+  cmpc::tools::install_interrupt_handlers(cmpc::tools::InterruptMode::Exit);
   CLI::App app{"cmpc-physics: the firmware loop balancing a MuJoCo robot on a moving deck"};
   app.require_subcommand(0, 1);
   bool help_config = false;

@@ -20,6 +20,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmpc_tools/interrupt.hpp"
 #include "cmpc/dual_active_set_solver.hpp"
 #include "cmpc/feasibility.hpp"
 #include "cmpc_qp/general_kkt.hpp"
@@ -397,6 +398,8 @@ int run_gen(const GenOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // SIGINT/SIGTERM: the temporary being written is removed, then the default action (complete or absent).
+  cmpc::tools::install_interrupt_handlers(cmpc::tools::InterruptMode::Exit);
   CLI::App app{"cmpc-qp: solve, check, benchmark and generate CMPC tick QPs (format 'cmpc-qp 2')"};
   app.require_subcommand(1);
 

@@ -243,11 +243,7 @@ void write_setpoints_csv(const std::string& path, const std::vector<ReplaySetpoi
   f.commit();
 }
 
-std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw BadLog(path + ": is a directory, not a log");
-  std::ifstream in(path);
-  if (!in) throw BadLog(path + ": cannot read the log");
+std::vector<hal::TimestampedFrame> read_bus_log(std::istream& in, const std::string& path) {
   can::CandumpReader reader(in);
   std::vector<hal::TimestampedFrame> frames;
   can::CandumpRecord r;
@@ -271,6 +267,14 @@ std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path) {
     throw BadLog(path + ":" + std::to_string(reader.counts().first_bad_line) + ": not a candump -L line");
   if (frames.empty()) throw BadLog(path + ": no frames in the log");
   return frames;
+}
+
+std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw BadLog(path + ": is a directory, not a log");
+  std::ifstream in(path);
+  if (!in) throw BadLog(path + ": cannot read the log");
+  return read_bus_log(in, path);
 }
 
 }  // namespace cmpc::sil

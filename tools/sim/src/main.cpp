@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmpc_tools/interrupt.hpp"
 #include "cmpc_sim/margins.hpp"
 #include "cmpc_tools/cli.hpp"
 #include "cmpc_sim/report.hpp"
@@ -193,6 +194,8 @@ int cmd_sensitivity(Cli& o, std::FILE* progress) {
 }
 
 int main(int argc, char** argv) {
+  // SIGINT/SIGTERM: the temporary being written is removed, then the default action (complete or absent).
+  cmpc::tools::install_interrupt_handlers(cmpc::tools::InterruptMode::Exit);
   CLI::App app{"cmpc-sim: closed-loop simulation of CMPC (C1) and intrinsically stable MPC (C2) on a moving surface"};
   app.require_subcommand(0, 1);
   bool help_config = false;

@@ -3,6 +3,7 @@
 // controller's own setpoints too, each is compared with the replayed setpoint it must be.
 #pragma once
 #include <cstdint>
+#include <istream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -55,6 +56,8 @@ struct ReplayInterrupted : std::runtime_error {
 // its end), holds no frame or more than kMaxLogFrames, or a timestamp earlier than the one
 // before it.
 std::vector<hal::TimestampedFrame> read_bus_log(const std::string& path);
+// The same from a stream; `path` names it in the errors.
+std::vector<hal::TimestampedFrame> read_bus_log(std::istream& in, const std::string& path);
 
 // Throws std::runtime_error on an unsupported horizon or a configuration the loop refuses.
 // By default tick k is released at the log's first frame + k periods (a log whose times are the
