@@ -172,9 +172,13 @@ exit_codes)
   expect 2 "$can" decode "$dir/logdir"; names "directory"
   expect 2 "$can" monitor "$dir/logdir"; names "directory"
   expect 2 "$replay" "$dir/logdir" "${c1[@]}" --out "$dir/x"; names "directory"
-  for seed in -1 1e30 18446744073709551616 1.5 0x; do
+  for seed in -1 1e30 18446744073709551616 1.5 0x " 1"; do
     expect 2 "$sil" "${c1[@]}" --fault-seed "$seed" --out "$dir/x"; names "fault-seed"
+    expect 2 "$can" sample -o "$dir/s.log" --seed "$seed"; names "seed"
   done
+  [ ! -e "$dir/s.log" ] || fail "a refused sample wrote its log"
+  touch "$dir/afile"
+  expect 2 "$replay" /dev/null "${c1[@]}" --out "$dir/afile"; names "not a directory"
   for kv in plant.noise=1e9 plant.noise=nan plant.noise=-1 plant.bias0=1e9 plant.bias3=-1e300 plant.bias1=inf; do
     expect 2 "$sil" "${c1[@]}" --set "$kv" --out "$dir/x"; names "${kv%%=*}"
   done

@@ -90,3 +90,18 @@ TEST(CheckedNumber, TextMustBeOneFiniteNumber) {
   }
   CHECK_TRUE(refused);
 }
+
+TEST(CheckedNumber, UnsignedTextNeverWraps) {
+  CHECK_TRUE(cmpc::tools::parse_u64("s", "18446744073709551615") == 18446744073709551615ull);
+  CHECK_TRUE(cmpc::tools::parse_u64("s", "0x10") == 16u);
+  CHECK_TRUE(cmpc::tools::parse_u64("s", "0") == 0u);
+  for (const char* bad : {"-1", "18446744073709551616", "1e3", "1.5", "", " 1", "+1", "0x", "x1"}) {
+    bool refused = false;
+    try {
+      (void)cmpc::tools::parse_u64("--fault-seed", bad);
+    } catch (const NumberError& e) {
+      refused = std::string(e.what()).rfind("--fault-seed: ", 0) == 0;
+    }
+    CHECK_TEXT(refused, bad);
+  }
+}

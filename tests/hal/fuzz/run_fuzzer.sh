@@ -18,7 +18,7 @@ mkdir -p "$work"
 bin="$work/$name"
 # -O1 with ASan+UBSan: what libFuzzer's documentation suggests; includes as the CMake targets have.
 if ! "$clangxx" -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-    -Wall -Wextra -I"$root/hal/include" -I"$root/hal/protocol/include" -I"$root/tools/can/include" \
+    -Wall -Wextra -I"$root/hal/include" -I"$root/hal/protocol/include" -I"$root/tools/can/include" -I"$root/tools/common/include" \
     "$harness" "$@" -o "$bin" 2>"$work/$name.build.log"; then
   cat "$work/$name.build.log" >&2
   echo "run_fuzzer: building $name with $clangxx failed (libFuzzer needs libclang-rt-14-dev)" >&2

@@ -32,6 +32,7 @@
 #include "cmpc_can/signal_format.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_tools/atomic_output.hpp"
+#include "cmpc_tools/checked_number.hpp"
 #include "cmpc_tools/interrupt.hpp"
 
 namespace {
@@ -204,11 +205,12 @@ int main(int argc, char** argv) {
 
   std::string log;
   std::uint64_t seed = 1;
+  std::string seed_text = "1";
   int count = 200;
   std::string iface = "can0";
   auto* sample = app.add_subcommand("sample", "write a candump log of protocol frames");
   sample->add_option("-o,--output", log, "output log")->required();
-  sample->add_option("--seed", seed, "seed of the random values");
+  sample->add_option("--seed", seed_text, "seed of the random values (0 .. 2^64-1)");
   sample->add_option("--count", count, "random frames after the limit frames")->check(CLI::Range(0, 10000000));
   sample->add_option("--iface", iface, "interface name written in the log");
 
@@ -265,7 +267,15 @@ int main(int argc, char** argv) {
     return *dbc ? emit_or_check(can::generate_dbc(config), "dbc", out, check)
                 : emit_or_check(can::generate_message_table(config), "table", out, check);
   }
-  if (*sample) return run_sample(log, seed, count, iface);
+  if (*sample) {
+    try {
+      seed = cmpc::tools::parse_u64("--seed", seed_text);
+    } catch (const cmpc::tools::NumberError& e) {
+      std::cerr << "cmpc-can: " << e.what() << "\n";
+      return 2;
+    }
+    return run_sample(log, seed, count, iface);
+  }
   if (*monitor) {
     if (mo.log.empty() == mo.iface.empty()) {
       std::cerr << "cmpc-can: monitor takes a LOG (or -) or --can IFACE, one of them\n";

@@ -12,7 +12,8 @@
 // as a period without a setpoint); periods start on absolute 100 Hz deadlines, late ones at once.
 // Then both processes count the same ticks whatever a tick costs (emulation, a loaded host).
 // Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config, 3 CAN
-// interface missing or unusable.
+// interface missing or unusable, 4 the run is not valid: the plant's state left what RobotState
+// carries (its frames could not be encoded). SIGINT/SIGTERM end the run: the CSVs of the periods run.
 #include <poll.h>
 
 #include <CLI/CLI.hpp>
@@ -180,5 +181,12 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected),
               static_cast<unsigned long long>(status_timeouts), static_cast<double>(clock.now_ns() - t0) * 1e-9,
               static_cast<double>(k) * dt);
+  if (c.state_encode_failures > 0) {
+    // Past RobotState's range the firmware no longer sees the plant: the run is not valid.
+    std::fprintf(stderr, "cmpc-plant: the run is not valid: the plant's state left what RobotState carries at t = %.2f s "
+                 "(%llu state frames not sent)\n", static_cast<double>(c.first_state_failure_k) * dt,
+                 static_cast<unsigned long long>(c.state_encode_failures));
+    return 4;
+  }
   return 0;
 }

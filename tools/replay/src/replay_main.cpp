@@ -49,6 +49,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-replay: --tolerance: must be a finite number of metres >= 0, got %g\n", tolerance);
     return 2;
   }
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec)) {
+    std::fprintf(stderr, "cmpc-replay: --out %s: exists and is not a directory\n", out.c_str());
+    return 2;
+  }
   cmpc::sil::HostConfig hc;
   std::vector<cmpc::hal::TimestampedFrame> log;
   try {

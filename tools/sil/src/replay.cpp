@@ -145,6 +145,11 @@ ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::Timestampe
     ++n;
     ++r.ticks;
   };
+  std::int64_t triggers = 0;  // one tick each: bounded as the clocked replay's periods
+  for (const hal::TimestampedFrame& f : log) triggers += is_trigger(c.loop.protocol, f.frame) ? 1 : 0;
+  if (triggers >= kMaxReplayTicks)
+    throw BadLog("the log holds " + std::to_string(triggers) + " lock-step triggers (RobotStateY frames), at most " +
+                 std::to_string(kMaxReplayTicks - 1));
   tick();  // the waiting tick cmpc-fw-lockstep runs at once
   for (std::size_t i = 0; i < log.size(); ++i) {
     if (!is_trigger(c.loop.protocol, log[i].frame)) continue;

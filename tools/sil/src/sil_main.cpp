@@ -17,6 +17,7 @@
 #include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/checked_number.hpp"
 #include "cmpc_tools/interrupt.hpp"
 #include "cmpc_tools/output_dir.hpp"
 
@@ -40,17 +41,6 @@ bool parse_fault(const std::string& s, cmpc::hal::FaultConfig& fc) {
 }
 
 constexpr int kExitInvalidRun = 4;
-
-// --fault-seed: a decimal (or 0x hex) integer in [0, 2^64 - 1]; no sign, no fraction, no wrap.
-bool parse_seed(const std::string& s, std::uint64_t& out) {
-  if (s.empty() || s.find_first_not_of("0123456789abcdefABCDEFxX") != std::string::npos) return false;
-  errno = 0;
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(s.c_str(), &end, 0);
-  if (*end != '\0' || errno == ERANGE) return false;
-  out = v;
-  return true;
-}
 
 bool stop_requested() { return cmpc::tools::interrupted(); }
 
@@ -107,9 +97,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-sil: --out DIR is required\n");
     return 2;
   }
-  if (!parse_seed(seed_text, seed)) {
-    std::fprintf(stderr, "cmpc-sil: --fault-seed: expected an integer in [0, 18446744073709551615], got '%s'\n",
-                 seed_text.c_str());
+  try {
+    seed = cmpc::tools::parse_u64("--fault-seed", seed_text);
+  } catch (const cmpc::tools::NumberError& e) {
+    std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
     return 2;
   }
   cmpc::sil::SilOptions o;
@@ -134,7 +125,9 @@ int main(int argc, char** argv) {
     hc = cmpc::sil::load_host_config(config, sets, fw_config);
     // One controller on two axes: cmpc-sim run's estimate of its time and memory, refused beyond
     // the same limits (run.duration / gait.steps / horizon.T_c named).
-    cmpc::sim::check_cost(cmpc::sim::estimate_cost(hc.sim, cmpc::sim::Command::Run, 1), allow_large);
+    cmpc::sim::SimConfig one = hc.sim;  // the firmware runs one controller ("both" means C1)
+    if (one.controller == cmpc::sim::ControllerChoice::Both) one.controller = cmpc::sim::ControllerChoice::C1;
+    cmpc::sim::check_cost(cmpc::sim::estimate_cost(one, cmpc::sim::Command::Run, 1), allow_large);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-sil: %s\n", e.what());
     return 2;

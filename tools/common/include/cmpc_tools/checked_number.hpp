@@ -87,4 +87,17 @@ inline double parse_real(const std::string& key, const std::string& text) {
   return d;
 }
 
+// Text -> unsigned 64-bit integer (decimal or 0x hex, the whole text, no sign: "-1" does not wrap
+// to 2^64 - 1), or NumberError naming the key.
+inline std::uint64_t parse_u64(const std::string& key, const std::string& text) {
+  const bool digits_only = !text.empty() && text.find_first_not_of("0123456789abcdefABCDEFxX") == std::string::npos &&
+                           text[0] >= '0' && text[0] <= '9';
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = digits_only ? std::strtoull(text.c_str(), &end, 0) : 0;
+  if (!digits_only || *end != '\0' || errno == ERANGE)
+    throw NumberError(key, "expected an integer in [0, 18446744073709551615], got '" + text + "'");
+  return static_cast<std::uint64_t>(v);
+}
+
 }  // namespace cmpc::tools

@@ -67,7 +67,7 @@ std::vector<hal::TimestampedFrame> read_bus_log(std::istream& in, const std::str
 // the rest; k is then the number of RobotStateY frames before the setpoint, on both sides.
 // Throws BadLog when no frame of the log belongs to the protocol at the firmware's base id, or
 // (clocked replay) a gap between frames exceeds kMaxLogGapNs or the log spans more than
-// kMaxReplayTicks periods. `stop` is asked every period; true ends the replay (ReplayInterrupted).
+// kMaxReplayTicks periods, or (lock-step) it holds kMaxReplayTicks triggers or more. `stop` is asked every period; true ends the replay (ReplayInterrupted).
 ReplayResult replay_log(const HostConfig& c, sim::ControllerKind id, const std::vector<hal::TimestampedFrame>& log,
                         bool lockstep = false, bool (*stop)() = nullptr);
 
