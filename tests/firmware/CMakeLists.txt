@@ -19,6 +19,9 @@ if(TARGET cmpc_fw_linux)
                              CMPC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   cmpc_add_suite(firmware_systemd_watchdog test_systemd_watchdog.cpp)
   target_link_libraries(firmware_systemd_watchdog PRIVATE cmpc::fw_linux)
+  # --rt: SCHED_FIFO, mlockall and the prefaulted stack, or the warning where not permitted.
+  cmpc_add_suite(firmware_realtime_plumbing test_realtime_plumbing.cpp)
+  target_link_libraries(firmware_realtime_plumbing PRIVATE cmpc::fw_linux)
 endif()
 
 # The layering the issue's "done" states: firmware/ names nothing of the simulator, the SIL or the
@@ -57,6 +60,10 @@ endif()
 if(TARGET cmpc-sil AND TARGET cmpc-can)
   add_test(NAME firmware_can_monitor_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/can_monitor_cli_test.sh $<TARGET_FILE:cmpc-sil>
+                   $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/config/paper.toml)
+  # The live view on a terminal (a pseudo-terminal): refreshed in place while frames come.
+  add_test(NAME firmware_can_monitor_tty
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/can_monitor_tty_test.py $<TARGET_FILE:cmpc-sil>
                    $<TARGET_FILE:cmpc-can> ${PROJECT_SOURCE_DIR}/config/paper.toml)
 endif()
 if(TARGET cmpc-fw AND TARGET cmpc-plant AND TARGET cmpc-fw-lockstep)

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The loop on a real controller whose link goes down and comes back (run_vm_test.sh's hook, in the
-# VM with two kvaser_pci cards): cmpc-plant on can1 and cmpc-fw on can0 run free on their clocks
+# VM with two kvaser_pci cards): cmpc-plant on can1 and cmpc-fw --rt on can0 run free on their clocks
 # (not lock-step: a dead link must not stop the firmware's clock); 1.5 s in, `ip link set can0
 # down` for 0.6 s, then up again. Inputs in $CMPC_HOOK_DIR: cmpc-fw, cmpc-plant, config.toml and
 # host_loop.args (the plant's file and --set keys, one per line), fw.toml (the firmware's file). Outputs in $CMPC_OUT: fw.txt, plant.txt,
@@ -23,7 +23,8 @@ sleep 0.5
 "$d/cmpc-plant" --can can1 --config "$d/config.toml" $sets --out "$out/plant" >"$out/plant.txt" 2>&1 &
 ppid=$!
 # shellcheck disable=SC2086
-"$d/cmpc-fw" --can can0 --config "$d/fw.toml" --duration 4 >"$out/fw.txt" 2>&1 &
+# --rt: SCHED_FIFO at realtime.priority, memory locked, the stack prefaulted (as root: applied).
+"$d/cmpc-fw" --can can0 --config "$d/fw.toml" --duration 4 --rt >"$out/fw.txt" 2>&1 &
 fpid=$!
 stamp start
 sleep 1.5

@@ -22,6 +22,7 @@
 #include "cmpc_hal/baremetal_can.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_tools/lip_plant.hpp"
+#include "cmpc_tools/plant_link.hpp"
 #include "cmpc_tools/paper_setup.hpp"
 #include "image_report.hpp"
 
@@ -57,82 +58,51 @@ class InstructionClock final : public cmpc::hal::MonotonicClock {
 };
 
 // The plant node on the target: publishes both axes' state and the surface acceleration at t_k,
-// applies the latest setpoint over [t_k, t_k + dt) (tools/sil's PlantNode, without its noise, in
-// fixed storage; the plant and the scenario are the host's code).
+// applies the latest setpoint over [t_k, t_k + dt) (tools/sil's PlantNode without its noise: the
+// same protocol end, tools/common's PlantLink, and the host's plant and scenario, in fixed storage).
 class TargetPlant {
  public:
   bool configure(cmpc::bm::Scenario s, double horizon_end, const cmpc::proto::ProtocolConfig& protocol) {
     const cmpc::tools::ScenarioConfig scenario = cmpc::bm::scenario_config(s);
-    protocol_ = protocol;
-    rx_ = cmpc::proto::ProtocolReceiver(protocol);
+    link_.reset(protocol);
     cmpc::LipModel<double> lip;
     if (lip.configure(cmpc::LipParams<double>{}) != cmpc::Status::Ok) return false;
     omega_ = lip.omega();
     for (int a = 0; a < 2; ++a) {
       if (!motion_[a].configure(scenario, static_cast<cmpc::Axis>(a), horizon_end)) return false;
       x_[a] = cmpc::tools::PlantState{};
-      zmp_[a] = 0.0;
     }
     return true;
   }
   const cmpc::bm::TargetSurfaceMotion& motion(int a) const { return motion_[a]; }
 
   // The supervisor's heartbeat first (the plant node doubles as the supervisor: the walk starts
-  // at tick 0, when the heartbeat, the state and the acceleration arrive together).
+  // at tick 0, when the heartbeat, the state and the acceleration arrive together). False when a
+  // frame could not be encoded or sent.
   bool publish(std::int64_t k) {
     const double t = static_cast<double>(k) * dt_;
-    bool ok = true;
-    cmpc::hal::CanFrame f;
-    cmpc::proto::SupervisorHeartbeatMsg hb;
-    hb.enable_request = true;
-    ok = cmpc::proto::encode(protocol_, hb, tx_.take(cmpc::proto::Message::SupervisorHeartbeat), f) ==
-             cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
-    for (int a = 0; a < 2; ++a) {
-      cmpc::proto::RobotStateMsg m;
-      m.axis = a == 0 ? cmpc::proto::Axis::X : cmpc::proto::Axis::Y;
-      m.com_position_m = x_[a].com;
-      m.com_velocity_mps = x_[a].com_vel;
-      ok = ok && cmpc::proto::encode(protocol_, m, tx_.take(cmpc::proto::message_of(m.axis)), f) ==
-                     cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
-    }
-    cmpc::proto::SurfaceAccelMsg acc;
-    acc.sensor = 0;
-    acc.accel_x_mps2 = motion_[0].acceleration(t);
-    acc.accel_y_mps2 = motion_[1].acceleration(t);
-    ok = ok && cmpc::proto::encode(protocol_, acc, tx_.take(cmpc::proto::accel_message(0)), f) ==
-                   cmpc::proto::EncodeStatus::Ok && cmpc::bm::plant_send(f);
-    return ok;
+    const cmpc::tools::PlantLinkCounters before = link_.counters();
+    const double com[2] = {x_[0].com, x_[1].com};
+    const double vel[2] = {x_[0].com_vel, x_[1].com_vel};
+    link_.send_heartbeat(true);
+    link_.send_states(com, vel);
+    link_.send_accel(0, motion_[0].acceleration(t), motion_[1].acceleration(t));
+    const cmpc::tools::PlantLinkCounters& after = link_.counters();
+    return after.encode_failures == before.encode_failures && after.send_failures == before.send_failures;
   }
-  bool consume(std::int64_t now_ns) {
-    bool got = false;
-    cmpc::hal::TimestampedFrame f;
-    while (cmpc::bm::plant_receive(f)) {
-      cmpc::proto::DecodedFrame d;
-      if (!rx_.receive(f, d).usable()) continue;
-      cmpc::proto::ZmpSetpointMsg sp;
-      if (cmpc::proto::unpack(d, sp)) {
-        zmp_[0] = sp.x_m;
-        zmp_[1] = sp.y_m;
-        got = true;
-      }
-    }
-    rx_.poll(now_ns);
-    return got;
-  }
+  bool consume(std::int64_t now_ns) { return link_.consume(now_ns); }
   void advance(std::int64_t k) {
     const double t = static_cast<double>(k) * dt_;
     for (int a = 0; a < 2; ++a)
-      x_[a] = cmpc::tools::integrate_tick(x_[a], zmp_[a], t, dt_, paper::kSubsteps, omega_, motion_[a]);
+      x_[a] = cmpc::tools::integrate_tick(x_[a], link_.zmp(a), t, dt_, paper::kSubsteps, omega_, motion_[a]);
   }
-  double applied_zmp(int a) const { return zmp_[a]; }
+  double applied_zmp(int a) const { return link_.zmp(a); }
 
  private:
-  cmpc::proto::ProtocolConfig protocol_{};
-  cmpc::proto::SenderCounters tx_{};
-  cmpc::proto::ProtocolReceiver rx_{};
+  cmpc::bm::PlantEndBus bus_;
+  cmpc::tools::PlantLink link_{cmpc::proto::ProtocolConfig{}, bus_};
   cmpc::bm::TargetSurfaceMotion motion_[2];
   cmpc::tools::PlantState x_[2];
-  double zmp_[2] = {0.0, 0.0};
   double dt_ = paper::kHorizonTime / kN, omega_ = 1.0;
 };
 

@@ -10,7 +10,8 @@
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_physics/legged_plant.hpp"
 #include "cmpc_sil/plant_node.hpp"
-#include "cmpc_tools/splitmix64.hpp"
+#include "cmpc_tools/accel_noise.hpp"
+#include "cmpc_tools/plant_link.hpp"
 
 namespace cmpc::physics {
 
@@ -23,31 +24,23 @@ class PhysicsNode {
   // Drains the bus; the latest usable ZmpSetpoint becomes the applied ZMP. True when one came.
   bool consume(std::int64_t now_ns);
   // Advances the plant over one controller period with the applied ZMP held.
-  void advance() { plant_.advance(zmp_[0], zmp_[1], steps_per_tick_); }
-  bool send_supervisor(proto::SupervisorCommand c);
+  void advance() { plant_.advance(link_.zmp(0), link_.zmp(1), steps_per_tick_); }
+  bool send_supervisor(proto::SupervisorCommand c) { return link_.send_supervisor(c); }
 
-  double applied_zmp(int axis) const { return zmp_[axis & 1]; }
+  double applied_zmp(int axis) const { return link_.zmp(axis); }
   double published_com(int axis) const { return published_[axis & 1][0]; }
   double published_com_vel(int axis) const { return published_[axis & 1][1]; }
   double published_accel(int axis) const { return published_accel_[axis & 1]; }
-  const sil::PlantCounters& counters() const { return counters_; }
+  const sil::PlantCounters& counters() const { return link_.counters(); }
 
  private:
-  double gaussian();
-  void send(proto::EncodeStatus es, const hal::CanFrame& f);
-
-  hal::CanBus& bus_;
   LeggedPlant& plant_;
-  proto::ProtocolConfig protocol_;
   sil::PlantOptions opt_;
   int steps_per_tick_ = 10;
-  double zmp_[2] = {0.0, 0.0};
   double published_[2][2] = {{0, 0}, {0, 0}};
   double published_accel_[2] = {0, 0};
-  tools::SplitMix64 rng_;
-  proto::SenderCounters tx_{};
-  proto::ProtocolReceiver rx_;
-  sil::PlantCounters counters_{};
+  tools::AccelNoise accel_noise_;
+  tools::PlantLink link_;
 };
 
 }  // namespace cmpc::physics

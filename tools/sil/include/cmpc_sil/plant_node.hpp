@@ -11,20 +11,13 @@
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sim/lip_plant.hpp"
 #include "cmpc_sim/surface_motion.hpp"
-#include "cmpc_tools/splitmix64.hpp"
+#include "cmpc_tools/accel_noise.hpp"
+#include "cmpc_tools/plant_link.hpp"
 
 namespace cmpc::sil {
 
-struct PlantCounters {
-  std::uint64_t frames_sent = 0;
-  std::uint64_t send_failures = 0;
-  std::uint64_t encode_failures = 0;
-  std::uint64_t accel_dropouts = 0;
-  std::uint64_t setpoints = 0;      // usable setpoint frames received
-  std::uint64_t rx_rejected = 0;    // frames failing decode or E2E
-  std::uint64_t periods_without_setpoint = 0;
-  std::uint64_t statuses = 0;       // usable ControllerStatus frames received
-};
+// The plant node's counters: its protocol link's (tools/common plant_link.hpp).
+using PlantCounters = tools::PlantLinkCounters;
 
 class PlantNode {
  public:
@@ -38,52 +31,40 @@ class PlantNode {
   bool consume(std::int64_t now_ns);
   // consume() in two parts, for a caller that waits on the bus within one period: drain without
   // counting the period, then count it once (a period without a setpoint when got is false).
-  bool receive_pending(std::int64_t now_ns);
-  void end_period(bool got) {
-    if (!got) ++counters_.periods_without_setpoint;
-  }
+  bool receive_pending(std::int64_t now_ns) { return link_.receive_pending(now_ns); }
+  void end_period(bool got) { link_.end_period(got); }
   // Integrates both axes over [t_k, t_k + dt) with the applied ZMP held.
   void advance(std::int64_t k);
 
   const sim::PlantState& state(int axis) const { return x_[axis & 1]; }
   double surface_acc(int axis, double t) const { return motion_[axis & 1].acceleration(t); }
-  double applied_zmp(int axis) const { return zmp_[axis & 1]; }
+  double applied_zmp(int axis) const { return link_.zmp(axis); }
   double dt() const { return dt_; }
-  const PlantCounters& counters() const { return counters_; }
+  const PlantCounters& counters() const { return link_.counters(); }
   // The latest ControllerStatus frame (has_status false before the first).
-  bool has_status() const { return has_status_; }
-  const proto::ControllerStatusMsg& status() const { return status_; }
+  bool has_status() const { return link_.has_status(); }
+  const proto::ControllerStatusMsg& status() const { return link_.status(); }
   // The latest usable ZmpSetpoint frame as received (its Hold and Stop bits too).
-  const proto::ZmpSetpointMsg& last_setpoint() const { return setpoint_; }
+  const proto::ZmpSetpointMsg& last_setpoint() const { return link_.last_setpoint(); }
   // The plant node doubles as the supervisor in host runs: one command, and the heartbeat that
   // publish() sends while the supervisor is on (PlantOptions::supervisor), asking to walk while
   // enable_request is set.
-  bool send_supervisor(proto::SupervisorCommand c);
+  bool send_supervisor(proto::SupervisorCommand c) { return link_.send_supervisor(c); }
   void set_heartbeat(bool on) { heartbeat_on_ = on; }
   // The accelerometers' frames off (a sensor bus gone) or on again.
   void set_accelerometers(bool on) { accel_on_ = on; }
   void set_enable_request(bool on) { enable_request_ = on; }
   // A restarted supervisor: its alive counters start again at `counter`.
-  void restart_supervisor(std::uint8_t counter);
+  void restart_supervisor(std::uint8_t counter) { link_.restart_supervisor(counter); }
 
  private:
-  double gaussian();
-
-  hal::CanBus& bus_;
-  proto::ProtocolConfig protocol_;
   PlantOptions opt_;
   sim::SurfaceMotion motion_[2];
   sim::PlantState x_[2];
-  double zmp_[2] = {0.0, 0.0};
   double dt_ = 0.01, omega_ = 1.0;
   int substeps_ = 10;
-  tools::SplitMix64 rng_;
-  proto::SenderCounters tx_{};
-  proto::ProtocolReceiver rx_;
-  PlantCounters counters_{};
-  proto::ControllerStatusMsg status_{};
-  proto::ZmpSetpointMsg setpoint_{};
-  bool has_status_ = false;
+  tools::AccelNoise accel_noise_;
+  tools::PlantLink link_;
   bool heartbeat_on_ = true;
   bool accel_on_ = true;
   bool enable_request_ = true;
