@@ -2,7 +2,7 @@
 // locked (mlockall) and the stack prefaulted, or, where the process may not, one warning naming
 // the step, and the run goes on. Each case runs in a child process (the test runner keeps its own
 // scheduling) and is judged against what the kernel allows here, probed first in another child:
-// permitted -> applied and silent; refused -> the warning. Neither branch passes on a no-op.
+// permitted -> applied, and one line saying so; refused -> the warning. Neither branch passes on a no-op.
 // Under AddressSanitizer (host-debug) the memory-lock case is left out: mlockall would try to
 // lock the sanitizer's terabytes of shadow mappings; host-release runs it.
 #include <sched.h>
@@ -101,7 +101,7 @@ TEST(RealtimePlumbing, SchedFifoAtTheConfiguredPriorityOrOneWarning) {
   if (fifo_permitted()) {
     LONGS_EQUAL(SCHED_FIFO, r.policy);
     LONGS_EQUAL(7, r.priority);
-    STRCMP_EQUAL("", r.stderr_text.c_str());
+    STRCMP_EQUAL("cmpc-fw: real-time: SCHED_FIFO priority 7\n", r.stderr_text.c_str());
   } else {
     LONGS_EQUAL(SCHED_OTHER, r.policy);
     STRCMP_CONTAINS("cmpc-fw: warning: SCHED_FIFO priority 7 not applied", r.stderr_text.c_str());
@@ -124,6 +124,7 @@ TEST(RealtimePlumbing, MemoryLockedAndStackPrefaultedOrOneWarning) {
     // Everything mapped is locked, the prefaulted 256 KiB of stack among it.
     CHECK_TRUE(r.locked_kb >= 256);
     CHECK_FALSE(r.stderr_text.find("mlockall not applied") != std::string::npos);
+    STRCMP_CONTAINS("memory locked, stack prefaulted", r.stderr_text.c_str());
   } else {
     LONGS_EQUAL(0, r.locked_kb);
     STRCMP_CONTAINS("cmpc-fw: warning: mlockall not applied", r.stderr_text.c_str());

@@ -56,6 +56,8 @@ summary=$(grep '^cmpc-fw: ticks' "$art/fw.txt" | tail -n 1)
 echo "link-down: firmware summary (under emulation): $summary"
 # cmpc-fw runs with --rt as a robot's would: as root in the VM each step applies, so no warning.
 if grep -q 'not applied' "$art/fw.txt"; then fail "cmpc-fw --rt: $(grep 'not applied' "$art/fw.txt" | head -n 3)"; fi
+grep -q '^cmpc-fw: real-time: SCHED_FIFO priority [0-9]*, memory locked, stack prefaulted$' "$art/fw.txt" ||
+  fail "cmpc-fw --rt did not say that SCHED_FIFO and the memory lock applied"
 flags=$(sed -n 's/.*(flags 0x\([0-9a-f]*\)).*/\1/p' <<<"$summary")
 [ -n "$flags" ] || fail "no flags in the summary"
 (( (16#$flags & 0x0080) != 0 )) || fail "FaultFlags 0x$flags: no bus off / down (0x0080) although can0 went down"

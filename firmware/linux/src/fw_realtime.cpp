@@ -50,16 +50,22 @@ void pin_cpu(int cpu, const char* name) {
 }
 
 void enter_realtime(const RealtimeSection& rt, const char* name) {
+  bool locked = false;
   if (rt.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-      std::fprintf(stderr, "%s: warning: mlockall not applied: %s\n", name, std::strerror(errno));
+    locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    if (!locked) std::fprintf(stderr, "%s: warning: mlockall not applied: %s\n", name, std::strerror(errno));
     prefault_stack();
   }
   sched_param sp{};
   sp.sched_priority = rt.priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+  const bool fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+  if (!fifo)
     std::fprintf(stderr, "%s: warning: SCHED_FIFO priority %d not applied: %s\n", name, rt.priority,
                  std::strerror(errno));
+  // What did apply, in one line (an operator checks it as the warnings).
+  if (fifo && locked) std::fprintf(stderr, "%s: real-time: SCHED_FIFO priority %d, memory locked, stack prefaulted\n", name, rt.priority);
+  else if (fifo) std::fprintf(stderr, "%s: real-time: SCHED_FIFO priority %d\n", name, rt.priority);
+  else if (locked) std::fprintf(stderr, "%s: real-time: memory locked, stack prefaulted\n", name);
 }
 
 SystemdWatchdog::SystemdWatchdog() {
