@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
   if (c.state_encode_failures > 0) {
     // Past RobotState's range the firmware no longer sees the plant: the run is not valid.
     std::fprintf(stderr, "cmpc-plant: the run is not valid: the plant's state left what RobotState carries at t = %.2f s "
-                 "(%llu state frames not sent)\n", static_cast<double>(c.first_state_failure_k) * dt,
+                 "(%llu state frames not sent)\n", static_cast<double>(plant.first_state_failure_k()) * dt,
                  static_cast<unsigned long long>(c.state_encode_failures));
     return 4;
   }

@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
                      "run.duration)\n",
                      cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 0).max(),
                      cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 1).max(),
-                     static_cast<double>(r.plant.first_state_failure_k) * hc.sim.dt(),
+                     static_cast<double>(r.first_state_failure_k) * hc.sim.dt(),
                      static_cast<unsigned long long>(r.plant.state_encode_failures));
         return kExitInvalidRun;
       }

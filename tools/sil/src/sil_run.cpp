@@ -118,6 +118,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     res.iteration_cap_hits += res.axis_counters[a].iteration_cap_hits;
   }
   res.plant = plant.counters();
+  res.first_state_failure_k = plant.first_state_failure_k();
   res.bus = bus->stats();
   res.fw_bus = fw_node.stats();
   res.plant_bus = plant_node.stats();
