@@ -181,11 +181,11 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected),
               static_cast<unsigned long long>(status_timeouts), static_cast<double>(clock.now_ns() - t0) * 1e-9,
               static_cast<double>(k) * dt);
-  if (c.state_encode_failures > 0) {
+  if (plant.state_encode_failures() > 0) {
     // Past RobotState's range the firmware no longer sees the plant: the run is not valid.
     std::fprintf(stderr, "cmpc-plant: the run is not valid: the plant's state left what RobotState carries at t = %.2f s "
                  "(%llu state frames not sent)\n", static_cast<double>(plant.first_state_failure_k()) * dt,
-                 static_cast<unsigned long long>(c.state_encode_failures));
+                 static_cast<unsigned long long>(plant.state_encode_failures()));
     return 4;
   }
   return 0;

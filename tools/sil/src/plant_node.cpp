@@ -13,6 +13,7 @@ PlantNode::PlantNode(const HostConfig& c, hal::CanBus& bus)
       substeps_(c.sim.substeps),
       accel_noise_(c.plant.noise, c.plant.dropout, c.plant.seed),
       link_(c.loop.protocol, bus),
+      protocol_(c.loop.protocol),
       heartbeat_on_(c.plant.supervisor) {}
 
 void PlantNode::publish(std::int64_t k, bool states_last) {
@@ -20,7 +21,7 @@ void PlantNode::publish(std::int64_t k, bool states_last) {
   const double com[2] = {x_[0].com, x_[1].com};
   const double vel[2] = {x_[0].com_vel, x_[1].com_vel};
   if (heartbeat_on_) link_.send_heartbeat(enable_request_);
-  const std::uint64_t state_failures = link_.counters().state_encode_failures;
+  count_unencodable_states(k, com, vel);
   if (!states_last) link_.send_states(com, vel);
   for (int i = 0; accel_on_ && i < opt_.accel_count; ++i) {
     double ax = motion_[0].acceleration(t), ay = motion_[1].acceleration(t);
@@ -31,7 +32,21 @@ void PlantNode::publish(std::int64_t k, bool states_last) {
     link_.send_accel(static_cast<std::uint8_t>(i), ax, ay);
   }
   if (states_last) link_.send_states(com, vel);
-  if (first_state_failure_k_ < 0 && link_.counters().state_encode_failures != state_failures) first_state_failure_k_ = k;
+}
+
+void PlantNode::count_unencodable_states(std::int64_t k, const double com[2], const double vel[2]) {
+  // The link counts every encode failure; which of them were the robot state is found here by
+  // encoding the state once more into a scratch frame (host tools only: the cost is two encodes).
+  for (int a = 0; a < 2; ++a) {
+    proto::RobotStateMsg m;
+    m.axis = a == 0 ? proto::Axis::X : proto::Axis::Y;
+    m.com_position_m = com[a];
+    m.com_velocity_mps = vel[a];
+    hal::CanFrame scratch;
+    if (proto::encode(protocol_, m, 0, scratch) == proto::EncodeStatus::Ok) continue;
+    ++state_encode_failures_;
+    if (first_state_failure_k_ < 0) first_state_failure_k_ = k;
+  }
 }
 
 bool PlantNode::consume(std::int64_t now_ns) { return link_.consume(now_ns); }

@@ -57,7 +57,7 @@ void print_loop_summary(const char* name, const cmpc::sil::SilResult& r) {
   std::printf("; safe stops %llu; frames the plant could not encode %llu (robot state %llu)\n",
               static_cast<unsigned long long>(r.loop.safe_stop_entries),
               static_cast<unsigned long long>(r.plant.encode_failures),
-              static_cast<unsigned long long>(r.plant.state_encode_failures));
+              static_cast<unsigned long long>(r.state_encode_failures));
 }
 
 }  // namespace
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(r.loop.safe_stop_entries),
                   static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
       print_loop_summary(cmpc::sim::to_string(id), r);
-      if (r.plant.state_encode_failures > 0) {
+      if (r.state_encode_failures > 0) {
         // Past the protocol's range the loop no longer sees the plant: no verdict on the controller.
         std::fprintf(stderr,
                      "cmpc-sil: the run is not valid: the plant's state left what RobotState carries (ComPosition "
@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
                      cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 0).max(),
                      cmpc::proto::signal(cmpc::proto::Message::RobotStateX, 1).max(),
                      static_cast<double>(r.first_state_failure_k) * hc.sim.dt(),
-                     static_cast<unsigned long long>(r.plant.state_encode_failures));
+                     static_cast<unsigned long long>(r.state_encode_failures));
         return kExitInvalidRun;
       }
       const bool always_running = r.state_ticks[static_cast<std::size_t>(cmpc::proto::LoopState::Running)] ==

@@ -119,6 +119,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   }
   res.plant = plant.counters();
   res.first_state_failure_k = plant.first_state_failure_k();
+  res.state_encode_failures = plant.state_encode_failures();
   res.bus = bus->stats();
   res.fw_bus = fw_node.stats();
   res.plant_bus = plant_node.stats();

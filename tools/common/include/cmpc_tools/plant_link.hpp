@@ -17,8 +17,6 @@ struct PlantLinkCounters {
   std::uint64_t frames_sent = 0;
   std::uint64_t send_failures = 0;
   std::uint64_t encode_failures = 0;  // values the protocol cannot carry (out of a signal's range)
-  std::uint64_t state_encode_failures = 0;  // of which RobotState frames: the plant's state left
-                                            // what the protocol carries (ComPosition, ComVelocity)
   std::uint64_t accel_dropouts = 0;   // accelerometer frames skipped on purpose (plant.dropout)
   std::uint64_t setpoints = 0;        // usable setpoint frames received
   std::uint64_t rx_rejected = 0;      // frames failing decode or E2E
@@ -58,7 +56,7 @@ class PlantLink {
     m.axis = axis == 0 ? proto::Axis::X : proto::Axis::Y;
     m.com_position_m = com_m;
     m.com_velocity_mps = com_vel_mps;
-    if (!send(m, proto::message_of(m.axis))) ++counters_.state_encode_failures;
+    send(m, proto::message_of(m.axis));
   }
   void send_states(const double com_m[2], const double com_vel_mps[2]) {
     for (int a = 0; a < 2; ++a) send_state(a, com_m[a], com_vel_mps[a]);
@@ -122,17 +120,15 @@ class PlantLink {
   const proto::ZmpSetpointMsg& last_setpoint() const { return setpoint_; }
 
  private:
-  // False when the message could not be encoded (counted); a send failure is counted apart.
   template <class Msg>
-  bool send(const Msg& m, proto::Message id) {
+  void send(const Msg& m, proto::Message id) {
     hal::CanFrame f;
     if (proto::encode(protocol_, m, tx_.take(id), f) != proto::EncodeStatus::Ok) {
       ++counters_.encode_failures;
-      return false;
+      return;
     }
     if (bus_.send(f) == hal::SendResult::Sent) ++counters_.frames_sent;
     else ++counters_.send_failures;
-    return true;
   }
   // A usable frame: a status is kept, a setpoint applied. True for a setpoint.
   bool take(const proto::DecodedFrame& d) {

@@ -41,7 +41,9 @@ class PlantNode {
   double applied_zmp(int axis) const { return link_.zmp(axis); }
   double dt() const { return dt_; }
   const PlantCounters& counters() const { return link_.counters(); }
-  // The first period whose robot state the protocol could not carry (-1: none).
+  // RobotState frames the protocol could not carry (the plant's state out of ComPosition's or
+  // ComVelocity's range: not sent), and the first period of one (-1: none).
+  std::uint64_t state_encode_failures() const { return state_encode_failures_; }
   std::int64_t first_state_failure_k() const { return first_state_failure_k_; }
   // The latest ControllerStatus frame (has_status false before the first).
   bool has_status() const { return link_.has_status(); }
@@ -66,7 +68,11 @@ class PlantNode {
   double dt_ = 0.01, omega_ = 1.0;
   int substeps_ = 10;
   tools::AccelNoise accel_noise_;
+  void count_unencodable_states(std::int64_t k, const double com[2], const double vel[2]);
+
   tools::PlantLink link_;
+  proto::ProtocolConfig protocol_;
+  std::uint64_t state_encode_failures_ = 0;
   bool heartbeat_on_ = true;
   std::int64_t first_state_failure_k_ = -1;
   bool accel_on_ = true;

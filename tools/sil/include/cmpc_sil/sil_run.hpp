@@ -65,6 +65,7 @@ struct SilResult {
   fw::ScheduleCounters schedule{};
   cmpc::AxisCounters axis_counters[2]{};
   PlantCounters plant{};
+  std::uint64_t state_encode_failures = 0;  // RobotState frames the plant could not encode
   std::int64_t first_state_failure_k = -1;  // the plant's first period its state left RobotState's range
   hal::MemoryBusStats bus{};
   hal::CanBusStats fw_bus{}, plant_bus{};
