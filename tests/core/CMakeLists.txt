@@ -26,3 +26,5 @@ cmpc_add_suite(core_translation_solution test_translation_solution.cpp)
 cmpc_add_suite(core_controller_tick_allocates_nothing test_controller_tick_allocates_nothing.cpp allocation_counter.cpp)
 cmpc_add_suite(core_tick_outcome_and_counters test_tick_outcome_and_counters.cpp)
 cmpc_add_suite(core_tick0_starts_from_undisturbed_plan test_tick0_starts_from_undisturbed_plan.cpp)
+# The start certificate (contract section 11) against core's own tick-0 check.
+cmpc_add_suite(core_start_certificate_matches_brute_force test_start_certificate_matches_brute_force.cpp)

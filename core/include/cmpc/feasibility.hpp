@@ -13,6 +13,21 @@ struct FeasibilityReport {
   T margin = T(0);
 };
 
+// C1's interval test: S = sum_{i<n} A_i U[i] must lie in [s_lo, s_hi] and in
+// [rhs_j - t_hi, rhs_j - t_lo] for both branches; the margin is that intersection's width (< 0:
+// empty). Shared with the start certificate (start_certificate.hpp) so both decide alike.
+template <typename T>
+T contingency_margin(T s_lo, T s_hi, T t_lo, T t_hi, T rhs_u, T rhs_l) {
+  T lo = s_lo, hi = s_hi;
+  const T rhs[2] = {rhs_u, rhs_l};
+  for (int j = 0; j < 2; ++j) {
+    const T a = rhs[j] - t_hi, b = rhs[j] - t_lo;
+    if (a > lo) lo = a;
+    if (b < hi) hi = b;
+  }
+  return hi - lo;
+}
+
 template <typename T, int NMax>
 FeasibilityReport<T> check_feasibility(const CondensedQp<T, NMax>& qp) {
   FeasibilityReport<T> r;
@@ -43,14 +58,7 @@ FeasibilityReport<T> check_feasibility(const CondensedQp<T, NMax>& qp) {
     t_lo += qp.A(i) * qp.lb(i);
     t_hi += qp.A(i) * qp.ub(i);
   }
-  // S must lie in [s_lo, s_hi] and in [rhs_j - t_hi, rhs_j - t_lo] for both branches.
-  T lo = s_lo, hi = s_hi;
-  for (int j = 0; j < 2; ++j) {
-    const T a = qp.rhs[j] - t_hi, b = qp.rhs[j] - t_lo;
-    if (a > lo) lo = a;
-    if (b < hi) hi = b;
-  }
-  r.margin = hi - lo;
+  r.margin = contingency_margin(s_lo, s_hi, t_lo, t_hi, qp.rhs[0], qp.rhs[1]);
   r.feasible = r.margin >= T(0);
   return r;
 }

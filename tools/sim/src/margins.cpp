@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "cmpc/mpc_formulation.hpp"
+#include "cmpc/start_certificate.hpp"
 
 namespace cmpc::sim {
 
@@ -285,9 +286,20 @@ namespace {
 
 // Core's tick-0 QP of C1 for the margin scenario with bounds +-acc (a_0 = 0, COM at rest at 0).
 template <int N, int n>
-FeasibilityReport<double> tick0_qp(const SimConfig& c, Axis axis, TailMode tail, double acc,
-                                   CondensedQp<double, N>& qp, double& omega) {
+FeasibilityReport<double> tick0_qp(const SimConfig& c, Axis axis, TailMode tail, double acc) {
   auto mpc = std::make_unique<ContingencyMpc<double, N, n>>();
+  auto qp = std::make_unique<CondensedQp<double, N>>();
+  const Status s = mpc->configure(start_params(c, axis, tail, acc), c.gait, axis);
+  if (s != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(s));
+  TickTerms<double> terms;
+  const Status a = mpc->assemble(0, AxisMeasurement<double>{}, mpc->initial_zmp(), *qp, terms);
+  if (a != Status::Ok) throw std::runtime_error(std::string("tick-0 assembly failed: ") + to_string(a));
+  return terms.feasibility;
+}
+
+}  // namespace
+
+AxisControllerParams<double> start_params(const SimConfig& c, Axis axis, TailMode tail, double acc) {
   AxisControllerParams<double> p;
   p.model.g = c.g;
   p.model.l = c.l;
@@ -299,117 +311,50 @@ FeasibilityReport<double> tick0_qp(const SimConfig& c, Axis axis, TailMode tail,
   p.bounds.a_max = acc;
   p.bounds.j_min = c.bounds(axis).j_min;
   p.bounds.j_max = c.bounds(axis).j_max;
-  const Status s = mpc->configure(p, c.gait, axis);
-  if (s != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(s));
-  TickTerms<double> terms;
-  const Status a = mpc->assemble(0, AxisMeasurement<double>{}, mpc->initial_zmp(), qp, terms);
-  if (a != Status::Ok) throw std::runtime_error(std::string("tick-0 assembly failed: ") + to_string(a));
-  omega = mpc->omega();
-  return terms.feasibility;
+  return p;
 }
 
-struct Tick0Sums {
-  double L = 0.0, H = 0.0, W = 0.0, omega = 0.0;
-  FeasibilityReport<double> report{};
-};
-
-template <int N>
-Tick0Sums tick0_sums_fixed(const SimConfig& c, Axis axis, TailMode tail, double acc) {
-  auto qp = std::make_unique<CondensedQp<double, N>>();
-  Tick0Sums r;
-  if (!cmpc::tools::dispatch_coupled(c.n, [&](auto n) {
-        r.report = tick0_qp<N, decltype(n)::value>(c, axis, tail, acc, *qp, r.omega);
-      }))
-    throw std::runtime_error("unsupported contingency length n = " + std::to_string(c.n));
-  for (int i = 0; i < N; ++i) {
-    r.L += qp->A(i) * qp->lb(i);
-    r.H += qp->A(i) * qp->ub(i);
-    if (i >= c.n) r.W += qp->A(i) * (qp->ub(i) - qp->lb(i));
-  }
+FeasibilityReport<double> initial_tick_feasibility(const SimConfig& base, Axis axis, TailMode tail, double acc) {
+  FeasibilityReport<double> r;
+  const bool ok = cmpc::tools::dispatch_horizon(base.N, [&](auto N) {
+    if (!cmpc::tools::dispatch_coupled(base.n, [&](auto n) {
+          r = tick0_qp<decltype(N)::value, decltype(n)::value>(base, axis, tail, acc);
+        }))
+      throw std::runtime_error("unsupported contingency length n = " + std::to_string(base.n));
+  });
+  if (!ok) throw std::runtime_error("unsupported horizon N = " + std::to_string(base.N));
   return r;
 }
 
-Tick0Sums tick0_sums(const SimConfig& c, Axis axis, TailMode tail, double acc) {
-  Tick0Sums r;
-  if (cmpc::tools::dispatch_horizon(c.N, [&](auto N) { r = tick0_sums_fixed<decltype(N)::value>(c, axis, tail, acc); }))
-    return r;
-  throw std::runtime_error("unsupported horizon N = " + std::to_string(c.N));
-}
-
-// b_u and b_l of the tick-0 envelope (a_0 = 0, bounds +-acc) by core's closed form.
-std::pair<double, double> tick0_b(const SimConfig& c, Axis axis, TailMode tail, double omega, double acc) {
-  DisturbanceBounds<double> bd;
-  bd.a_min = -acc;
-  bd.a_max = acc;
-  bd.j_min = c.bounds(axis).j_min;
-  bd.j_max = c.bounds(axis).j_max;
-  const EnvelopeSample<double> e = make_envelope(bd, 0.0);
-  return {envelope_integral(e.upper, omega, c.T_c, tail), envelope_integral(e.lower, omega, c.T_c, tail)};
-}
-
-// Smallest acc in (0, acc_sat] where excess(acc) > 0, for a nondecreasing excess; empty if none.
-std::optional<double> first_excess(const std::function<double(double)>& excess, double acc_sat) {
-  if (excess(0.0) > 0.0) return 0.0;
-  if (!(excess(acc_sat) > 0.0)) return std::nullopt;
-  double lo = 0.0, hi = acc_sat;
-  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (excess(mid) > 0.0 ? hi : lo) = mid;
-  }
-  return hi;
-}
-
-// -(j/w) ln(1 - w^3 c / j): where (j/w^3)(1 - e^{-w a/j}) reaches c; empty beyond its supremum.
-std::optional<double> log_limit(double j, double omega, double c, double T_c) {
-  const double r = omega * omega * omega * c / j;
-  if (r < 0.0) return 0.0;
-  if (r >= -std::expm1(-omega * T_c)) return std::nullopt;
-  return -(j / omega) * std::log1p(-r);
-}
-
-}  // namespace
-
-FeasibilityReport<double> initial_tick_feasibility(const SimConfig& base, Axis axis, TailMode tail, double acc) {
-  return tick0_sums(base, axis, tail, acc).report;
-}
-
 InitialLimit initial_amplitude_limit(const SimConfig& base, Axis axis, TailMode tail) {
+  // Core's start certificate (cmpc/start_certificate.hpp, contract section 11): the amplitude part.
+  Tick0Support<double> sp;
+  BoundLimit<double> lim;
+  Status st = Status::Ok;
+  const bool ok = cmpc::tools::dispatch_horizon(base.N, [&](auto N) {
+    st = certify_amplitude<double, decltype(N)::value>(start_params(base, axis, tail, 0.0), base.gait, axis, base.n,
+                                                        StartState<double>{}, sp, lim);
+  });
+  if (!ok) throw std::runtime_error("unsupported horizon N = " + std::to_string(base.N));
+  if (st != Status::Ok) throw std::runtime_error(std::string("core refused the configuration: ") + to_string(st));
   InitialLimit r;
   r.axis = axis;
   r.tail = tail;
   r.j_max = base.bounds(axis).j_max;
   r.j_min = base.bounds(axis).j_min;
-  const Tick0Sums s = tick0_sums(base, axis, tail, 0.0);
-  r.omega = s.omega;
-  r.xi0 = 0.0;  // COM at rest at the origin of S (contract section 5)
-  r.L = s.L;
-  r.H = s.H;
-  r.W = s.W;
-  r.c_upper = r.xi0 - r.L;
-  r.c_lower = r.H - r.xi0;
-  r.c_width = r.W;
-  r.feasible_at_zero = s.report.feasible;
-  // Beyond max|j| T_c neither ramp reaches its cap within the horizon: b stops changing.
-  const double acc_sat = std::max(r.j_max, -r.j_min) * base.T_c;
-  const auto b = [&](double acc) { return tick0_b(base, axis, tail, r.omega, acc); };
-  const std::optional<double> lim[3] = {
-      first_excess([&](double a) { return b(a).first - r.c_upper; }, acc_sat),
-      first_excess([&](double a) { return -b(a).second - r.c_lower; }, acc_sat),
-      first_excess([&](double a) { return b(a).first - b(a).second - r.c_width; }, acc_sat)};
-  const char* names[3] = {"upper", "lower", "width"};
-  for (int i = 0; i < 3; ++i)
-    if (lim[i] && (!r.limit || *lim[i] < *r.limit)) {
-      r.limit = lim[i];
-      r.binding = names[i];
-    }
-  if (tail == TailMode::Hold && r.j_min == -r.j_max) {
-    const double j = r.j_max;
-    const std::optional<double> f[3] = {log_limit(j, r.omega, r.c_upper, base.T_c),
-                                        log_limit(j, r.omega, r.c_lower, base.T_c),
-                                        log_limit(j, r.omega, 0.5 * r.c_width, base.T_c)};
-    for (const auto& v : f)
-      if (v && (!r.formula_limit || *v < *r.formula_limit)) r.formula_limit = v;
-  }
+  r.omega = sp.omega;
+  r.xi0 = sp.xi;  // COM at rest at the origin of S (contract section 5)
+  r.L = sp.L;
+  r.H = sp.H;
+  r.W = sp.W;
+  r.c_upper = sp.c_upper();
+  r.c_lower = sp.c_lower();
+  r.c_width = sp.c_width();
+  r.feasible_at_zero = lim.kind != LimitKind::None;
+  if (lim.kind == LimitKind::Limited) r.limit = lim.value;
+  if (lim.kind == LimitKind::None) r.limit = 0.0;
+  if (lim.kind != LimitKind::Unlimited) r.binding = to_string(lim.binding);
+  if (lim.has_closed_form) r.formula_limit = lim.closed_form;
   return r;
 }
 

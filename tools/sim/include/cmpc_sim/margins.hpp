@@ -116,13 +116,17 @@ struct InitialLimit {
   const char* binding = "";             // "upper", "lower" or "width": the condition that fails first
 };
 
-// The limit from the closed-form conditions (b by core's envelope_integral; the logarithm for the
-// hold tail). `base` supplies everything but the scenario (axis, tail given here).
+// The limit from core's start certificate (cmpc/start_certificate.hpp, contract section 11: the
+// bisection on envelope_integral, the logarithm for the hold tail). `base` supplies everything but
+// the scenario (axis, tail given here).
 InitialLimit initial_amplitude_limit(const SimConfig& base, Axis axis, TailMode tail);
 // Core's own tick-0 check: ContingencyMpc::assemble at k = 0 with bounds +-acc, then
 // check_feasibility (what the closed loop does at its first tick).
 FeasibilityReport<double> initial_tick_feasibility(const SimConfig& base, Axis axis, TailMode tail, double acc);
 void write_initial_limit_csv(const std::string& path, const std::vector<InitialLimit>& limits);
+// The controller parameters of the tick-0 analysis: `base`'s model, horizon and jerk bounds on
+// `axis`, tail `tail`, acceleration bounds +-acc.
+AxisControllerParams<double> start_params(const SimConfig& base, Axis axis, TailMode tail, double acc);
 
 // Shows "label: done/total ..." on stderr: one updating line on a terminal, a line per 10 % elsewhere.
 class Progress {
