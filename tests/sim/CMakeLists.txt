@@ -52,3 +52,5 @@ foreach(fuzz_target config qp)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${fuzz_target} 20)
 endforeach()
+# The start policy (config [start], contract section 11.4).
+cmpc_add_sim_suite(sim_start_policy test_start_policy.cpp)

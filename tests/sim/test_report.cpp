@@ -57,6 +57,11 @@ TEST(Report, PaperBesideReproductionLimitClaimsAndSensitivity) {
   std::snprintf(limit, sizeof limit, "%.6f", *x.limit);
   CHECK(has(md, limit));  // the computed value, not a typed one
   CHECK(has(md, "## The paper's qualitative claims, one by one"));
+  // The certified start (contract section 11): Table II's two columns, the section, the re-checked claims.
+  CHECK(has(md, "| paper / hold, certified start | paper / truncated, certified start |"));
+  CHECK(has(md, "## The certified start (contract section 11)"));
+  CHECK(has(md, "**The paper's claims re-checked with the certified start.**"));
+  CHECK(std::filesystem::exists(dir.file("start_certificate.csv")));
   CHECK(has(md, "(same configuration as this report)"));
   CHECK(has(md, "| amplitude x c1 | hold |"));
   CHECK(std::filesystem::exists(dir.file("initial_limit.csv")));

@@ -17,6 +17,8 @@ add_library(cmpc_sim_lib STATIC
   src/scenario_runner.cpp
   src/sensitivity.cpp
   src/sim_config.cpp
+  src/start_policy.cpp
+  src/start_study.cpp
   src/surface_motion.cpp
 )
 target_include_directories(cmpc_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "cmpc_sim/run_cost.hpp"
+#include "cmpc_sim/start_policy.hpp"
 
 namespace cmpc::sim {
 
@@ -23,6 +24,23 @@ AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const Su
 }
 
 AxisRunResult run_axis(const SimConfig& c, ControllerKind controller, Axis axis, const AxisRunOptions& opt) {
+  if (c.start.policy != StartPolicy::None) {
+    const StartDecision d = decide_start(c);
+    if (d.refused) {
+      AxisRunResult r;
+      r.controller = controller;
+      r.axis = axis;
+      r.bounds = axis_params(c, axis, SurfaceMotion(c.scenario, axis, c.run_duration() + c.T_c)).bounds;
+      r.failed = true;
+      r.fail_tick = 0;
+      r.fail_time = 0.0;
+      r.start_refused = true;
+      return r;
+    }
+    AxisRunResult r = run_axis(started_config(c, d), controller, axis, opt);
+    r.start_wait = d.wait_ticks > 0 && d.policy == StartPolicy::Wait ? d.wait : 0.0;
+    return r;
+  }
   // Random knots beyond the run's end are never read by the plant; the controller sees a_k only.
   const SurfaceMotion motion(c.scenario, axis, c.run_duration() + c.T_c);
   check_core_accepts(c, axis, motion);

@@ -23,6 +23,7 @@
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_sim/sensitivity.hpp"
 #include "cmpc_sim/sim_config.hpp"
+#include "cmpc_sim/start_policy.hpp"
 #include "cmpc_tools/atomic_output.hpp"
 #include "cmpc_tools/output_dir.hpp"
 #include "cmpc_tools/text.hpp"
@@ -123,6 +124,10 @@ int cmd_run(Cli& o, std::FILE* progress) {
   const ScenarioRunResult r = run_scenario(c, so, o.run.out);
   for (const auto& f : r.files) dir.record(f);
   dir.write_manifest();
+  // The start certificate's line (contract section 11) when a start policy is set; none prints as before.
+  if (c.start.policy != StartPolicy::None)
+    std::cout << "start (policy " << to_string(c.start.policy) << ", max_wait " << c.start.max_wait
+              << " s): " << decide_start(c).text << "\n";
   for (const auto& oc : r.outcomes) std::cout << summary_line(r, oc) << "\n";
   for (const auto& a : r.runs)
     if (a.solver_disagreements > 0)

@@ -13,6 +13,7 @@
 
 #include "cmpc_sim/margins.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_sim/start_study.hpp"
 #include "cmpc_tools/text.hpp"
 
 #ifndef CMPC_SIM_DEFAULT_PLOTS_DIR
@@ -83,7 +84,11 @@ struct Study {
   std::string sensitivity_config_note;  // non-empty: computed with another configuration
   std::string plot_cmd;
   int plot_status = -1;
-  double scen_s = 0, marg_s = 0, map_s = 0, check_s = 0, fig_s = 0;
+  CertifiedStudy certified;             // start.policy = wait (contract section 11)
+  std::vector<StartCurvePoint> curves;  // start_certificate.csv
+  std::string cert_plot_cmd;
+  int cert_plot_status = -1;
+  double scen_s = 0, marg_s = 0, map_s = 0, check_s = 0, fig_s = 0, cert_s = 0;
   Clock::time_point start = Clock::now();
 };
 
@@ -93,6 +98,18 @@ const MarginJobResult* find_margin(const Study& s, const std::string& protocol, 
     if (r.job.protocol == protocol && r.job.tail == tail && r.job.kind == kind && r.job.axis == axis &&
         r.job.controller == ctrl)
       return &r;
+  return nullptr;
+}
+
+const MarginJobResult* find_certified(const Study& s, TailMode tail, MarginKind kind, Axis axis, ControllerKind ctrl) {
+  for (const auto& r : s.certified.margins)
+    if (r.job.tail == tail && r.job.kind == kind && r.job.axis == axis && r.job.controller == ctrl) return &r;
+  return nullptr;
+}
+
+const CertifiedScenario* find_certified_scenario(const Study& s, TailMode tail, ScenarioKind kind) {
+  for (const auto& sc : s.certified.scenarios)
+    if (sc.tail == tail && sc.kind == kind) return &sc;
   return nullptr;
 }
 
@@ -230,6 +247,25 @@ void run_checks(const SimConfig& c, const ReportOptions& o, Study& s) {
     s.stop_margins[static_cast<std::size_t>(i)] = run_margin_job(stop, jobs[static_cast<std::size_t>(i)]);
   });
   s.check_s = seconds_since(t0);
+}
+
+// 4b. The certified start: Table II (paper protocol) and the scenarios with start.policy = wait, the
+// certificate's curves and their figure.
+void run_certified(const SimConfig& c, const ReportOptions& o, Study& s, std::FILE* progress) {
+  const auto t0 = Clock::now();
+  s.certified = run_certified_study(c, c.margins.workers);
+  s.curves = start_certificate_curves(c);
+  write_start_certificate_csv(o.out_dir + "/start_certificate.csv", s.curves);
+  const std::string plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
+  s.cert_plot_cmd = cmpc::tools::shell_quote(o.python) + " " +
+                    cmpc::tools::shell_quote(plots_dir + "/start_certificate_figure.py") + " --csv " +
+                    cmpc::tools::shell_quote(o.out_dir + "/start_certificate.csv") + " --t-init " + g4(c.gait.T_init) +
+                    " --out " + cmpc::tools::shell_quote(o.out_dir + "/figures/start_certificate.png");
+  if (o.plots) {
+    if (progress) std::fprintf(progress, "report: figure: %s\n", s.cert_plot_cmd.c_str());
+    s.cert_plot_status = std::system(s.cert_plot_cmd.c_str());
+  }
+  s.cert_s = seconds_since(t0);
 }
 
 // 5. The sensitivity study, if `cmpc-sim sensitivity` wrote one.
@@ -385,7 +421,8 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
      << " s) and sustained (steps = " << c.margins.sustained_steps << "). Tail hold is the contract's default, "
         "truncated the paper's literal eq. 9.\n\n";
   md << "| cell | paper | paper / hold | paper / truncated | sustained / hold | sustained / truncated | paper / hold, "
-        "plan stops |\n|---|---|---|---|---|---|---|\n";
+        "plan stops | paper / hold, certified start | paper / truncated, certified start |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
     for (Axis axis : {Axis::X, Axis::Y})
       for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular}) {
@@ -397,9 +434,17 @@ void section_table2_vs_paper(std::ostream& md, const SimConfig& c, const Study& 
         const MarginJobResult* stop = nullptr;
         for (const auto& r : s.stop_margins)
           if (r.job.kind == kind && r.job.axis == axis && r.job.controller == ctrl) stop = &r;
-        md << " " << cell_value(stop) << " |\n";
+        md << " " << cell_value(stop) << " |";
+        for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+          md << " " << cell_value(find_certified(s, tail, kind, axis, ctrl)) << " |";
+        md << "\n";
       }
   const double paper_run = c.gait.T_init + c.margins.paper_steps * (c.gait.T_ss + c.gait.T_ds);
+  md << "\nThe last two columns start with the certificate (contract section 11, `start.policy = wait`, one "
+        "`start.max_wait = "
+     << g3(s.certified.max_wait)
+     << " s` for every cell): each run first extends its initial double stance until core's start certificate "
+        "says tick 0 carries that run's bounds; see \"The certified start\" below.\n";
   md << "\n### Every difference, cell by cell\n\n"
         "Common to every walking failure below: the contract's failure test is the first tick whose QP is "
         "infeasible by the closed form (section 8), the earliest possible verdict; the paper stops \"until the robot "
@@ -523,6 +568,167 @@ void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s)
           "moves weight onto the initial box and lowers L (the sensitivity study shows by how much). The limit "
           "depends on the start state too: it is xi_0 - L, so a robot that starts with its DCM ahead has more room.\n\n";
   }
+}
+
+// The start certificate's line for a run of the margin scenario at grid value v of `r`'s search.
+StartDecision margin_start(const SimConfig& c, const MarginJobResult& r, double v) {
+  SimConfig w = c;
+  w.start.policy = StartPolicy::Wait;
+  const double wa = kTwoPi * c.margins.amplitude_f;
+  const SimConfig run = r.job.kind == MarginKind::Amplitude
+                            ? margin_run_config(w, r.job.steps, r.job.tail, r.job.axis, v / (wa * wa), c.margins.amplitude_f)
+                            : margin_run_config(w, r.job.steps, r.job.tail, r.job.axis, c.margins.frequency_A, v);
+  return decide_start(run);
+}
+
+std::string limit_text(const BoundLimit<double>& l) {
+  if (l.kind == LimitKind::Unlimited) return "every value";
+  if (l.kind == LimitKind::None) return std::string("none (") + to_string(l.binding) + ")";
+  return f2(l.value, "%.4f");
+}
+
+std::string wait_text(const StartWait<double>& w) {
+  if (w.kind == WaitKind::Ready) return "0 (ready)";
+  if (w.kind == WaitKind::Wait) return f2(w.seconds, "%.2f") + " s (T_init " + f2(w.T_init, "%.2f") + " s)";
+  return std::string("impossible (") + to_string(w.reason) + ", " + to_string(w.binding) + ")";
+}
+
+std::string run_text(const SimConfig& walked, const AxisRunResult* a) {
+  if (!a) return "-";
+  if (a->start_refused) return "refused at the start";
+  if (!a->failed) return "feasible at every tick";
+  return "fails at t = " + f2(a->fail_time) + " s (" + gait_phase_text(walked, a->fail_time) + ")";
+}
+
+bool walks(const CertifiedScenario& sc, ControllerKind id) {
+  for (const auto& a : sc.runs)
+    if (a.controller == id && a.failed) return false;
+  return true;
+}
+
+// The earliest failure of a controller over both axes (-1: none).
+double first_fail(const CertifiedScenario& sc, ControllerKind id) {
+  double t = -1.0;
+  for (const auto& a : sc.runs)
+    if (a.controller == id && a.failed && (t < 0 || a.fail_time < t)) t = a.fail_time;
+  return t;
+}
+
+void section_certified_start(std::ostream& md, const SimConfig& c, const Study& s) {
+  const CertifiedStudy& cs = s.certified;
+  md << "## The certified start (contract section 11)\n\n";
+  md << "Core's start certificate (`core/include/cmpc/start_certificate.hpp`) decides, before the first tick, what "
+        "C1's tick-0 QP carries from the start state and how much longer the initial double stance must be to carry "
+        "the bounds it was given. Here every run of this section uses one policy, `start.policy = wait`, and one "
+        "`start.max_wait = "
+     << g3(cs.max_wait)
+     << " s`, never tuned per cell: the walk's initial double stance becomes T_init + the certified wait (whole "
+        "ticks), the disturbance runs on its own clock from t = 0, and C2 walks the same extended plan (one gait for "
+        "both controllers; C1 is the one with a contingency to certify). `start.policy = none` (the default) is the "
+        "stated-T_init reproduction above.\n\n";
+  md << "**The certificate for the paper's scenario bounds** (start at rest at the origin, a_0 = 0, T_init = "
+     << g3(c.gait.T_init) << " s; data beside in `start_certificate.csv`):\n\n";
+  md << "| scenario | tail | axis | bounds [a_min, a_max] (m/s^2) | largest a_max | smallest a_min | largest A of [-A, A] "
+        "| binding | wait for these bounds |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& sc : cs.scenarios)
+    for (Axis axis : {Axis::X, Axis::Y}) {
+      const AxisStartCertificate<double>& ce = sc.decision.cert[axis == Axis::X ? 0 : 1];
+      const AxisRunResult* a = sc.find(ControllerKind::Contingency, axis);
+      md << "| " << to_string(sc.kind) << " | " << to_string(sc.tail) << " | " << axis_name(axis) << " | ["
+         << (a ? g3(a->bounds.a_min) : "?") << ", " << (a ? g3(a->bounds.a_max) : "?") << "] | " << limit_text(ce.a_max)
+         << " | " << limit_text(ce.a_min) << " | " << limit_text(ce.amplitude) << " | "
+         << (ce.verdict.feasible ? "- (feasible)" : to_string(ce.verdict.binding)) << " | " << wait_text(ce.wait)
+         << " |\n";
+    }
+  md << "\n**The paper's scenarios with the certified start:**\n\n| scenario | tail | start | C1 x | C1 y | C2 x | C2 y "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (const auto& sc : cs.scenarios) {
+    md << "| " << to_string(sc.kind) << " | " << to_string(sc.tail) << " | " << sc.decision.text << " |";
+    for (ControllerKind id : {ControllerKind::Contingency, ControllerKind::Regular})
+      for (Axis axis : {Axis::X, Axis::Y}) md << " " << run_text(sc.walked, sc.find(id, axis)) << " |";
+    md << "\n";
+  }
+  md << "\n**Table II with the certified start, cell by cell** (protocol paper; the wait is that of the run of the "
+        "first failing value):\n\n";
+  for (MarginKind kind : {MarginKind::Amplitude, MarginKind::Frequency})
+    for (Axis axis : {Axis::X, Axis::Y})
+      for (ControllerKind ctrl : {ControllerKind::Contingency, ControllerKind::Regular}) {
+        md << "- **" << to_string(kind) << " " << axis_name(axis) << " " << controller_label(ctrl) << "** (paper "
+           << g3(paper_table2(kind, axis, ctrl)) << "):";
+        for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
+          const MarginJobResult* r = find_certified(s, tail, kind, axis, ctrl);
+          const MarginJobResult* plain = find_margin(s, "paper", tail, kind, axis, ctrl);
+          if (!r) continue;
+          md << " " << to_string(tail) << ": " << cell_value(r) << " (stated T_init: " << cell_value(plain) << ")";
+          if (r->result.first_fail) {
+            const StartDecision d = margin_start(c, *r, *r->result.first_fail);
+            md << ", the first failing value's start: " << d.text;
+          }
+          md << ";";
+        }
+        md << "\n";
+      }
+  md << "\n**The paper's claims re-checked with the certified start.**\n\n";
+  {
+    int c1_more = 0, total = 0;
+    std::ostringstream ev;
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+      for (Axis axis : {Axis::X, Axis::Y}) {
+        const auto* a = find_certified(s, tail, MarginKind::Amplitude, axis, ControllerKind::Contingency);
+        const auto* b = find_certified(s, tail, MarginKind::Amplitude, axis, ControllerKind::Regular);
+        if (!a || !b) continue;
+        const double va = a->result.margin.value_or(0.0), vb = b->result.margin.value_or(0.0);
+        ++total;
+        c1_more += va > vb ? 1 : 0;
+        ev << " " << to_string(tail) << " " << axis_name(axis) << ": " << g3(va) << " vs " << g3(vb) << ";";
+      }
+    md << "- \"C1 stabilises larger amplitudes than C2\": with the certified start C1 > C2 in " << c1_more << " of "
+       << total << " tail/axis cells of the paper protocol (C1 vs C2, m/s^2):" << ev.str() << "\n";
+  }
+  for (ScenarioKind kind : {ScenarioKind::Random, ScenarioKind::Sine}) {
+    const bool random = kind == ScenarioKind::Random;
+    int tails = 0, c1_ok = 0, c2_ok = 0;
+    std::ostringstream ev;
+    for (TailMode tail : {TailMode::Hold, TailMode::Truncated}) {
+      const CertifiedScenario* sc = find_certified_scenario(s, tail, kind);
+      if (!sc) continue;
+      ++tails;
+      const bool w1 = walks(*sc, ControllerKind::Contingency);
+      const double t2 = first_fail(*sc, ControllerKind::Regular);
+      const bool claim2 = t2 >= 0 && (!random || gait_step(sc->walked, t2) == 3);
+      c1_ok += w1 ? 1 : 0;
+      c2_ok += claim2 ? 1 : 0;
+      const double t1 = first_fail(*sc, ControllerKind::Contingency);
+      ev << " tail " << to_string(tail) << " (" << sc->decision.text << "): C1 "
+         << (w1 ? "keeps walking" : "fails at t = " + f2(t1) + " s (" + gait_phase_text(sc->walked, t1) + ")") << ", C2 "
+         << (t2 < 0 ? "keeps walking" : "fails at t = " + f2(t2) + " s (" + gait_phase_text(sc->walked, t2) + ")") << ";";
+    }
+    md << "- " << (random ? "\"Under the random disturbance C1 kept walking while C2 stabilised only the first two steps "
+                            "and then fell\""
+                          : "\"Under the sinusoidal disturbance C1 handled the gait while C2 failed\"")
+       << ": **" << (tails > 0 && c1_ok == tails && c2_ok == tails ? "holds" : "does not hold")
+       << "** with the certified start: C1 keeps walking in " << c1_ok << " of " << tails << " tails, C2 "
+       << (random ? "first fails in step 3" : "fails") << " in " << c2_ok << " of " << tails << "." << ev.str()
+       << "\n";
+  }
+  md << "\n**The certificate against T_init and the start state** (symmetric bounds [-A, A], a_0 = 0, the paper's "
+        "jerk bounds; dotted: the paper's bounds):\n\n";
+  if (s.cert_plot_status == 0)
+    md << "![start certificate](figures/start_certificate.png)\n\n";
+  else
+    md << "**The figure was not produced** ("
+       << (s.cert_plot_cmd.empty() || s.cert_plot_status == -1 ? "--no-plots" : "`" + s.cert_plot_cmd + "` failed")
+       << "); its data is `start_certificate.csv`.\n\n";
+  // The shortest T_init that certifies the paper's random bounds on x: the first point of the curve.
+  for (TailMode tail : {TailMode::Hold, TailMode::Truncated})
+    for (const auto& sc : cs.scenarios)
+      if (sc.tail == tail && sc.kind == ScenarioKind::Random) {
+        const AxisStartCertificate<double>& ce = sc.decision.cert[0];
+        md << "Tail " << to_string(tail) << ", x, random bounds: " << wait_text(ce.wait) << ". ";
+      }
+  md << "The wait is the extra double stance the certificate asks for before the first step; the curves show that on "
+        "x the certifiable amplitude grows with T_init until the whole horizon lies in the initial stance, and that a "
+        "start DCM ahead of the feet's centre (xi_0 > 0) leaves the upper condition more room.\n\n";
 }
 
 void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
@@ -835,7 +1041,8 @@ void section_tail(std::ostream& md, const SimConfig& c, const Study& s) {
         "axes) | "
      << f2(s.scen_s, "%.1f") << " |\n| Table II sweep | " << f2(s.marg_s, "%.1f") << " |\n| margin maps | "
      << f2(s.map_s, "%.1f") << " |\n| t = 0 limits and undisturbed walks | " << f2(s.check_s, "%.1f")
-     << " |\n| figures (matplotlib) | " << f2(s.fig_s, "%.1f") << " |\n| total | " << f2(seconds_since(s.start), "%.1f")
+     << " |\n| certified start (Table II paper protocol, scenarios, certificate curves, its figure) | "
+     << f2(s.cert_s, "%.1f") << " |\n| figures (matplotlib) | " << f2(s.fig_s, "%.1f") << " |\n| total | " << f2(seconds_since(s.start), "%.1f")
      << " |\n\n";
   if (s.sensitivity)
     md << "The sensitivity study (separate command) took " << f2(s.sensitivity->seconds, "%.1f") << " s for "
@@ -844,7 +1051,8 @@ void section_tail(std::ostream& md, const SimConfig& c, const Study& s) {
         "com_vel, dcm, surface_acc, feasible, iterations, solve_us, then fallback, closed_form_feasible, status, "
         "feasibility_margin, b_u, b_l, region_lo, region_hi, kkt, bound_violation (frame S, SI units).\n"
         "- `runs/<tail>/<scenario>_<controller>_<axis>_plan_<t_k>.csv`: predicted plans.\n"
-        "- `margins.csv`, `margins.md`, `margin_map.csv`, `initial_limit.csv`, `figures/*.png`; "
+        "- `margins.csv`, `margins.md`, `margin_map.csv`, `initial_limit.csv`, `start_certificate.csv`, "
+        "`figures/*.png`; "
         "`sensitivity/` when the sensitivity study was run.\n\n";
   md << "## Effective configuration\n\n```toml\n" << to_toml(c) << "```\n";
 }
@@ -858,6 +1066,7 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
   run_table2(c, o, s, progress);
   run_maps(c, o, s, progress);
   run_checks(c, o, s);
+  run_certified(c, o, s, progress);
   load_sensitivity(c, o, s);
   make_figures(c, o, s, progress);
 
@@ -865,6 +1074,7 @@ int write_report(const SimConfig& c, const ReportOptions& o, std::FILE* progress
   section_header(md, c, o);
   section_table2_vs_paper(md, c, s);
   section_initial_limit(md, c, s);
+  section_certified_start(md, c, s);
   section_claims(md, c, s);
   section_sensitivity(md, c, s);
   section_scenarios(md, c, o, s);

@@ -133,8 +133,11 @@ RunCost estimate_cost(const SimConfig& c, Command cmd, int workers) {
       const std::string key = r.seconds >= m.seconds && r.seconds >= p.seconds ? r.key
                               : m.seconds >= p.seconds                          ? m.key
                                                                                 : p.key;
-      r.ticks += m.ticks + p.ticks;
-      r.seconds += m.seconds + p.seconds;
+      // The certified start (report.cpp, start.policy = wait): Table II's paper protocol once more.
+      const double paper = walk_ticks(c, c.margins.paper_steps);
+      const double share = paper / (paper + walk_ticks(c, c.margins.sustained_steps));
+      r.ticks += m.ticks * (1.0 + share) + p.ticks;
+      r.seconds += m.seconds * (1.0 + share) + p.seconds;
       r.bytes = std::max({r.bytes, m.bytes, p.bytes});
       r.key = key;
       return r;

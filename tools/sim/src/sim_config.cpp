@@ -249,6 +249,10 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"map.steps", int_field([](SimConfig& c) -> int& { return c.map.steps; }, {1, kMaxSteps})},
       {"report.plan_at_sine", double_field([](SimConfig& c) -> double& { return c.report.plan_at_sine; }, non_negative)},
       {"report.plan_at_random", double_field([](SimConfig& c) -> double& { return c.report.plan_at_random; }, non_negative)},
+      {"start.policy", enum_field<StartPolicy>([](SimConfig& c) -> StartPolicy& { return c.start.policy; },
+                                               {{"none", StartPolicy::None}, {"wait", StartPolicy::Wait},
+                                                {"refuse", StartPolicy::Refuse}})},
+      {"start.max_wait", double_field([](SimConfig& c) -> double& { return c.start.max_wait; }, non_negative)},
   };
   return table;
 }
@@ -475,6 +479,10 @@ std::string to_toml(const SimConfig& c) {
       << "\nsteps = " << p.steps << "\n\n";
   out << "[report]\nplan_at_sine = " << d(c.report.plan_at_sine) << "\nplan_at_random = " << d(c.report.plan_at_random)
       << "\n";
+  // [start] only when it differs from the defaults: a configuration without a start policy prints
+  // exactly as it did before the policy existed.
+  if (c.start.policy != StartConfig{}.policy || c.start.max_wait != StartConfig{}.max_wait)
+    out << "\n[start]\npolicy = \"" << to_string(c.start.policy) << "\"\nmax_wait = " << d(c.start.max_wait) << "\n";
   return out.str();
 }
 

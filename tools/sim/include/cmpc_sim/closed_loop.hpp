@@ -84,6 +84,9 @@ struct AxisRunResult {
   int outcome_ticks[4] = {0, 0, 0, 0};  // ticks per TickOutcome, indexed by its numeric value
   std::vector<TickRecord> ticks;
   std::vector<PlanSnapshot> plans;
+  // The start policy (config [start], contract section 11.4); with policy none both stay as here.
+  bool start_refused = false;  // the certificate refused the start: no tick ran, failed at t = 0
+  double start_wait = 0.0;     // s of extra initial double stance the run walked
 };
 
 // The pieces of a tick's bookkeeping that the simulator's closed loop and tools/sil's lock-step run
@@ -129,7 +132,9 @@ void record_controller_output(TickRecord& r, const Controller& ctrl, const AxisT
 AxisControllerParams<double> axis_params(const SimConfig& c, Axis axis, const SurfaceMotion& motion);
 
 // Runs one axis. Throws std::runtime_error when core refuses the configuration (the message carries
-// core's Status text); a config that passed load_config() does not.
+// core's Status text); a config that passed load_config() does not. With a start policy other than
+// none the run starts as start_policy.hpp decides: refused (no tick, failed at t = 0) or with the
+// initial double stance extended by the certified wait.
 AxisRunResult run_axis(const SimConfig& c, ControllerKind controller, Axis axis, const AxisRunOptions& opt);
 
 namespace detail {

@@ -102,6 +102,21 @@ struct MapConfig {
   int steps = 7;  // gait steps of each cell's run
 };
 
+// The start policy (contract section 11.4): what a run does when core's start certificate says
+// tick 0 cannot carry the configured bounds with the configured initial double stance.
+enum class StartPolicy : unsigned char {
+  None,    // default: start at once whatever the certificate says (every output as before)
+  Wait,    // extend the initial double stance by the certificate's wait, at most max_wait
+  Refuse,  // do not start unless tick 0 is certified with the configured stance
+};
+constexpr const char* to_string(StartPolicy p) {
+  return p == StartPolicy::None ? "none" : (p == StartPolicy::Wait ? "wait" : "refuse");
+}
+struct StartConfig {
+  StartPolicy policy = StartPolicy::None;
+  double max_wait = 1.0;  // s, longest extra double stance `wait` accepts; one value for every run
+};
+
 struct ReportConfig {
   double plan_at_sine = 1.02;   // s, C1's predicted plans of Fig. 5
   double plan_at_random = 0.8;  // s
@@ -136,6 +151,8 @@ struct SimConfig {
   MarginsConfig margins{};
   MapConfig map{};
   ReportConfig report{};
+  // [start]
+  StartConfig start{};
 
   double dt() const { return T_c / N; }
   double run_duration() const;  // duration, or the gait's walk duration
