@@ -512,8 +512,9 @@ void section_initial_limit(std::ostream& md, const SimConfig& c, const Study& s)
         "never reaches its cap in the horizon). With the truncated tail b_u = (j_max / w^3)(1 - e^{-w A_a/j_max}) - "
         "A_a e^{-w T_c} / w^2 has no elementary inverse; A* is found by bisection on core's `envelope_integral`. "
         "C2 has no such limit: its b = a_0 / w^2 = 0 at t = 0.\n\n";
-  md << "Computed with the code's own functions (core's tick-0 assembly for L, H, W; `envelope_integral` for b; "
-        "`initial_amplitude_limit` in `tools/sim/src/margins.cpp`; data `initial_limit.csv`); "
+  md << "Computed with the code's own functions (core's start certificate, `core/include/cmpc/start_certificate.hpp`, "
+        "contract section 11: the tick-0 boxes for L, H, W, `envelope_integral` for b, the logarithm and the bisection; "
+        "called by `initial_amplitude_limit` in `tools/sim/src/margins.cpp`; data `initial_limit.csv`); "
         "`tests/sim/test_initial_limit.cpp` checks that the logarithm equals the bisection, that core's "
         "`check_feasibility` of the tick-0 QP flips across A*, and that a closed-loop run fails at t = 0 just above A* "
         "at several f.\n\n";
