@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cmpc/mpc_formulation.hpp"
+#include "cmpc/start_certificate.hpp"
 #include "test_support.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -83,6 +84,37 @@ TEST(TickAllocatesNothing, ConfigureAllocatesNothingEither) {
   CHECK(s2 == cmpc::Status::Ok);
   LONGS_EQUAL(0, allocations);
   LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
+}
+
+// The start certificate (contract section 11) at configure time: limits, bisections and the wait
+// scan in fixed memory, double and float, a wait found and an impossible start.
+template <typename T>
+void check_certificate_allocates_nothing() {
+  cmpc::AxisControllerParams<T> p = cmpc_test::paper_params_x<T>();
+  p.bounds.a_min = T(-0.5);
+  p.bounds.a_max = T(0.5);
+  cmpc::StartState<T> far;
+  far.com = T(0.05);
+  cmpc::AxisStartCertificate<T> wait, impossible;
+  cmpc::Status s1, s2;
+  unsigned long allocations = 0;
+  {
+    cmpc_test::HeapGuard guard;
+    s1 = cmpc::certify_axis_start<T, 100>(p, cmpc::GaitParams<T>{}, cmpc::Axis::X, 1, cmpc::StartState<T>{}, wait);
+    s2 = cmpc::certify_axis_start<T, 100>(p, cmpc::GaitParams<T>{}, cmpc::Axis::X, 1, far, impossible);
+    allocations = guard.stop();
+  }
+  CHECK(s1 == cmpc::Status::Ok);
+  CHECK(s2 == cmpc::Status::Ok);
+  CHECK(wait.wait.kind == cmpc::WaitKind::Wait);
+  CHECK(impossible.wait.kind == cmpc::WaitKind::Impossible);
+  LONGS_EQUAL(0, allocations);
+  LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
+}
+
+TEST(TickAllocatesNothing, StartCertificateAllocatesNothing) {
+  check_certificate_allocates_nothing<double>();
+  check_certificate_allocates_nothing<float>();
 }
 
 // The counters must be able to fail the tests above.
