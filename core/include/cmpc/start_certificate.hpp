@@ -114,9 +114,8 @@ constexpr const char* to_string(WaitKind k) {
 enum class ImpossibleReason : std::uint8_t {
   None = 0,
   StartState = 1,  // even undisturbed bounds (a_min = a_max = a_0) fail: the DCM is out of reach
-  Bounds = 2,      // the bounds exceed what the full double stance carries (`binding`); with the
-                   // jerk bound the envelope's b saturates, so this needs a_max/a_min beyond
-                   // `limit_at_full_stance` in BoundLimit terms, or a jerk bound that saturates lower
+  Bounds = 2,      // the bounds exceed what the full double stance carries (`binding` says which
+                   // condition); only smaller bounds, or a jerk bound whose saturated b fits, start
 };
 
 constexpr const char* to_string(ImpossibleReason r) {

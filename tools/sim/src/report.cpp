@@ -615,7 +615,7 @@ double first_fail(const CertifiedScenario& sc, ControllerKind id) {
   return t;
 }
 
-void section_certified_start(std::ostream& md, const SimConfig& c, const Study& s) {
+void certified_table(std::ostream& md, const SimConfig& c, const Study& s) {
   const CertifiedStudy& cs = s.certified;
   md << "## The certified start (contract section 11)\n\n";
   md << "Core's start certificate (`core/include/cmpc/start_certificate.hpp`) decides, before the first tick, what "
@@ -641,6 +641,10 @@ void section_certified_start(std::ostream& md, const SimConfig& c, const Study& 
          << (ce.verdict.feasible ? "- (feasible)" : to_string(ce.verdict.binding)) << " | " << wait_text(ce.wait)
          << " |\n";
     }
+}
+
+void certified_runs(std::ostream& md, const SimConfig& c, const Study& s) {
+  const CertifiedStudy& cs = s.certified;
   md << "\n**The paper's scenarios with the certified start:**\n\n| scenario | tail | start | C1 x | C1 y | C2 x | C2 y "
         "|\n|---|---|---|---|---|---|---|\n";
   for (const auto& sc : cs.scenarios) {
@@ -669,6 +673,9 @@ void section_certified_start(std::ostream& md, const SimConfig& c, const Study& 
         }
         md << "\n";
       }
+}
+
+void certified_claims(std::ostream& md, const Study& s) {
   md << "\n**The paper's claims re-checked with the certified start.**\n\n";
   {
     int c1_more = 0, total = 0;
@@ -712,6 +719,10 @@ void section_certified_start(std::ostream& md, const SimConfig& c, const Study& 
        << (random ? "first fails in step 3" : "fails") << " in " << c2_ok << " of " << tails << "." << ev.str()
        << "\n";
   }
+}
+
+void certified_figure(std::ostream& md, const Study& s) {
+  const CertifiedStudy& cs = s.certified;
   md << "\n**The certificate against T_init and the start state** (symmetric bounds [-A, A], a_0 = 0, the paper's "
         "jerk bounds; dotted: the paper's bounds):\n\n";
   if (s.cert_plot_status == 0)
@@ -730,6 +741,14 @@ void section_certified_start(std::ostream& md, const SimConfig& c, const Study& 
   md << "The wait is the extra double stance the certificate asks for before the first step; the curves show that on "
         "x the certifiable amplitude grows with T_init until the whole horizon lies in the initial stance, and that a "
         "start DCM ahead of the feet's centre (xi_0 > 0) leaves the upper condition more room.\n\n";
+}
+
+// The start certificate's section: what it certifies, the runs with it, the claims, the figure.
+void section_certified_start(std::ostream& md, const SimConfig& c, const Study& s) {
+  certified_table(md, c, s);
+  certified_runs(md, c, s);
+  certified_claims(md, s);
+  certified_figure(md, s);
 }
 
 void section_claims(std::ostream& md, const SimConfig& c, const Study& s) {
