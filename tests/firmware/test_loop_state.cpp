@@ -1,5 +1,5 @@
 // The state machine's table (firmware/include/cmpc_fw/loop_state.hpp), exhaustively: every state
-// under every combination of the nine events (6 x 512 transitions) against the table written out
+// under every combination of the ten events (6 x 1024 transitions) against the table written out
 // a second time as data (rows matched first to last), and the safety properties that the table
 // must keep whatever its rows say.
 #include <cstdint>
@@ -17,7 +17,8 @@ namespace {
 
 constexpr std::uint16_t F = fw::kEventInputsFresh, S = fw::kEventStateFresh, T = fw::kEventStateTimedOut,
                         E = fw::kEventEnable, H = fw::kEventHeartbeatLost, D = fw::kEventDisable,
-                        R = fw::kEventReset, O = fw::kEventOverruns, L = fw::kEventLatched;
+                        R = fw::kEventReset, O = fw::kEventOverruns, L = fw::kEventLatched,
+                        C = fw::kEventStartCertified;
 constexpr int kStates = proto::kLoopStateCount;
 constexpr std::uint16_t kAllEvents = (1u << fw::kLoopEventCount) - 1;
 
@@ -42,13 +43,13 @@ constexpr int W = static_cast<int>(LoopState::WaitingForState), SB = static_cast
 
 constexpr Row kRows[] = {
     {kAny, D, 0, DI, DI, 0, false},
-    {bit(LoopState::WaitingForState), F | E, L | H, RU, RU, 0, false},
+    {bit(LoopState::WaitingForState), F | E | C, L | H, RU, RU, 0, false},
     {bit(LoopState::WaitingForState), F | R, 0, SB, SB, 0, true},
     {bit(LoopState::WaitingForState), F, 0, SB, SB, 0, false},
     {bit(LoopState::WaitingForState), R, 0, kSame, kSame, 0, true},
     {bit(LoopState::Standby), R, F, W, W, 0, true},
     {bit(LoopState::Standby), 0, F, W, W, 0, false},
-    {bit(LoopState::Standby), E, L | H, RU, RU, 0, false},
+    {bit(LoopState::Standby), E | C, L | H, RU, RU, 0, false},
     {bit(LoopState::Standby), R, 0, kSame, kSame, 0, true},
     {kWalking, H, 0, SS, SS, proto::kLatchedHeartbeatLost, false},
     {kWalking, 0, E, SS, SS, proto::kLatchedEnableDropped, false},
@@ -104,7 +105,7 @@ TEST(LoopStateTable, EveryStateUnderEveryEventCombination) {
       ++checked;
     }
   }
-  LONGS_EQUAL(kStates * 512, checked);
+  LONGS_EQUAL(kStates * 1024, checked);
 }
 
 // Properties a robot relies on, whatever the rows: checked over every state and event set.
@@ -115,10 +116,16 @@ TEST(LoopStateTable, NoWalkWithoutAFreshEnableAndEveryLossStops) {
       const fw::Transition t = fw::next_state(s, ev);
       const bool latched_after = t.clear_latched ? t.latch != 0 : ((ev & L) != 0 || t.latch != 0);
       // Entering Running from a state that sends nothing, or from a safe stop: fresh inputs, a
-      // live enable and nothing latched.
+      // live enable and nothing latched; a first start (not the reset of a safe stop) also a
+      // certified start.
       if (t.next == LoopState::Running && s != LoopState::Running && s != LoopState::Holding) {
         CHECK((ev & F) && (ev & E) && !(ev & H) && !latched_after);
+        if (s != LoopState::SafeStop) CHECK(ev & C);
       }
+      // An uncertified start (policy refuse, or a wait past max_wait) never leaves the states
+      // that send no setpoint, whatever else happens -- except through a safe stop's reset, which
+      // needs a walk that was running.
+      if (!(ev & C) && !fw::sends_setpoint(s)) CHECK(!fw::sends_setpoint(t.next));
       // A Disable always wins.
       if (ev & D) CHECK(t.next == LoopState::Disabled);
       // Walking with the heartbeat lost, the enable withdrawn, overruns or the state timed out: a safe stop.
@@ -142,4 +149,15 @@ TEST(LoopStateTable, StateNamesOnTheWire) {
   STRCMP_EQUAL("safe_stop", proto::to_string(LoopState::SafeStop));
   STRCMP_EQUAL("disabled", proto::to_string(LoopState::Disabled));
   STRCMP_EQUAL("unknown", proto::to_string(static_cast<LoopState>(9)));
+}
+
+// The start policy's gate: an enable with fresh inputs starts the walk only when the start is
+// certified (policy none, a certified tick 0, or a wait within max_wait); otherwise it stays put.
+TEST(LoopStateTable, AnUncertifiedStartStaysInStandby) {
+  CHECK(fw::next_state(LoopState::Standby, F | S | E).next == LoopState::Standby);
+  CHECK(fw::next_state(LoopState::WaitingForState, F | S | E).next == LoopState::Standby);
+  CHECK(fw::next_state(LoopState::Standby, F | S | E | C).next == LoopState::Running);
+  CHECK(fw::next_state(LoopState::WaitingForState, F | S | E | C).next == LoopState::Running);
+  // A safe stop's reset resumes the walk it stopped: no new certificate asked.
+  CHECK(fw::next_state(LoopState::SafeStop, F | S | E | R).next == LoopState::Running);
 }

@@ -112,6 +112,10 @@ TEST(RobotConfig, EveryOutOfRangeFieldIsNamed) {
       {"safety.budget_us", [](fw::RobotConfig& c) { c.safety.budget_ns = -1; }},
       {"safety.safe_stop_policy", [](fw::RobotConfig& c) { c.safety.safe_stop_policy = static_cast<fw::SafeStopPolicy>(5); }},
       {"safety.zmp_slew", [](fw::RobotConfig& c) { c.safety.zmp_slew = 0.0; }},
+      {"start.policy", [](fw::RobotConfig& c) { c.start.policy = static_cast<fw::StartPolicy>(3); }},
+      {"start.max_wait", [](fw::RobotConfig& c) { c.start.max_wait = -0.01; }},
+      {"start.max_wait", [](fw::RobotConfig& c) { c.start.max_wait = 1001.0; }},
+      {"start.max_wait", [](fw::RobotConfig& c) { c.start.max_wait = fw::kUnset; }},
       {"realtime.priority", [](fw::RobotConfig& c) { c.realtime.priority = 0; }},
       {"realtime.cpu", [](fw::RobotConfig& c) { c.realtime.cpu = -2; }},
   };
@@ -148,6 +152,7 @@ TEST(RobotConfig, LoopSettingsCarryEveryField) {
   c.bus = {0x200, 500000, 4, 7, 5};
   c.accelerometers = {3, 0.1, 20.0, 12000000};
   c.safety = {true, 200000000, 20000000, 60000000, 4, 9000000, fw::SafeStopPolicy::FollowPlan, 0.25};
+  c.start = {fw::StartPolicy::Refuse, 0.37};
   const fw::LoopSettings s = fw::to_loop_settings<double>(c);
   for (int a = 0; a < 2; ++a) {
     DOUBLES_EQUAL(9.8, s.axis[a].model.g, 0.0);
@@ -180,6 +185,25 @@ TEST(RobotConfig, LoopSettingsCarryEveryField) {
   CHECK_EQUAL(9000000, s.budget_ns);
   CHECK(s.safe_stop_policy == fw::SafeStopPolicy::FollowPlan);
   DOUBLES_EQUAL(0.25, s.zmp_slew_m_per_s, 0.0);
+  CHECK(s.start_policy == fw::StartPolicy::Refuse);
+  DOUBLES_EQUAL(0.37, s.start_max_wait_s, 0.0);
+}
+
+// The start policy's default is today's behaviour: a configuration without [start] starts on the
+// enable, and the loop computes no certificate.
+TEST(RobotConfig, TheStartPolicyDefaultsToNone) {
+  const fw::RobotConfig c = kValid;
+  CHECK(c.start.policy == fw::StartPolicy::None);
+  CHECK(fw::to_loop_settings<double>(c).start_policy == fw::StartPolicy::None);
+  fw::RobotConfig d;
+  const fw::host::ConfigLoad r = fw::host::load_robot_config(CMPC_ROBOT_NAO_CONFIG, {}, d);
+  CHECK_TEXT(r.ok, r.error.c_str());
+  CHECK(d.start.policy == fw::StartPolicy::None);
+  DOUBLES_EQUAL(1.0, d.start.max_wait, 0.0);
+  const fw::host::ConfigLoad w = fw::host::load_robot_config(CMPC_ROBOT_NAO_CONFIG, {"start.policy=\"wait\"", "start.max_wait=0.5"}, d);
+  CHECK_TEXT(w.ok, w.error.c_str());
+  CHECK(d.start.policy == fw::StartPolicy::Wait);
+  DOUBLES_EQUAL(0.5, d.start.max_wait, 0.0);
 }
 
 TEST(RobotConfig, FeasibilityToleranceFollowsThePrecision) {
@@ -206,6 +230,8 @@ TEST(RobotConfig, FileKeysAreCheckedAndNamed) {
                         {"safety.heartbeat_timeout_ms=0", "safety.heartbeat_timeout_ms"},
                         {"safety.safe_stop_policy=walk_on", "safety.safe_stop_policy"},
                         {"safety.start_enabled=1", "safety.start_enabled"},
+                        {"start.policy=\"later\"", "start.policy"}, {"start.max_wait=-1", "start.max_wait"},
+                        {"start.max_wait=\"long\"", "start.max_wait"}, {"start.wait=1", "start.wait"},
                         {"realtime.priority=100", "realtime.priority"},  {"gait.frobnicate=1", "gait.frobnicate"},
                         {"nokey", "nokey"}};
   for (const Case& k : cases) {
@@ -237,7 +263,7 @@ TEST(RobotConfig, PrintedConfigurationReadsBackTheSame) {
       "accelerometers.limit=12.5", "accelerometers.max_age_ms=12.345678", "safety.start_enabled=true",
       "safety.heartbeat_timeout_ms=250", "safety.state_max_age_ms=17.5", "safety.safe_after_stale_ms=75",
       "safety.overrun_limit=0", "safety.budget_us=8000.5", "safety.safe_stop_policy=\"follow_plan\"",
-      "safety.zmp_slew=0.123456789", "realtime.priority=70", "realtime.cpu=1", "realtime.lock_memory=false"};
+      "safety.zmp_slew=0.123456789", "start.policy=\"refuse\"", "start.max_wait=0.75", "realtime.priority=70", "realtime.cpu=1", "realtime.lock_memory=false"};
   fw::RobotConfig a;
   const fw::host::ConfigLoad la = fw::host::load_robot_config(CMPC_ROBOT_NAO_CONFIG, sets, a);
   CHECK_TEXT(la.ok, la.error.c_str());
@@ -257,6 +283,8 @@ TEST(RobotConfig, PrintedConfigurationReadsBackTheSame) {
   CHECK_EQUAL(12345678, b.accelerometers.max_age_ns);
   CHECK_EQUAL(8000500, b.safety.budget_ns);
   DOUBLES_EQUAL(0.123456789, b.safety.zmp_slew, 0.0);
+  CHECK(b.start.policy == fw::StartPolicy::Refuse);
+  DOUBLES_EQUAL(0.75, b.start.max_wait, 0.0);
   CHECK_FALSE(b.realtime.lock_memory);
   CHECK(std::memcmp(&a.bounds, &b.bounds, sizeof a.bounds) == 0);
 }

@@ -32,12 +32,19 @@
 // Every change of the setpoint's source (holding -> running, safe stop -> running after a reset,
 // disabled -> running, the entry to a safe stop) and every safe-stop setpoint is rate-limited to
 // zmp_slew_m_per_s; the first setpoint of a run is the controller's own (nothing to slew from).
+// Start policy (settings.start_policy, start_gate.hpp): configure() computes core's start
+// certificate once; refuse, or a wait past max_wait, keeps the loop in Standby (the state
+// machine's C never set) and the certificate goes out on the diagnostics pages start_*; wait
+// configures both controllers with the initial double stance extended by the certified wait, so
+// the walk's tick 0 is feasible and the first step comes after the wait.
 // Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first running tick; the
 // gait clock runs in Running and Holding (and SafeStop under FollowPlan) and stands still
 // otherwise. In a lock-step run the state, the accelerometers and the heartbeat arrive at tick 0,
 // so the walk starts at tick 0.
 #pragma once
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 #include "cmpc/axis_controller.hpp"
 #include "cmpc_fw/compute_stats.hpp"
@@ -48,6 +55,7 @@
 #include "cmpc_fw/loop_state.hpp"
 #include "cmpc_fw/safe_stop.hpp"
 #include "cmpc_fw/scheduler.hpp"
+#include "cmpc_fw/start_gate.hpp"
 #include "cmpc_hal/can_bus.hpp"
 #include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_hal/protocol_filters.hpp"
@@ -102,13 +110,17 @@ class ControlLoop {
     proto::ProtocolConfig pc = s.protocol;
     pc.timeout_periods = s.timeout_periods;
     if (pc.period_ns != rounded || !proto::valid(pc)) return LoopStatus::BadProtocol;
-    for (int a = 0; a < 2; ++a) {
-      // A float controller's feasibility tolerance comes from the settings as given: set it for
-      // float (about 1e-6 m), the double default would ask for what float cannot resolve.
-      controller_status_ = ctrl_[a].configure(detail::cast<Scalar>(s.axis[a]), detail::cast<Scalar>(s.gait),
-                                              a == 0 ? Axis::X : Axis::Y, detail::cast<Scalar>(s.solver));
-      if (controller_status_ != Status::Ok) return LoopStatus::ControllerRefused;
+    if (!configure_controllers(s, s.gait)) return LoopStatus::ControllerRefused;
+    // The start certificate (policy wait/refuse), before anything is kept: a wait reconfigures
+    // the controllers with the longer initial stance.
+    controller_status_ = certify_start<Formulation, Scalar, kHorizon>(s, start_);
+    if (controller_status_ != Status::Ok) return LoopStatus::CertificateFailed;
+    if (start_.verdict == StartVerdict::Wait) {
+      GaitParams<double> g = s.gait;
+      g.T_init = start_.T_init;
+      if (!configure_controllers(s, g)) return LoopStatus::ControllerRefused;
     }
+    start_certified_ = start_.certified(s.start_policy);
     if (!sched_.configure(rounded, s.budget_ns)) return LoopStatus::BadPeriod;
     settings_ = s;
     settings_.protocol = pc;
@@ -198,6 +210,8 @@ class ControlLoop {
   const LoopSettings& settings() const { return settings_; }
   std::int64_t period_ns() const { return sched_.period_ns(); }
   LoopState state() const { return state_; }
+  // The start certificate configure() computed (NotChecked under policy none).
+  const StartReport& start_report() const { return start_; }
   std::uint8_t latched() const { return latched_; }
   // The support a FreezeGait safe stop brings the ZMP to (valid in SafeStop).
   const Interval<double>& stop_support(int axis) const { return stop_support_[axis & 1]; }
@@ -222,7 +236,24 @@ class ControlLoop {
     bool enable = false;
   };
 
+  using Formulation = std::decay_t<decltype(std::declval<const Controller&>().formulation())>;
+
+  bool configure_controllers(const LoopSettings& s, const GaitParams<double>& gait) {
+    for (int a = 0; a < 2; ++a) {
+      // A float controller's feasibility tolerance comes from the settings as given: set it for
+      // float (about 1e-6 m), the double default would ask for what float cannot resolve.
+      controller_status_ = ctrl_[a].configure(detail::cast<Scalar>(s.axis[a]), detail::cast<Scalar>(gait),
+                                              a == 0 ? Axis::X : Axis::Y, detail::cast<Scalar>(s.solver));
+      if (controller_status_ != Status::Ok) return false;
+    }
+    return true;
+  }
+
   static bool settings_valid(const LoopSettings& s) {
+    if (s.start_policy != StartPolicy::None && s.start_policy != StartPolicy::Wait &&
+        s.start_policy != StartPolicy::Refuse)
+      return false;
+    if (!(s.start_max_wait_s >= 0.0) || !(s.start_max_wait_s <= 1e3)) return false;
     if (s.accel_sources < 1 || s.accel_sources > kMaxAccelSources) return false;
     if (s.accel_max_age_ns < 0 || s.safe_after_stale_ns < 0 || s.budget_ns < 0) return false;
     if (s.state_max_age_ns < 0 || s.heartbeat_timeout_ns < 0) return false;
@@ -387,6 +418,7 @@ class ControlLoop {
     }
     if (settings_.start_enabled || (alive && heartbeat_.enable)) ev |= kEventEnable;
     if (latched_ != 0) ev |= kEventLatched;
+    if (start_certified_) ev |= kEventStartCertified;
     return ev;
   }
 
@@ -668,6 +700,7 @@ class ControlLoop {
   AccelSlot accel_[kMaxAccelSources]{};
   HeartbeatSlot heartbeat_{};
   Interval<double> stop_support_[2]{};
+  StartReport start_{};
   double target_[2] = {0.0, 0.0};  // this tick's target (the held one while holding)
   double sent_[2] = {0.0, 0.0};    // the last setpoint sent
   double last_acc_[2] = {0.0, 0.0};
@@ -691,6 +724,7 @@ class ControlLoop {
   std::uint8_t diag_page_ = 0;
   bool accel_fresh_[2] = {false, false};
   bool walk_started_ = false;
+  bool start_certified_ = false;   // the start policy lets the walk start (event C)
   bool ever_sent_ = false;
   bool slewing_ = false;
   bool started_ = false;

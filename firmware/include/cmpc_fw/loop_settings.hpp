@@ -15,8 +15,11 @@ enum class LoopStatus : std::uint8_t {
   BadPeriod = 2,          // the axes' dt differ, or dt is not a whole number of ns
   BadProtocol = 3,        // base identifier too high, or protocol.period_ns is not the loop's period
   BadSettings = 4,        // accel_sources not in 1..4, a negative time, a non-finite band or slew,
-                          // timeout_periods outside 2..8
+                          // timeout_periods outside 2..8, a start policy
+                          // or max_wait out of range
   AlreadyStarted = 5,     // configure() after start(): configure first, then start
+  CertificateFailed = 6,  // the start policy asks for core's start certificate and core refused
+                          // the parameters it certifies (controller_status() says why)
 };
 
 constexpr const char* to_string(LoopStatus s) {
@@ -27,6 +30,7 @@ constexpr const char* to_string(LoopStatus s) {
     case LoopStatus::BadProtocol: return "bad protocol configuration (base identifier, or a period other than the loop's)";
     case LoopStatus::BadSettings: return "bad loop settings";
     case LoopStatus::AlreadyStarted: return "configure() after start()";
+    case LoopStatus::CertificateFailed: return "the start certificate could not be computed";
   }
   return "unknown";
 }
@@ -37,6 +41,18 @@ enum class SafeStopPolicy : std::uint8_t {
   FollowPlan = 1,  // the old behaviour, only on explicit request: the current region's centre
                    // while the plan clock runs on
 };
+
+// What the loop does when core's start certificate (core/include/cmpc/start_certificate.hpp,
+// docs/formulation.md section 11) says tick 0 cannot carry the bounds with the configured initial
+// double stance (the firmware configuration's start.policy).
+enum class StartPolicy : std::uint8_t {
+  None = 0,    // start on the enable whatever tick 0 can carry (the default: every result as before)
+  Wait = 1,    // start with the initial double stance extended by the certified wait (<= max_wait)
+  Refuse = 2,  // start only when tick 0 is certified with the configured stance; else stay in Standby
+};
+constexpr const char* to_string(StartPolicy p) {
+  return p == StartPolicy::Wait ? "wait" : (p == StartPolicy::Refuse ? "refuse" : "none");
+}
 
 struct LoopSettings {
   AxisControllerParams<double> axis[2]{};  // x, y
@@ -64,6 +80,8 @@ struct LoopSettings {
   double zmp_slew_m_per_s = 0.5;        // m/s: the most a setpoint transition moves per second
   std::uint8_t timeout_periods = 3;     // a periodic message is stale after this many periods
   double safe_stop_gain = 0.0;          // 1/s: the safe stop's DCM gain k (safe_stop.hpp); 0: omega
+  StartPolicy start_policy = StartPolicy::None;
+  double start_max_wait_s = 1.0;        // s: the longest extra initial double stance `wait` takes
 };
 
 namespace detail {

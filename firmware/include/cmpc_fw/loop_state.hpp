@@ -14,17 +14,21 @@
 //   R  a supervisor ResetFaults this tick
 //   O  overrun_limit deadline overruns in a row
 //   L  a cause is latched (an input: the latched set is part of the machine's state)
+//   C  the start is certified: the start policy (loop_settings.hpp, StartPolicy) lets the walk
+//      start -- policy none, or core's start certificate holds for the configured bounds with the
+//      configured initial stance (refuse) or with one extended by at most max_wait (wait); decided
+//      at configure(), so under refuse or an over-long wait the loop stays in Standby
 //
 // Transitions, first matching row wins ("-": stays; latch: the cause added to the latched set;
 // clear: the latched set emptied; in WaitingForState, Standby and Disabled an R clears the
 // latched set whichever row applies, except the rows into Running, which need it empty already):
 //   state            | condition        | next             | latch / clear
 //   any              | D                | Disabled         |
-//   WaitingForState  | F and E and !L   | Running          |
+//   WaitingForState  | F and E and C and !L | Running      |
 //                    | F                | Standby          |
 //                    | R                | -                | clear
 //   Standby          | !F               | WaitingForState  |
-//                    | E and !L         | Running          |
+//                    | E and C and !L   | Running          |
 //                    | R                | -                | clear
 //   Running, Holding | H                | SafeStop         | heartbeat_lost
 //                    | !E               | SafeStop         | enable_dropped
@@ -36,7 +40,8 @@
 //                    | H / O / T        | -                | heartbeat_lost / overruns / state_lost
 //   Disabled         | !E               | Standby if F, else WaitingForState |
 //                    | R                | -                | clear
-// So: no setpoint before an enable that comes while every input is fresh and nothing is latched;
+// So: no setpoint before an enable that comes while every input is fresh, the start is certified
+// and nothing is latched (a reset out of SafeStop resumes a walk that was started: no C needed);
 // the enable is a level the heartbeat keeps alive, and after a Disable it must be withdrawn
 // (EnableRequest 0 or the heartbeat gone) and renewed; every loss while walking ends in SafeStop,
 // which only a reset with fresh inputs and a live enable leaves (or a Disable).
@@ -61,8 +66,9 @@ enum LoopEvent : std::uint16_t {
   kEventReset = 1u << 6,          // R
   kEventOverruns = 1u << 7,       // O
   kEventLatched = 1u << 8,        // L
+  kEventStartCertified = 1u << 9, // C
 };
-constexpr int kLoopEventCount = 9;
+constexpr int kLoopEventCount = 10;
 
 struct Transition {
   LoopState next = LoopState::WaitingForState;
@@ -104,13 +110,15 @@ constexpr Transition next_state(LoopState state, std::uint16_t events) {
   if (has(events, kEventDisable)) return to(LoopState::Disabled);
   switch (state) {
     case LoopState::WaitingForState:
-      if (has(events, kEventInputsFresh) && detail::enabled(events) && !has(events, kEventLatched))
+      if (has(events, kEventInputsFresh) && detail::enabled(events) && has(events, kEventStartCertified) &&
+          !has(events, kEventLatched))
         return to(LoopState::Running);
       if (has(events, kEventInputsFresh)) return to(LoopState::Standby, 0, reset);
       return to(state, 0, reset);
     case LoopState::Standby:
       if (!has(events, kEventInputsFresh)) return to(LoopState::WaitingForState, 0, reset);
-      if (detail::enabled(events) && !has(events, kEventLatched)) return to(LoopState::Running);
+      if (detail::enabled(events) && has(events, kEventStartCertified) && !has(events, kEventLatched))
+        return to(LoopState::Running);
       return to(state, 0, reset);
     case LoopState::Running:
     case LoopState::Holding: return detail::walking(events);

@@ -94,6 +94,13 @@ struct SafetySection {
   double zmp_slew = 0.5;                               // m/s: the most a setpoint transition moves
 };
 
+// What the loop does when tick 0 cannot carry the bounds with the gait's initial stance (core's
+// start certificate, docs/formulation.md section 11; docs/integration.md, "The start policy").
+struct StartSection {
+  StartPolicy policy = StartPolicy::None;  // none (default), wait or refuse
+  double max_wait = 1.0;                   // s: the longest extra initial double stance `wait` takes
+};
+
 // Linux only (cmpc-fw); a bare-metal board ignores it.
 struct RealtimeSection {
   int priority = 50;          // SCHED_FIFO priority, 1..99 (ros2_control's default)
@@ -110,6 +117,7 @@ struct RobotConfig {
   BusSection bus{};
   AccelerometerSection accelerometers{};
   SafetySection safety{};
+  StartSection start{};
   RealtimeSection realtime{};
 };
 
@@ -222,6 +230,9 @@ constexpr ConfigCheck check_safety(const RobotConfig& c) {
       s.safe_stop_policy == SafeStopPolicy::FreezeGait || s.safe_stop_policy == SafeStopPolicy::FollowPlan
           ? fine() : bad("safety.safe_stop_policy", "must be freeze_gait or follow_plan"),
       need("safety.zmp_slew", s.zmp_slew, 1e-6, 1e3, "must be in [1e-6, 1000] m/s"),
+      c.start.policy == StartPolicy::None || c.start.policy == StartPolicy::Wait || c.start.policy == StartPolicy::Refuse
+          ? fine() : bad("start.policy", "must be none, wait or refuse"),
+      need("start.max_wait", c.start.max_wait, 0.0, 1e3, "must be in [0, 1000] s"),
       c.realtime.priority >= 1 && c.realtime.priority <= 99 ? fine() : bad("realtime.priority", "must be in 1..99"),
       c.realtime.cpu >= -1 && c.realtime.cpu <= 1023 ? fine() : bad("realtime.cpu", "must be -1 (none) or 0..1023"),
   });
@@ -300,6 +311,8 @@ constexpr LoopSettings to_loop_settings(const RobotConfig& c) {
   s.budget_ns = c.safety.budget_ns;
   s.safe_stop_policy = c.safety.safe_stop_policy;
   s.zmp_slew_m_per_s = c.safety.zmp_slew;
+  s.start_policy = c.start.policy;
+  s.start_max_wait_s = c.start.max_wait;
   return s;
 }
 

@@ -264,6 +264,13 @@ void add_safety_fields(std::vector<Field>& f) {
                                      {{"freeze_gait", SafeStopPolicy::FreezeGait}, {"follow_plan", SafeStopPolicy::FollowPlan}}));
   f.push_back(real("safety.zmp_slew", "m/s: the most a setpoint transition moves per second",
                    [](RobotConfig& c) -> double& { return c.safety.zmp_slew; }));
+  f.push_back(choice<StartPolicy>("start.policy",
+                                  "none (start on the enable) | wait (extend the initial double stance by the "
+                                  "certified wait, at most max_wait) | refuse (stay in standby unless tick 0 is certified)",
+                                  [](RobotConfig& c) -> StartPolicy& { return c.start.policy; },
+                                  {{"none", StartPolicy::None}, {"wait", StartPolicy::Wait}, {"refuse", StartPolicy::Refuse}}));
+  f.push_back(real("start.max_wait", "s: the longest extra initial double stance the wait policy takes",
+                   [](RobotConfig& c) -> double& { return c.start.max_wait; }));
   f.push_back(integer<int>("realtime.priority", "SCHED_FIFO priority, 1..99 (cmpc-fw --rt)",
                            [](RobotConfig& c) -> int& { return c.realtime.priority; }, -1000000, 1000000));
   f.push_back(integer<int>("realtime.cpu", "CPU to pin the loop to; -1: none",

@@ -65,6 +65,11 @@ fw::RobotConfig to_robot_config(const sim::SimConfig& c) {
   r.gait.straight_walk = c.gait;
   r.solver.max_iterations = c.max_iterations;
   r.solver.feasibility_tol = c.feasibility_tol;
+  // The simulator's [start] is the firmware's start section (the same three policies and max_wait).
+  r.start.policy = c.start.policy == sim::StartPolicy::Wait
+                       ? fw::StartPolicy::Wait
+                       : (c.start.policy == sim::StartPolicy::Refuse ? fw::StartPolicy::Refuse : fw::StartPolicy::None);
+  r.start.max_wait = c.start.max_wait;
   // start_enabled stays false: the rigs' plant node is the supervisor (its heartbeat asks to walk).
   return r;
 }
@@ -77,6 +82,7 @@ void retranslate_from_sim(HostConfig& h) {
   h.robot.bounds[1] = t.bounds[1];
   h.robot.gait = t.gait;
   h.robot.solver = t.solver;
+  h.robot.start = t.start;
   h.loop = fw::to_loop_settings<double>(h.robot);
 }
 

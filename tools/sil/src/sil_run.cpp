@@ -29,7 +29,15 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   if (ls != fw::LoopStatus::Ok)
     throw std::runtime_error(std::string("firmware refused the configuration: ") + fw::to_string(ls) +
                              (ls == fw::LoopStatus::ControllerRefused ? std::string(" (") + to_string(loop->controller_status()) + ")" : ""));
-  PlantNode plant(c, plant_node);
+  // A certified wait (start policy wait) starts the walk with the longer initial stance: the run
+  // lasts the wait longer, as the simulator's started_config (tools/sim/src/start_policy.cpp).
+  HostConfig run = c;
+  const fw::StartReport& start = loop->start_report();
+  if (start.verdict == fw::StartVerdict::Wait) {
+    run.sim.gait.T_init = start.T_init;
+    if (run.sim.duration > 0.0) run.sim.duration += start.wait_s;
+  }
+  PlantNode plant(run, plant_node);
   loop->start_at(0);
 
   BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
@@ -39,7 +47,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   res.controller = id;
   const double dt = c.sim.dt();
   const std::int64_t period = loop->period_ns();
-  const auto ticks = static_cast<std::int64_t>(std::llround(c.sim.run_duration() / dt));
+  const auto ticks = static_cast<std::int64_t>(std::llround(run.sim.run_duration() / dt));
   for (int a = 0; a < 2; ++a) {
     sim::AxisRunResult r;
     r.controller = id;
@@ -130,7 +138,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   res.compute_max_ns = loop->compute().max_ns();
 
   if (!o.out_dir.empty()) {
-    write_axis_traces(o.out_dir, c.sim, id, res.runs, res.files);
+    write_axis_traces(o.out_dir, run.sim, id, res.runs, res.files);
     recorder.commit();
     res.files.push_back("bus.log");
   }

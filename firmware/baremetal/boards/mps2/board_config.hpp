@@ -14,6 +14,10 @@ constexpr fw::RobotConfig make_board_config() {
   c.bounds[1] = {-0.3, 0.3, -2.0, 2.0};  // y
   c.accelerometers.max_age_ns = 15 * fw::kNsPerMs;
   c.safety.state_max_age_ns = 15 * fw::kNsPerMs;
+  // The start policy, given explicitly (as config/robot-nao.toml): tick 0 carries these bounds
+  // with the paper's T_init, so none starts as wait would; the certificate code is linked either way.
+  c.start.policy = fw::StartPolicy::None;
+  c.start.max_wait = 1.0;  // s
   return c;
 }
 
