@@ -46,6 +46,7 @@ cmpc_add_fw_suite(firmware_sil_matches_sim test_sil_matches_sim.cpp)
 cmpc_add_fw_suite(firmware_degradations test_degradations.cpp)
 cmpc_add_fw_suite(firmware_handshake test_handshake.cpp)
 cmpc_add_fw_suite(firmware_safe_stop test_safe_stop.cpp)
+cmpc_add_fw_suite(firmware_start_policy test_start_policy.cpp)
 cmpc_add_fw_suite(firmware_loop_bus_health test_loop_bus_health.cpp)
 cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
 # Counts every malloc of its process: one executable of its own, with tests/core's counter.

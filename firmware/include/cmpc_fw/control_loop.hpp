@@ -648,8 +648,27 @@ class ControlLoop {
       case P::BusRxOverflows: return bus_.stats().rx_overflows;
       case P::SendFailures: return counters_.send_failures;
       case P::EncodeFailures: return counters_.encode_failures;
+      case P::StartVerdict: return static_cast<std::uint64_t>(start_.verdict);
+      case P::StartWait: return static_cast<std::uint64_t>(start_.wait_s / proto::kStartWaitScale + 0.5);
+      case P::StartAMaxX: return start_limit(start_.a_max_kind[0], start_.a_max[0]);
+      case P::StartAMinX: return start_limit(start_.a_min_kind[0], start_.a_min[0]);
+      case P::StartAMaxY: return start_limit(start_.a_max_kind[1], start_.a_max[1]);
+      case P::StartAMinY: return start_limit(start_.a_min_kind[1], start_.a_min[1]);
     }
     return 0;
+  }
+
+  // A certifiable bound on its page: 1e-5 m/s^2 counts, rounded towards zero (never more than
+  // certified); Unlimited and None (or not checked) as the pages' two reserved values.
+  static std::uint64_t start_limit(LimitKind kind, double v) {
+    std::int64_t raw = proto::kStartLimitNone;
+    if (kind == LimitKind::Unlimited) raw = proto::kStartLimitUnlimited;
+    if (kind == LimitKind::Limited) {
+      const double counts = v / proto::kStartLimitScale;
+      const double lim = static_cast<double>(proto::kStartLimitUnlimited - 1);
+      raw = static_cast<std::int64_t>(counts > lim ? lim : (counts < -lim ? -lim : counts));
+    }
+    return proto::diagnostic_raw_of_signed(raw);
   }
 
   template <typename Msg>

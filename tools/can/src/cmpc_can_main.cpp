@@ -167,7 +167,12 @@ int run_decode(const proto::ProtocolConfig& config, const std::string& path) {
                   static_cast<unsigned>(d.counter));
       for (std::size_t i = 0; i < m.signal_count; ++i) {
         const proto::SignalSpec& s = proto::signal(d.message, i);
-        std::printf(" %s=%s", s.name, can::format_value(s, d.raw[i], d.value[i]).c_str());
+        // A diagnostics page's Value in the page's own unit (the DBC's Value_<page>).
+        const bool page_value = d.message == proto::Message::ControllerDiagnostics && s.multiplexed;
+        const std::string v = page_value ? can::format_diagnostic(static_cast<proto::DiagnosticPage>(d.raw[0]),
+                                                                  static_cast<std::uint64_t>(d.raw[i]))
+                                         : can::format_value(s, d.raw[i], d.value[i]);
+        std::printf(" %s=%s", s.name, v.c_str());
       }
     } else {
       ++rejected;

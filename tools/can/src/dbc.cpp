@@ -62,13 +62,32 @@ std::string signal_lines(const MessageSpec& m, const SignalSpec& s) {
   if (s.multiplexed) {
     const SignalSpec& mux = proto::signal(m.message, 0);
     std::string lines;
-    for (std::size_t i = 0; i < mux.name_count; ++i)
-      lines += signal_line(std::string(s.name) + "_" + mux.names[i], s.start_bit, s.width, s.is_signed, s.scale,
-                           s.offset, s.min(), s.max(), s.unit, m.receiver, "m" + std::to_string(i));
+    for (std::size_t i = 0; i < mux.name_count; ++i) {
+      // Each page in its own scale and unit (counters: the signal's own).
+      const proto::DiagnosticPageSpec p = proto::diagnostic_page_spec(static_cast<proto::DiagnosticPage>(i));
+      const double lo = p.is_signed ? -2147483648.0 * p.scale : s.min() * p.scale;
+      const double hi = p.is_signed ? 2147483647.0 * p.scale : s.max() * p.scale;
+      lines += signal_line(std::string(s.name) + "_" + mux.names[i], s.start_bit, s.width, p.is_signed, p.scale,
+                           s.offset, lo, hi, p.unit, m.receiver, "m" + std::to_string(i));
+    }
     return lines;
   }
   return signal_line(s.name, s.start_bit, s.width, s.is_signed, s.scale, s.offset, s.min(), s.max(), s.unit,
                      m.receiver, s.multiplexor ? "M" : "");
+}
+
+// The enumeration pages of ControllerDiagnostics (start_verdict): their Value_<page>'s VAL_ table.
+std::string diagnostic_value_tables(const proto::ProtocolConfig& config) {
+  const std::string id = std::to_string(proto::can_id(config, proto::Message::ControllerDiagnostics));
+  std::string d;
+  for (std::size_t i = 0; i < proto::kDiagnosticPageCount; ++i) {
+    const proto::DiagnosticPageSpec p = proto::diagnostic_page_spec(static_cast<proto::DiagnosticPage>(i));
+    if (p.names == nullptr) continue;
+    d += "VAL_ " + id + " Value_" + proto::kDiagnosticPageNames[i] + " ";
+    for (std::size_t k = 0; k < p.name_count; ++k) d += std::to_string(k) + " \"" + p.names[k] + "\" ";
+    d += ";\n";
+  }
+  return d;
 }
 
 std::string ms(std::int64_t ns) { return number(static_cast<double>(ns) / static_cast<double>(proto::kMs), 3); }
@@ -124,6 +143,7 @@ std::string generate_dbc(const proto::ProtocolConfig& config) {
       if (s.names != nullptr) d += "VAL_ " + id + " " + s.name + " " + value_table(s) + ";\n";
     }
   }
+  d += diagnostic_value_tables(config);
   return d;
 }
 
@@ -175,6 +195,23 @@ std::string generate_message_table(const proto::ProtocolConfig& config) {
       }
       t += "\n";
     }
+  t += "\n## ControllerDiagnostics pages that are not counters\n\n";
+  t += "The start certificate configure() computed (firmware/include/cmpc_fw/start_gate.hpp), constant after it; "
+       "the DBC's Value_<page> carries each page's scale and unit.\n\n";
+  for (std::size_t i = 0; i < proto::kDiagnosticPageCount; ++i) {
+    const proto::DiagnosticPageSpec p = proto::diagnostic_page_spec(static_cast<proto::DiagnosticPage>(i));
+    if (p.names == nullptr && p.unit[0] == '\0') continue;
+    t += std::string("- ") + std::to_string(i) + " " + proto::kDiagnosticPageNames[i] + ": ";
+    if (p.names != nullptr) {
+      for (std::size_t k = 0; k < p.name_count; ++k) t += (k ? ", " : "") + std::to_string(k) + " " + p.names[k];
+    } else {
+      t += std::string(p.is_signed ? "int32" : "uint32") + ", scale " + number(p.scale, decimals_for(p.scale)) + " " + p.unit;
+      if (p.is_signed)
+        t += "; raw " + std::to_string(proto::kStartLimitUnlimited) + " unlimited (every value carried), " +
+             std::to_string(proto::kStartLimitNone) + " none (not certified: see start_verdict)";
+    }
+    t += "\n";
+  }
   return t;
 }
 

@@ -183,8 +183,9 @@ std::string Monitor::render() const {
   int col = 0;
   for (std::size_t p = 0; p < proto::kDiagnosticPageCount; ++p) {
     if (!diag_seen_[p]) continue;
-    char b[64];
-    std::snprintf(b, sizeof b, "  %-22s %10llu", proto::kDiagnosticPageNames[p], static_cast<unsigned long long>(diag_[p]));
+    char b[96];
+    std::snprintf(b, sizeof b, "  %-22s %10s", proto::kDiagnosticPageNames[p],
+                  format_diagnostic(static_cast<proto::DiagnosticPage>(p), diag_[p]).c_str());
     s += b;
     if (++col % 3 == 0) s += "\n";
   }

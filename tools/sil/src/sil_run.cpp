@@ -115,6 +115,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   drain_logger();
   res.ticks = ticks;
   res.loop = loop->counters();
+  res.start = loop->start_report();
   res.fusion[0] = loop->fusion_counters(0);
   res.fusion[1] = loop->fusion_counters(1);
   res.schedule = loop->schedule();

@@ -143,15 +143,59 @@ enum class DiagnosticPage : std::uint8_t {
   BusRxOverflows,
   SendFailures,
   EncodeFailures,
+  // The start certificate configure() computed (firmware/include/cmpc_fw/start_gate.hpp): values,
+  // not counters, each with its own scale and unit (diagnostic_page_spec below; the DBC's
+  // Value_<page>). Constant after configure().
+  StartVerdict,  // kStartVerdictNames
+  StartWait,     // s: the certified extra initial double stance (applied under wait, needed under refuse)
+  StartAMaxX,    // m/s^2: the largest a_max tick 0 carries with the configured T_init, x
+  StartAMinX,    // m/s^2: the smallest a_min, x
+  StartAMaxY,
+  StartAMinY,
 };
-constexpr std::uint8_t kDiagnosticPageCount = 27;
+constexpr std::uint8_t kDiagnosticPageCount = 33;
 inline constexpr const char* kDiagnosticPageNames[kDiagnosticPageCount] = {
     "ticks",           "frames_received",      "frames_rejected",     "e2e_corrupted",        "e2e_repeated",
     "e2e_wrong_sequence", "e2e_lost",          "e2e_stale_events",    "e2e_rejected",         "fusion_excluded_stale",
     "fusion_excluded_e2e", "fusion_excluded_band", "fusion_excluded_range", "deadline_overruns", "missed_periods",
     "hard_solved_ticks", "fallback_ticks",     "centre_hold_ticks",   "iteration_cap_hits",   "non_finite_ticks",
     "safe_stop_entries", "state_stale_ticks",  "bus_off_ticks",       "bus_error_frames",     "bus_rx_overflows",
-    "send_failures",   "encode_failures"};
+    "send_failures",   "encode_failures",  "start_verdict",     "start_wait",           "start_a_max_x",
+    "start_a_min_x",   "start_a_max_y",    "start_a_min_y"};
+
+// What one page's Value means: a counter (scale 1, unsigned, no unit) or one of the start pages.
+struct DiagnosticPageSpec {
+  double scale;              // physical = raw x scale
+  bool is_signed;            // Value's 32 bits are two's complement
+  const char* unit;
+  const char* const* names;  // an enumeration page's value names, raw 0 .. name_count - 1
+  std::uint8_t name_count;
+};
+inline constexpr const char* kStartVerdictNames[] = {"not_checked", "ready", "wait", "refused", "impossible"};
+constexpr std::uint8_t kStartVerdictCount = 5;
+// The limit pages' raw values that are no number: every value is carried (the jerk bound
+// saturates inside the allowance), or none is certified (policy none, or not even a_0: see the verdict).
+constexpr std::int64_t kStartLimitUnlimited = 0x7FFFFFFF;
+constexpr std::int64_t kStartLimitNone = -0x7FFFFFFF - 1;
+constexpr double kStartLimitScale = 1e-5;  // m/s^2, AccelX's resolution
+constexpr double kStartWaitScale = 1e-3;   // s
+
+constexpr DiagnosticPageSpec diagnostic_page_spec(DiagnosticPage p) {
+  if (p == DiagnosticPage::StartVerdict) return {1.0, false, "", kStartVerdictNames, kStartVerdictCount};
+  if (p == DiagnosticPage::StartWait) return {kStartWaitScale, false, "s", nullptr, 0};
+  if (static_cast<std::uint8_t>(p) >= static_cast<std::uint8_t>(DiagnosticPage::StartAMaxX) &&
+      static_cast<std::uint8_t>(p) <= static_cast<std::uint8_t>(DiagnosticPage::StartAMinY))
+    return {kStartLimitScale, true, "m/s^2", nullptr, 0};
+  return {1.0, false, "", nullptr, 0};
+}
+// A signed page's raw value as Value carries it (two's complement in 32 bits), and back.
+constexpr std::uint64_t diagnostic_raw_of_signed(std::int64_t raw) {
+  return static_cast<std::uint64_t>(raw) & 0xFFFFFFFFull;
+}
+constexpr std::int64_t diagnostic_signed_raw(DiagnosticPage p, std::uint64_t value) {
+  const std::int64_t v = static_cast<std::int64_t>(value & 0xFFFFFFFFull);
+  return diagnostic_page_spec(p).is_signed && v > 0x7FFFFFFF ? v - (std::int64_t{1} << 32) : v;
+}
 
 // A numeric signal (no names, not multiplexed).
 constexpr SignalSpec num(const char* name, std::uint8_t start, std::uint8_t width, bool is_signed, double scale,
@@ -208,10 +252,11 @@ inline constexpr SignalSpec kSignals[] = {
     // SupervisorHeartbeat
     named("EnableRequest", 12, 1, 0, 1, "1: the supervisor asks the controller to walk", kEnableNames, 2, false),
     // ControllerDiagnostics: multiplexed by Page
-    {"Page", 12, 8, false, 1.0, 0.0, 0, kDiagnosticPageCount - 1, "", false, "which counter Value carries",
+    {"Page", 12, 8, false, 1.0, 0.0, 0, kDiagnosticPageCount - 1, "", false, "which counter (or start value) Value carries",
      kDiagnosticPageNames, kDiagnosticPageCount, false, true, false, 0},
     // One signal for the codec; the DBC lists it once per page (Value_<page> m<page>).
-    {"Value", 20, 32, false, 1.0, 0.0, 0, kDiagnosticRawMax, "", true, "the page's counter, monotonic since start",
+    {"Value", 20, 32, false, 1.0, 0.0, 0, kDiagnosticRawMax, "", true,
+     "the page's counter, monotonic since start; the start_* pages: the start certificate, with their own scale and unit",
      nullptr, 0, false, false, true, 0},
 };
 constexpr std::size_t kSignalCount = sizeof(kSignals) / sizeof(kSignals[0]);

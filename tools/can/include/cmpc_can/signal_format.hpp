@@ -17,6 +17,12 @@ int decimals_for(double scale);
 std::string number(double v, int decimals);
 // The value alone, as above: "0.000019[m]", "2(running)", "20(state_stale|fallback_x)", "0()".
 std::string format_value(const proto::SignalSpec& s, std::int64_t raw, double value);
+// A ControllerDiagnostics page's Value: a counter as it is ("42"), a start page at its scale and
+// unit ("0.31[m/s^2]", "0.18[s]", "2(wait)"), the limit pages' reserved values named
+// ("21474.83647[m/s^2](unlimited)", "-21474.83648[m/s^2](none)").
+std::string format_diagnostic(proto::DiagnosticPage page, std::uint64_t value);
+// The page's Value as a number in its unit (what a DBC tool decodes).
+double diagnostic_physical(proto::DiagnosticPage page, std::uint64_t value);
 // The names of a bit field's set bits joined by '|', or an enumeration's name ("" when none).
 std::string value_name(const proto::SignalSpec& s, std::int64_t raw);
 

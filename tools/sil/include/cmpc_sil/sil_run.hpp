@@ -54,6 +54,7 @@ struct SilResult {
   std::vector<fw::TickReport> reports;
   std::vector<ReceivedSetpoint> received;  // per tick, with reports
   fw::LoopCounters loop{};
+  fw::StartReport start{};  // the start certificate the loop's configure() computed
   fw::FusionCounters fusion[2]{};
   fw::ScheduleCounters schedule{};
   cmpc::AxisCounters axis_counters[2]{};
