@@ -131,7 +131,7 @@ class ControlLoop {
     omega_ = ctrl_[0].formulation().omega();
     if (!(settings_.safe_stop_gain > 0.0)) settings_.safe_stop_gain = static_cast<double>(omega_);
     slew_step_ = settings_.zmp_slew_m_per_s * static_cast<double>(rounded) * 1e-9;
-    rx_ = proto::ProtocolReceiver(pc);
+    rx_.configure(pc);  // in place: a temporary receiver would sit on configure()'s stack frame
     configured_ = true;
     return LoopStatus::Ok;
   }

@@ -68,29 +68,38 @@ struct CoupledOf<ContingencyMpc<T, N, n>> {
 };
 
 // One axis's certificate into the report: its limits, and its wait if it is the longest so far.
+// The pieces certify_axis_start is made of (the same functions, the same results), called one by
+// one: its whole-certificate copies (and the amplitude limit, which the loop does not report) would
+// add about 1 KB to the loop's deepest stack path, configure() (measured on the Cortex-M7 image).
 template <typename Scalar, int N, int n>
 [[nodiscard]] Status certify_start_axis(const LoopSettings& s, int a, StartReport& r, bool& impossible) {
   const AxisControllerParams<Scalar> p = cast<Scalar>(s.axis[a]);
   const GaitParams<Scalar> g = cast<Scalar>(s.gait);
   const StartState<Scalar> at_rest{};  // the plan's origin, at rest, a_0 = 0
-  AxisStartCertificate<Scalar> c;
-  const Status st = certify_axis_start<Scalar, N>(p, g, a == 0 ? Axis::X : Axis::Y, n, at_rest, c);
+  const Axis axis = a == 0 ? Axis::X : Axis::Y;
+  Tick0Support<Scalar> sp;
+  Status st = cmpc::detail::tick0_support<Scalar, N>(p, g, axis, n, at_rest, sp);
   if (st != Status::Ok) return st;
-  r.a_max_kind[a] = c.a_max.kind;
-  r.a_min_kind[a] = c.a_min.kind;
-  r.a_max[a] = static_cast<double>(c.a_max.value);
-  r.a_min[a] = static_cast<double>(c.a_min.value);
+  const BoundLimit<Scalar> a_max = cmpc::detail::bound_limit(sp, p, cmpc::detail::Moved::AMax, at_rest.surface_acc);
+  const BoundLimit<Scalar> a_min = cmpc::detail::bound_limit(sp, p, cmpc::detail::Moved::AMin, at_rest.surface_acc);
+  r.a_max_kind[a] = a_max.kind;
+  r.a_min_kind[a] = a_min.kind;
+  r.a_max[a] = static_cast<double>(a_max.value);
+  r.a_min[a] = static_cast<double>(a_min.value);
   if (impossible) return Status::Ok;  // the first impossible axis is the one reported
-  if (c.wait.kind == WaitKind::Impossible) {
+  StartWait<Scalar> w;
+  st = shortest_initial_stance<Scalar, N>(p, g, axis, n, at_rest, w);
+  if (st != Status::Ok) return st;
+  if (w.kind == WaitKind::Impossible) {
     impossible = true;
     r.axis = static_cast<std::uint8_t>(a);
-    r.binding = c.wait.binding;
-    r.reason = c.wait.reason;
-  } else if (a == 0 || c.wait.ticks > r.wait_ticks) {
+    r.binding = w.binding;
+    r.reason = w.reason;
+  } else if (a == 0 || w.ticks > r.wait_ticks) {
     r.axis = static_cast<std::uint8_t>(a);
-    r.wait_ticks = c.wait.ticks;
-    r.T_init = static_cast<double>(c.wait.T_init);  // the certificate's own T_init, bit for bit
-    r.binding = c.verdict.binding;
+    r.wait_ticks = w.ticks;
+    r.T_init = static_cast<double>(w.T_init);  // the certificate's own T_init, bit for bit
+    r.binding = cmpc::detail::tick0_verdict(sp, p, p.bounds, at_rest.surface_acc).binding;
   }
   return Status::Ok;
 }

@@ -256,7 +256,11 @@ bool unpack(const DecodedFrame& f, ControllerDiagnosticsMsg& out) {
   return true;
 }
 
-ProtocolReceiver::ProtocolReceiver(const ProtocolConfig& config) : config_(config) {
+ProtocolReceiver::ProtocolReceiver(const ProtocolConfig& config) { configure(config); }
+
+void ProtocolReceiver::configure(const ProtocolConfig& config) {
+  config_ = config;
+  counters_ = ReceiverCounters{};
   for (std::size_t k = 0; k < kMessageCount; ++k) {
     const Message m = kMessages[k].message;
     monitors_[k] = E2eMonitor(timeout_ns(config, m), counter_timeout_ns(config, m));

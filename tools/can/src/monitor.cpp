@@ -185,7 +185,7 @@ std::string Monitor::render() const {
     if (!diag_seen_[p]) continue;
     char b[96];
     std::snprintf(b, sizeof b, "  %-22s %10s", proto::kDiagnosticPageNames[p],
-                  format_diagnostic(static_cast<proto::DiagnosticPage>(p), diag_[p]).c_str());
+                  format_diagnostic(static_cast<proto::DiagnosticPage>(p), diag_[p], false).c_str());
     s += b;
     if (++col % 3 == 0) s += "\n";
   }

@@ -51,12 +51,14 @@ double diagnostic_physical(proto::DiagnosticPage page, std::uint64_t value) {
   return static_cast<double>(proto::diagnostic_signed_raw(page, value)) * proto::diagnostic_page_spec(page).scale;
 }
 
-std::string format_diagnostic(proto::DiagnosticPage page, std::uint64_t value) {
+std::string format_diagnostic(proto::DiagnosticPage page, std::uint64_t value, bool number_first) {
   const proto::DiagnosticPageSpec p = proto::diagnostic_page_spec(page);
   const std::int64_t raw = proto::diagnostic_signed_raw(page, value);
   if (p.names != nullptr)
     return std::to_string(raw) + "(" + (raw >= 0 && raw < p.name_count ? p.names[raw] : "") + ")";
   if (p.unit[0] == '\0') return std::to_string(raw);
+  if (!number_first && p.is_signed && raw == proto::kStartLimitUnlimited) return "unlimited";
+  if (!number_first && p.is_signed && raw == proto::kStartLimitNone) return "none";
   std::string v = number(diagnostic_physical(page, value), decimals_for(p.scale)) + "[" + p.unit + "]";
   if (p.is_signed && raw == proto::kStartLimitUnlimited) v += "(unlimited)";
   if (p.is_signed && raw == proto::kStartLimitNone) v += "(none)";

@@ -33,6 +33,32 @@ bool parse_fault(const std::string& s, cmpc::hal::FaultConfig& fc) {
 
 }  // namespace
 
+namespace {
+
+// The loop's start certificate in one line (the bus's start_* pages say the same).
+std::string start_line(const cmpc::fw::StartReport& s) {
+  char b[160];
+  const char* axis = s.axis == 0 ? "x" : "y";
+  switch (s.verdict) {
+    case cmpc::fw::StartVerdict::Ready: std::snprintf(b, sizeof b, "certified with T_init = %.3g s", s.T_init); break;
+    case cmpc::fw::StartVerdict::Wait:
+      std::snprintf(b, sizeof b, "certified after a wait of %.3g s (T_init = %.3g s; %s needs the longest)", s.wait_s, s.T_init, axis);
+      break;
+    case cmpc::fw::StartVerdict::Refused:
+      std::snprintf(b, sizeof b, "refused: tick 0 needs a wait of %.3g s on %s (policy refuse, or beyond max_wait)",
+                    s.wait_s, axis);
+      break;
+    case cmpc::fw::StartVerdict::Impossible:
+      std::snprintf(b, sizeof b, "impossible: the %s condition fails on %s with any initial double stance (%s)",
+                    cmpc::to_string(s.binding), axis, cmpc::to_string(s.reason));
+      break;
+    default: std::snprintf(b, sizeof b, "not checked"); break;
+  }
+  return b;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-sil: firmware loop + plant node, lock-step over the in-memory CAN bus"};
   std::string config, out, fw_config;
@@ -135,9 +161,16 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(r.schedule.overruns),
                   static_cast<unsigned long long>(r.loop.safe_stop_entries),
                   static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
-      for (const auto& a : r.runs)
-        std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis),
-                    a.failed ? ("first infeasible tick " + std::to_string(a.fail_tick)).c_str() : "feasible at every tick");
+      if (r.start.verdict != cmpc::fw::StartVerdict::NotChecked)
+        std::printf("%s start: %s\n", cmpc::sim::to_string(id), start_line(r.start).c_str());
+      for (std::size_t k = 0; k < r.runs.size(); ++k) {
+        const auto& a = r.runs[k];
+        // Nothing ran (a refused start): no tick was feasible either.
+        const std::string verdict = r.axis_counters[k].ticks == 0 ? "no controller tick (the walk never started)"
+                                    : a.failed ? "first infeasible tick " + std::to_string(a.fail_tick)
+                                               : "feasible at every tick";
+        std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis), verdict.c_str());
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-sil: %s\n", e.what());

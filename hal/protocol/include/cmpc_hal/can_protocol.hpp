@@ -507,6 +507,8 @@ struct ReceiverCounters {
 class ProtocolReceiver {
  public:
   explicit ProtocolReceiver(const ProtocolConfig& config = {});
+  // As constructed with `config`, in place: no temporary receiver (every monitor) on the stack.
+  void configure(const ProtocolConfig& config);
 
   // Restarts every monitor at `now_ns` (each message must arrive within its timeout from here).
   void reset(std::int64_t now_ns);

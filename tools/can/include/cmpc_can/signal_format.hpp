@@ -19,8 +19,9 @@ std::string number(double v, int decimals);
 std::string format_value(const proto::SignalSpec& s, std::int64_t raw, double value);
 // A ControllerDiagnostics page's Value: a counter as it is ("42"), a start page at its scale and
 // unit ("0.31[m/s^2]", "0.18[s]", "2(wait)"), the limit pages' reserved values named
-// ("21474.83647[m/s^2](unlimited)", "-21474.83648[m/s^2](none)").
-std::string format_diagnostic(proto::DiagnosticPage page, std::uint64_t value);
+// ("21474.83647[m/s^2](unlimited)", "-21474.83648[m/s^2](none)"; with `number_first` false, as a
+// person reads them: "unlimited", "none").
+std::string format_diagnostic(proto::DiagnosticPage page, std::uint64_t value, bool number_first = true);
 // The page's Value as a number in its unit (what a DBC tool decodes).
 double diagnostic_physical(proto::DiagnosticPage page, std::uint64_t value);
 // The names of a bit field's set bits joined by '|', or an enumeration's name ("" when none).
