@@ -22,24 +22,24 @@
 // Transitions, first matching row wins ("-": stays; latch: the cause added to the latched set;
 // clear: the latched set emptied; in WaitingForState, Standby and Disabled an R clears the
 // latched set whichever row applies, except the rows into Running, which need it empty already):
-//   state            | condition        | next             | latch / clear
-//   any              | D                | Disabled         |
-//   WaitingForState  | F and E and C and !L | Running      |
-//                    | F                | Standby          |
-//                    | R                | -                | clear
-//   Standby          | !F               | WaitingForState  |
-//                    | E and C and !L   | Running          |
-//                    | R                | -                | clear
-//   Running, Holding | H                | SafeStop         | heartbeat_lost
-//                    | !E               | SafeStop         | enable_dropped
-//                    | O                | SafeStop         | overruns
-//                    | T                | SafeStop         | state_lost
-//                    | !S               | Holding          |
-//                    | (S)              | Running          |
-//   SafeStop         | R and F and E    | Running          | clear
-//                    | H / O / T        | -                | heartbeat_lost / overruns / state_lost
-//   Disabled         | !E               | Standby if F, else WaitingForState |
-//                    | R                | -                | clear
+//   state            | condition            | next             | latch / clear
+//   any              | D                    | Disabled         |
+//   WaitingForState  | F and E and C and !L | Running          |
+//                    | F                    | Standby          |
+//                    | R                    | -                | clear
+//   Standby          | !F                   | WaitingForState  |
+//                    | E and C and !L       | Running          |
+//                    | R                    | -                | clear
+//   Running, Holding | H                    | SafeStop         | heartbeat_lost
+//                    | !E                   | SafeStop         | enable_dropped
+//                    | O                    | SafeStop         | overruns
+//                    | T                    | SafeStop         | state_lost
+//                    | !S                   | Holding          |
+//                    | (S)                  | Running          |
+//   SafeStop         | R and F and E        | Running          | clear
+//                    | H / O / T            | -                | heartbeat_lost / overruns / state_lost
+//   Disabled         | !E                   | Standby if F, else WaitingForState |
+//                    | R                    | -                | clear
 // So: no setpoint before an enable that comes while every input is fresh, the start is certified
 // and nothing is latched (a reset out of SafeStop resumes a walk that was started: no C needed);
 // the enable is a level the heartbeat keeps alive, and after a Disable it must be withdrawn
