@@ -62,6 +62,32 @@ void print_loop_summary(const char* name, const cmpc::sil::SilResult& r) {
 
 }  // namespace
 
+namespace {
+
+// The loop's start certificate in one line (the bus's start_* pages say the same).
+std::string start_line(const cmpc::fw::StartReport& s) {
+  char b[160];
+  const char* axis = s.axis == 0 ? "x" : "y";
+  switch (s.verdict) {
+    case cmpc::fw::StartVerdict::Ready: std::snprintf(b, sizeof b, "certified with T_init = %.3g s", s.T_init); break;
+    case cmpc::fw::StartVerdict::Wait:
+      std::snprintf(b, sizeof b, "certified after a wait of %.3g s (T_init = %.3g s; %s needs the longest)", s.wait_s, s.T_init, axis);
+      break;
+    case cmpc::fw::StartVerdict::Refused:
+      std::snprintf(b, sizeof b, "refused: tick 0 needs a wait of %.3g s on %s (policy refuse, or beyond max_wait)",
+                    s.wait_s, axis);
+      break;
+    case cmpc::fw::StartVerdict::Impossible:
+      std::snprintf(b, sizeof b, "impossible: the %s condition fails on %s with any initial double stance (%s)",
+                    cmpc::to_string(s.binding), axis, cmpc::to_string(s.reason));
+      break;
+    default: std::snprintf(b, sizeof b, "not checked"); break;
+  }
+  return b;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"cmpc-sil: firmware loop + plant node, lock-step over the in-memory CAN bus"};
   std::string config, out, fw_config;
@@ -199,11 +225,18 @@ int main(int argc, char** argv) {
       }
       const bool always_running = r.state_ticks[static_cast<std::size_t>(cmpc::proto::LoopState::Running)] ==
                                   static_cast<std::uint64_t>(r.ticks);
-      for (const auto& a : r.runs) {
-        std::string verdict = a.failed ? "first infeasible tick " + std::to_string(a.fail_tick)
-                              : always_running ? std::string("feasible at every tick")
-                                               : "feasible at every tick the controller ran (running " +
-                                                     std::to_string(r.state_ticks[2]) + " of " + std::to_string(r.ticks) + ")";
+      if (r.start.verdict != cmpc::fw::StartVerdict::NotChecked)
+        std::printf("%s start: %s\n", cmpc::sim::to_string(id), start_line(r.start).c_str());
+      for (std::size_t k = 0; k < r.runs.size(); ++k) {
+        const auto& a = r.runs[k];
+        // Nothing ran (a refused start): no tick was feasible either; a run that left the running
+        // state is feasible only where the controller ran, and says how long that was.
+        const std::string verdict =
+            r.axis_counters[k].ticks == 0 ? "no controller tick (the walk never started)"
+            : a.failed                    ? "first infeasible tick " + std::to_string(a.fail_tick)
+            : always_running              ? std::string("feasible at every tick")
+                                          : "feasible at every tick the controller ran (running " +
+                                   std::to_string(r.state_ticks[2]) + " of " + std::to_string(r.ticks) + " ticks)";
         std::printf("%s %s: %s\n", cmpc::sim::to_string(id), cmpc::sim::axis_name(a.axis), verdict.c_str());
       }
     }
