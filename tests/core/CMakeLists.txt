@@ -2,6 +2,7 @@
 cmpc_add_suite(core_envelope_integral_matches_quadrature test_envelope_integral_matches_quadrature.cpp)
 cmpc_add_suite(core_stability_weights_sum test_stability_weights_sum.cpp)
 cmpc_add_suite(core_gait_plan_table test_gait_plan_table.cpp)
+cmpc_add_suite(core_footstep_queue test_footstep_queue.cpp)
 cmpc_add_suite(core_feasibility_matches_vertex_lp test_feasibility_matches_vertex_lp.cpp)
 cmpc_add_suite(core_translation_invariance test_translation_invariance.cpp)
 # Counts every malloc of its process: one executable of its own.

@@ -46,9 +46,52 @@ void check_ticks_allocate_nothing() {
   LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
 }
 
+// A planner's queue (contract section 12): filling it, a re-plan, advancing it and a tick from it.
+template <typename Controller, typename T>
+void check_queue_ticks_allocate_nothing() {
+  static Controller controller;
+  CHECK(controller.configure(cmpc_test::paper_params_x<T>(), cmpc::GaitParams<T>{}, cmpc::Axis::Y) ==
+        cmpc::Status::Ok);
+  cmpc::AxisTickOutput<T> out;
+  cmpc::AxisMeasurement<T> m;
+  cmpc::FootstepQueue<T> q;
+  cmpc::FootstepPlan<T> plan;
+  bool filled = false;
+  cmpc::PlanStatus replanned = cmpc::PlanStatus::Inconsistent;
+  cmpc::Status status[2] = {cmpc::Status::NotConfigured, cmpc::Status::NotConfigured};
+  unsigned long allocations = 0;
+  {
+    cmpc_test::HeapGuard guard;
+    filled = controller.formulation().planned_queue(0, q);
+    status[0] = controller.tick(0, q, m, out);
+    // Replace from the second queued step (not started at t = 0.01) with the same steps.
+    plan.first_index = q.step(1).index;
+    plan.start_time = q.start_of(1);
+    plan.count = q.count() - 1;
+    plan.complete = true;
+    for (int i = 0; i < plan.count; ++i) plan.steps[i] = q.step(i + 1);
+    replanned = q.replan(plan, T(0.01));
+    q.advance(T(0.3));
+    status[1] = controller.tick(30, q, m, out);
+    allocations = guard.stop();
+  }
+  CHECK(filled);
+  CHECK(replanned == cmpc::PlanStatus::Accepted);
+  for (cmpc::Status s : status) CHECK(s == cmpc::Status::Ok);
+  LONGS_EQUAL(0, allocations);
+  LONGS_EQUAL(0, cmpc_test::eigen_asserts_seen());
+}
+
 }  // namespace
 
 TEST_GROUP(ControllerTickAllocatesNothing){};
+
+TEST(ControllerTickAllocatesNothing, FromAFootstepQueueDouble) {
+  check_queue_ticks_allocate_nothing<cmpc::ContingencyAxisController<double, 100, 1>, double>();
+}
+TEST(ControllerTickAllocatesNothing, FromAFootstepQueueFloat) {
+  check_queue_ticks_allocate_nothing<cmpc::RegularAxisController<float, 100>, float>();
+}
 
 TEST(ControllerTickAllocatesNothing, ContingencyDouble) {
   check_ticks_allocate_nothing<cmpc::ContingencyAxisController<double, 100, 1>, double>();

@@ -107,7 +107,28 @@ class AxisControllerT {
   [[nodiscard]] Status tick(std::int64_t k, const AxisMeasurement<T>& m, AxisTickOutput<T>& out) {
     if (!configured_) return Status::NotConfigured;
     TickTerms<T> terms;
-    const Status s = formulation_.assemble(k, m, z_prev_, qp_, terms);
+    return solve_tick(formulation_.assemble(k, m, z_prev_, qp_, terms), terms, out);
+  }
+
+  // The same tick with the boxes from a planner's footstep queue instead of the configured gait
+  // (contract section 12). The warm start carries over from whichever queue the last tick used.
+  template <int Capacity>
+  [[nodiscard]] Status tick(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                            const AxisMeasurement<T>& m, AxisTickOutput<T>& out) {
+    if (!configured_) return Status::NotConfigured;
+    TickTerms<T> terms;
+    return solve_tick(formulation_.assemble(k, queue, m, z_prev_, qp_, terms), terms, out);
+  }
+
+  const AxisCounters& counters() const { return counters_; }
+  const Formulation& formulation() const { return formulation_; }
+  const DualActiveSetSolver<T, N>& solver() const { return solver_; }
+  const CondensedQp<T, N>& last_qp() const { return qp_; }
+  T previous_zmp() const { return z_prev_; }
+
+ private:
+  // The rest of a tick once qp_ is assembled (status s of the assembly, terms its telemetry).
+  [[nodiscard]] Status solve_tick(Status s, const TickTerms<T>& terms, AxisTickOutput<T>& out) {
     if (s != Status::Ok) {
       if (s == Status::NonFiniteInput) ++counters_.non_finite_rejected;
       return s;
@@ -154,13 +175,6 @@ class AxisControllerT {
     return Status::Ok;
   }
 
-  const AxisCounters& counters() const { return counters_; }
-  const Formulation& formulation() const { return formulation_; }
-  const DualActiveSetSolver<T, N>& solver() const { return solver_; }
-  const CondensedQp<T, N>& last_qp() const { return qp_; }
-  T previous_zmp() const { return z_prev_; }
-
- private:
   Formulation formulation_{};
   DualActiveSetSolver<T, N> solver_{};
   CondensedQp<T, N> qp_{};

@@ -8,7 +8,9 @@
 #include "cmpc/disturbance_envelope.hpp"
 #include "cmpc/feasibility.hpp"
 #include "cmpc/lip_model.hpp"
+#include "cmpc/footstep_queue.hpp"
 #include "cmpc/stability_constraint.hpp"
+#include "cmpc/straight_walk_planner.hpp"
 #include "cmpc/zmp_region_plan.hpp"
 
 namespace cmpc {
@@ -66,6 +68,8 @@ class MpcAxisBase {
       return Status::InvalidWeight;
     s = plan_.configure(gait);
     if (s != Status::Ok) return s;
+    // The queue must hold the steps one horizon sees (contract section 12).
+    if (!straight_walk_fits(plan_, p.horizon_time, kFootstepCapacity)) return Status::InvalidGait;
     params_ = p;
     axis_ = axis;
     dt_ = dt;
@@ -84,10 +88,17 @@ class MpcAxisBase {
   const Eigen::Matrix<T, N, 1>& stability_weights_vector() const { return A_; }
 
   // z_prev at tick 0: the region centre at t = 0.
-  T initial_zmp() const { return plan_.region(T(0), axis_).centre(); }
+  T initial_zmp() const { return region_of_plan(T(0)).centre(); }
 
   // Centre of the support region at t_k = k dt: the command a safe mode holds.
-  T region_centre(std::int64_t k) const { return plan_.region(T(k) * dt_, axis_).centre(); }
+  T region_centre(std::int64_t k) const { return region_of_plan(T(k) * dt_).centre(); }
+
+  // The straight-walk planner's queue for tick k's horizon (contract section 12): what assemble()
+  // takes its boxes from. False only when not configured.
+  [[nodiscard]] bool planned_queue(std::int64_t k, FootstepQueue<T>& q) const {
+    if (!configured_ || k < 0) return false;
+    return fill_straight_walk(plan_, T(k) * dt_, T(k + N - 1) * dt_, q);
+  }
 
   // Turns an assembled QP into the always-feasible fallback of contract section 8: a slack on each
   // stability row, weighted by rho = rho_scale * max diag(P); boxes stay hard.
@@ -104,15 +115,26 @@ class MpcAxisBase {
     return Status::Ok;
   }
 
-  // Common part of C1 and C2: weights, boxes, cost.
-  void fill_common(std::int64_t k, T z_prev, CondensedQp<T, N>& qp) const {
+  // The region at t through the planner's queue (the plan's own when the queue cannot be filled,
+  // which configure() rules out).
+  Interval<T> region_of_plan(T t) const {
+    FootstepQueue<T> q;
+    if (!configured_ || !fill_straight_walk(plan_, t, t, q)) return plan_.region(t, axis_);
+    return q.region(t, axis_);
+  }
+
+  // Common part of C1 and C2: weights, boxes from the queue (slice i at (k + i) dt), cost.
+  template <int Capacity>
+  void fill_common(std::int64_t k, const FootstepQueue<T, Capacity>& queue, T z_prev,
+                   CondensedQp<T, N>& qp) const {
     qp.horizon = N;
     qp.diff_weight = T(2);
     qp.h0 = T(2) * params_.w_prev;
     qp.q0 = T(-2) * params_.w_prev * z_prev;
     qp.A = A_;
+    int hint = 0;  // slices are in time order: one sweep over the queue
     for (int i = 0; i < N; ++i) {
-      const Interval<T> r = plan_.region(T(k + i) * dt_, axis_);
+      const Interval<T> r = queue.region(T(k + i) * dt_, axis_, hint);
       qp.lb(i) = r.lo;
       qp.ub(i) = r.hi;
     }
@@ -151,15 +173,29 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
   static constexpr int kCoupled = n;
   static constexpr ControllerKind kKind = ControllerKind::Contingency;
 
-  // Fills `qp` for tick k (t_k = k dt). On error nothing in `qp` or `terms` is meaningful.
+  // Fills `qp` for tick k (t_k = k dt), its boxes from the straight-walk planner's queue. On error
+  // nothing in `qp` or `terms` is meaningful.
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
+    FootstepQueue<T> q;
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    if (!this->planned_queue(k, q)) return Status::InvalidGait;
+    return assemble(k, q, m, z_prev, qp, terms);
+  }
+
+  // The same with the boxes from a given footstep queue (a planner's, contract section 12).
+  template <int Capacity>
+  [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                                const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                                TickTerms<T>& terms) const {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
     qp.kind = ControllerKind::Contingency;
     qp.coupled = n;
-    this->fill_common(k, z_prev, qp);
+    this->fill_common(k, queue, z_prev, qp);
     EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
     if (m.surface_acc_unknown) {
       env.upper = make_envelope(this->params_.bounds, this->params_.bounds.a_max).upper;
@@ -192,12 +228,24 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
 
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
+    FootstepQueue<T> q;
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    if (!this->planned_queue(k, q)) return Status::InvalidGait;
+    return assemble(k, q, m, z_prev, qp, terms);
+  }
+
+  template <int Capacity>
+  [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                                const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                                TickTerms<T>& terms) const {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
     qp.kind = ControllerKind::Regular;
     qp.coupled = 0;
-    this->fill_common(k, z_prev, qp);
+    this->fill_common(k, queue, z_prev, qp);
     const T omega = this->omega();
     const T w2 = omega * omega;
     const DisturbanceBounds<T>& bd = this->params_.bounds;

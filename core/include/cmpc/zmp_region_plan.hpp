@@ -1,6 +1,8 @@
 // Predetermined straight-walking footstep plan and the ZMP admissible region over time (contract
 // section 5, paper section III-B.3 and IV). Pure functions of the gait parameters: no state, no
-// allocation; any time t >= 0 can be asked.
+// allocation; any time t >= 0 can be asked. Since section 12 this is the straight-walk planner:
+// the controllers take their regions from the footstep queue it fills (straight_walk_planner.hpp);
+// region() here stays the reference the queue is checked against.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -137,13 +139,16 @@ class ZmpRegionPlan {
     return box(T(0), half);
   }
 
- private:
-  static Foot other(Foot f) { return f == Foot::Right ? Foot::Left : Foot::Right; }
   // Where the first swing foot stands before it swings: beside the stance foot at x = 0.
   T first_swing_start(Axis axis) const {
     if (axis == Axis::X) return T(0);
     return gait_.first == Foot::Right ? -gait_.s_y / T(2) : gait_.s_y / T(2);
   }
+  // The foot that swings in step s >= 1 (`first` for odd s); s = 0: the first stance foot.
+  Foot swing_foot(int s) const { return (s % 2) != 0 ? gait_.first : other(gait_.first); }
+  static Foot other(Foot f) { return f == Foot::Right ? Foot::Left : Foot::Right; }
+
+ private:
   static Interval<T> box(T c, T half) { return Interval<T>{c - half, c + half}; }
   static Interval<T> hull(T a, T b, T half) {
     return a < b ? Interval<T>{a - half, b + half} : Interval<T>{b - half, a + half};

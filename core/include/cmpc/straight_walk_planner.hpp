@@ -1,0 +1,64 @@
+// Section 5's straight walk as a planner that fills the footstep queue (contract section 12): the
+// steps a horizon [t_from, t_to] sees, with the offsets and positions computed exactly as
+// ZmpRegionPlan computes them, so that the queue's regions equal the plan's bit for bit.
+#pragma once
+#include "cmpc/footstep_queue.hpp"
+#include "cmpc/zmp_region_plan.hpp"
+
+namespace cmpc {
+
+// Steps the planner puts in a queue for a window of length `span` (s) at most: the step before the
+// one under way, the steps starting in the window (floor(span / period) + 1) and one past it, plus
+// one for rounding. The controllers refuse a gait whose horizon needs more than the queue holds.
+template <typename T>
+bool straight_walk_fits(const ZmpRegionPlan<T>& plan, T span, int capacity) {
+  const T per_step = span / plan.step_period();
+  return is_finite(per_step) && per_step >= T(0) && per_step < T(capacity - 3);
+}
+
+// Fills `q` with the straight walk's feet and steps covering [t_from, t_to]. False when `q` cannot
+// hold them (straight_walk_fits says beforehand) or the plan is not configured.
+template <typename T, int Capacity>
+[[nodiscard]] bool fill_straight_walk(const ZmpRegionPlan<T>& plan, T t_from, T t_to,
+                                      FootstepQueue<T, Capacity>& q) {
+  if (!plan.configured()) return false;
+  const GaitParams<T>& g = plan.gait();
+  const T hx = g.d_x / T(2), hy = g.d_y / T(2);
+  const GaitPhase<T> p = plan.phase(t_from);
+  const int current = p.phase == StancePhase::InitialDouble ? 1
+                      : p.phase == StancePhase::Final      ? g.steps + 1
+                                                           : p.step;
+  // One step earlier than the one under way, so that a phase boundary decided an ulp apart by
+  // the plan and the queue still finds its step.
+  const int first = current - 1 < 1 ? 1 : current - 1;
+  const auto at = [&](int s) {  // the box of the foot that lands at the end of step s
+    return FootBox<T>{plan.landing(s, Axis::X), plan.landing(s, Axis::Y), hx, hy};
+  };
+  // Before step `first`: its stance foot landed at first - 1, its swing foot at first - 2 (or
+  // stands beside the stance foot at the start).
+  const FootBox<T> stance = at(first - 1);
+  const FootBox<T> swing = first == 1 ? FootBox<T>{plan.first_swing_start(Axis::X),
+                                                   plan.first_swing_start(Axis::Y), hx, hy}
+                                      : at(first - 2);
+  const bool swing_left = plan.swing_foot(first) == Foot::Left;
+  if (q.place_feet(swing_left ? swing : stance, swing_left ? stance : swing) != Status::Ok) return false;
+  q.set_next_index(first);
+  q.set_anchor(g.T_init);
+  q.set_standing_bounding_box(true);  // section 5's hull
+  if (first == 1 && g.init_region == InitRegion::Moving) q.set_standing_shift(T(0));
+  const T period = plan.step_period();
+  for (int s = first; g.plan_end == PlanEnd::Continue || s <= g.steps; ++s) {
+    Footstep<T> step;
+    step.index = s;
+    step.foot = plan.swing_foot(s);
+    step.box = at(s);
+    step.t_ss = g.T_ss;
+    step.t_ds = g.T_ds;
+    const T offset = T(s - 1) * period;  // section 5's product, not a running sum
+    if (!q.push(step, offset)) return false;
+    if (g.T_init + offset > t_to) break;  // the first step after the window: its start is covered
+  }
+  return true;
+}
+
+}  // namespace cmpc
