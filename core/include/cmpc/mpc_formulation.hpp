@@ -115,29 +115,42 @@ class MpcAxisBase {
     return Status::Ok;
   }
 
-  // The region at t through the planner's queue (the plan's own when the queue cannot be filled,
-  // which configure() rules out).
-  Interval<T> region_of_plan(T t) const {
-    FootstepQueue<T> q;
+  // The region at t through the planner's queue: one time needs at most 3 steps (the one before
+  // the step under way, that step, the next). The plan's own region when the queue cannot be
+  // filled, which configure() rules out.
+  CMPC_NOINLINE Interval<T> region_of_plan(T t) const {
+    FootstepQueue<T, 4> q;
     if (!configured_ || !fill_straight_walk(plan_, t, t, q)) return plan_.region(t, axis_);
     return q.region(t, axis_);
   }
 
-  // Common part of C1 and C2: weights, boxes from the queue (slice i at (k + i) dt), cost.
+  // Tick k's boxes from the straight-walk planner's queue (CMPC_NOINLINE: the queue's frame ends
+  // here, before any solve). False only when not configured.
+  CMPC_NOINLINE bool fill_planned_boxes(std::int64_t k, CondensedQp<T, N>& qp) const {
+    FootstepQueue<T> q;
+    if (!planned_queue(k, q)) return false;
+    fill_boxes(k, q, qp);
+    return true;
+  }
+
+  // Boxes from a queue: slice i at (k + i) dt.
   template <int Capacity>
-  void fill_common(std::int64_t k, const FootstepQueue<T, Capacity>& queue, T z_prev,
-                   CondensedQp<T, N>& qp) const {
-    qp.horizon = N;
-    qp.diff_weight = T(2);
-    qp.h0 = T(2) * params_.w_prev;
-    qp.q0 = T(-2) * params_.w_prev * z_prev;
-    qp.A = A_;
+  void fill_boxes(std::int64_t k, const FootstepQueue<T, Capacity>& queue, CondensedQp<T, N>& qp) const {
     int hint = 0;  // slices are in time order: one sweep over the queue
     for (int i = 0; i < N; ++i) {
       const Interval<T> r = queue.region(T(k + i) * dt_, axis_, hint);
       qp.lb(i) = r.lo;
       qp.ub(i) = r.hi;
     }
+  }
+
+  // Common part of C1 and C2 besides the boxes: weights and cost.
+  void fill_common(T z_prev, CondensedQp<T, N>& qp) const {
+    qp.horizon = N;
+    qp.diff_weight = T(2);
+    qp.h0 = T(2) * params_.w_prev;
+    qp.q0 = T(-2) * params_.w_prev * z_prev;
+    qp.A = A_;
     qp.soft = false;
     qp.rho = T(0);
   }
@@ -177,12 +190,11 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
   // nothing in `qp` or `terms` is meaningful.
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
-    FootstepQueue<T> q;
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
-    if (!this->planned_queue(k, q)) return Status::InvalidGait;
-    return assemble(k, q, m, z_prev, qp, terms);
+    if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
+    return finish(m, z_prev, qp, terms);
   }
 
   // The same with the boxes from a given footstep queue (a planner's, contract section 12).
@@ -193,9 +205,17 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
+    this->fill_boxes(k, queue, qp);
+    return finish(m, z_prev, qp, terms);
+  }
+
+ private:
+  // Everything but the boxes.
+  [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                              TickTerms<T>& terms) const {
     qp.kind = ControllerKind::Contingency;
     qp.coupled = n;
-    this->fill_common(k, queue, z_prev, qp);
+    this->fill_common(z_prev, qp);
     EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
     if (m.surface_acc_unknown) {
       env.upper = make_envelope(this->params_.bounds, this->params_.bounds.a_max).upper;
@@ -228,12 +248,11 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
 
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
-    FootstepQueue<T> q;
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
-    if (!this->planned_queue(k, q)) return Status::InvalidGait;
-    return assemble(k, q, m, z_prev, qp, terms);
+    if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
+    return finish(m, z_prev, qp, terms);
   }
 
   template <int Capacity>
@@ -243,9 +262,16 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
+    this->fill_boxes(k, queue, qp);
+    return finish(m, z_prev, qp, terms);
+  }
+
+ private:
+  [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                              TickTerms<T>& terms) const {
     qp.kind = ControllerKind::Regular;
     qp.coupled = 0;
-    this->fill_common(k, queue, z_prev, qp);
+    this->fill_common(z_prev, qp);
     const T omega = this->omega();
     const T w2 = omega * omega;
     const DisturbanceBounds<T>& bd = this->params_.bounds;
