@@ -30,9 +30,8 @@ bool same_bits(T a, T b) {
   return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
-// A random gait of the ranges tools/qp draws, with at most 12 steps per horizon (the queue's 16
-// less the planner's 4 of margin) so that configure accepts it.
-cmpc::GaitParams<double> random_gait(cmpc_test::Random& r, double horizon) {
+// A random gait of the ranges tools/qp draws.
+cmpc::GaitParams<double> random_gait(cmpc_test::Random& r) {
   cmpc::GaitParams<double> g;
   g.s_x = r.uniform(0.0, 0.12);
   g.s_y = r.uniform(0.04, 0.2);
@@ -41,7 +40,6 @@ cmpc::GaitParams<double> random_gait(cmpc_test::Random& r, double horizon) {
   g.steps = r.integer(1, 10);
   g.T_ss = r.uniform(0.05, 0.3);
   g.T_ds = r.chance(0.15) ? 0.0 : r.uniform(0.02, 0.15);
-  if ((g.T_ss + g.T_ds) * 12.5 < horizon) g.T_ss = horizon / 12.5;
   g.T_init = r.chance(0.1) ? 0.0 : r.uniform(0.05, 0.5);
   g.init_region = r.chance(0.7) ? cmpc::InitRegion::Hull : cmpc::InitRegion::Moving;
   g.plan_end = r.chance(0.6) ? cmpc::PlanEnd::Continue : cmpc::PlanEnd::Stop;
@@ -148,23 +146,35 @@ TEST(FootstepQueueReproducesPlan, RandomGaitsBitForBit) {
   cmpc_test::Random r(18);
   for (int trial = 0; trial < 60; ++trial) {
     const double horizon = r.uniform(0.3, 1.5);
-    const cmpc::GaitParams<double> g = random_gait(r, horizon);
+    const cmpc::GaitParams<double> g = random_gait(r);
     const std::string what = "random gait " + std::to_string(trial);
     if (trial % 2 == 0) check_queue_reproduces_plan<double, 50>(g, horizon, what);
     else check_queue_reproduces_plan<double, 20>(g, horizon, what);
   }
 }
 
-TEST(FootstepQueueReproducesPlan, HorizonSeeingMoreStepsThanTheQueueHoldsIsRefused) {
-  cmpc::ContingencyMpc<double, 100, 1> c1;
+// The controllers slide a 4-step window of the queue over the horizon, so a horizon that sees
+// more steps than a whole queue holds still gets the plan's boxes, bit for bit: 0.05 s steps
+// under a 1.5 s horizon (30 steps), and 0.012 s steps, several per 0.05 s slice (N = 20, T_c = 1).
+// The whole-horizon queue (planned_queue) says it cannot hold them.
+TEST(FootstepQueueReproducesPlan, ShortStepsAndLongHorizonsThroughTheWindow) {
   cmpc::GaitParams<double> g;
   g.T_ss = 0.05;
-  g.T_ds = 0.0;  // 0.05 s steps: a 1 s horizon sees 20 steps
-  CHECK(c1.configure(cmpc_test::paper_params_x<double>(), g, Axis::X) == cmpc::Status::InvalidGait);
-  g.T_ss = 0.0769;  // 13.004 steps per horizon: floor 13 + 4 > 16
-  CHECK(c1.configure(cmpc_test::paper_params_x<double>(), g, Axis::X) == cmpc::Status::InvalidGait);
-  g.T_ss = 0.0770;  // 12.99: floor 12 + 4 = 16 fits
+  g.T_ds = 0.0;
+  check_queue_reproduces_plan<double, 100>(g, 1.5, "0.05 s steps, T_c 1.5 s");
+  g.plan_end = cmpc::PlanEnd::Stop;
+  check_queue_reproduces_plan<double, 100>(g, 1.5, "0.05 s steps, stop");
+  cmpc::GaitParams<double> fast;
+  fast.T_ss = 0.008;
+  fast.T_ds = 0.004;
+  check_queue_reproduces_plan<double, 20>(fast, 1.0, "0.012 s steps, N 20");
+  g.plan_end = cmpc::PlanEnd::Continue;
+  cmpc::ContingencyMpc<double, 100, 1> c1;
   CHECK(c1.configure(cmpc_test::paper_params_x<double>(), g, Axis::X) == cmpc::Status::Ok);
+  Queue whole;
+  CHECK_FALSE(c1.planned_queue(30, whole));  // 20 steps in a 1 s horizon: more than 16
+  CHECK(c1.configure(cmpc_test::paper_params_x<double>(), cmpc::GaitParams<double>{}, Axis::X) == cmpc::Status::Ok);
+  CHECK(c1.planned_queue(0, whole));  // the paper's: 7 steps
 }
 
 TEST_GROUP(FootstepQueueRules){};

@@ -163,11 +163,15 @@ class FootstepQueue {
   // Drops every step whose double stance has ended by t_now; its foot becomes a stance foot.
   void advance(T now) {
     int done = 0;
-    while (done < count_ && ended(now, done)) {
-      feet_[index_of(steps_[done].foot)] = steps_[done].box;
-      ++done;
-    }
-    if (done == 0) return;
+    while (done < count_ && ended(now, done)) ++done;
+    drop_front(done);
+  }
+  // Drops the first `done` steps (their feet become stance feet); the planner's sliding window
+  // does this when it knows they lie behind the times it still asks about.
+  void drop_front(int done) {
+    if (done > count_) done = count_;
+    if (done <= 0) return;
+    for (int i = 0; i < done; ++i) feet_[index_of(steps_[i].foot)] = steps_[i].box;
     for (int i = done; i < count_; ++i) {
       steps_[i - done] = steps_[i];
       offset_[i - done] = offset_[i];
@@ -263,6 +267,9 @@ class FootstepQueue {
   }
 
   int count() const { return count_; }
+  bool full() const { return count_ >= Capacity; }
+  // Has the last queued step's single stance begun at t (the queue has no step after the current)?
+  bool last_has_begun(T t) const { return count_ > 0 && has_begun(t - t0_, offset_[count_ - 1]); }
   std::int32_t head_index() const { return head_; }  // index of slot 0 (or the next step)
   const Footstep<T>& step(int slot) const { return steps_[slot]; }
   T start_of(int slot) const { return t0_ + offset_[slot]; }  // its single stance begins, s

@@ -68,8 +68,6 @@ class MpcAxisBase {
       return Status::InvalidWeight;
     s = plan_.configure(gait);
     if (s != Status::Ok) return s;
-    // The queue must hold the steps one horizon sees (contract section 12).
-    if (!straight_walk_fits(plan_, p.horizon_time, kFootstepCapacity)) return Status::InvalidGait;
     params_ = p;
     axis_ = axis;
     dt_ = dt;
@@ -93,8 +91,9 @@ class MpcAxisBase {
   // Centre of the support region at t_k = k dt: the command a safe mode holds.
   T region_centre(std::int64_t k) const { return region_of_plan(T(k) * dt_).centre(); }
 
-  // The straight-walk planner's queue for tick k's horizon (contract section 12): what assemble()
-  // takes its boxes from. False only when not configured.
+  // The straight-walk planner's steps for tick k's whole horizon in one queue (contract section
+  // 12; assemble() slides a smaller window over the same steps). False when not configured or
+  // when the horizon sees more steps than the queue holds (straight_walk_fits).
   [[nodiscard]] bool planned_queue(std::int64_t k, FootstepQueue<T>& q) const {
     if (!configured_ || k < 0) return false;
     return fill_straight_walk(plan_, T(k) * dt_, T(k + N - 1) * dt_, q);
@@ -124,12 +123,23 @@ class MpcAxisBase {
     return q.region(t, axis_);
   }
 
-  // Tick k's boxes from the straight-walk planner's queue (CMPC_NOINLINE: the queue's frame ends
-  // here, before any solve). False only when not configured.
+  // Tick k's boxes from the straight-walk planner through a sliding window of the footstep queue
+  // (kPlannerWindow steps: the planner tops it up as the slices advance, contract section 12), so
+  // any horizon length fits. CMPC_NOINLINE: the window's frame ends here, before any solve. False
+  // only when not configured.
+  static constexpr int kPlannerWindow = 4;
   CMPC_NOINLINE bool fill_planned_boxes(std::int64_t k, CondensedQp<T, N>& qp) const {
-    FootstepQueue<T> q;
-    if (!planned_queue(k, q)) return false;
-    fill_boxes(k, q, qp);
+    FootstepQueue<T, kPlannerWindow> q;
+    int next = 0;
+    if (!configured_ || k < 0 || !fill_straight_walk(plan_, T(k) * dt_, T(k) * dt_, q, &next)) return false;
+    int hint = 0;  // slices are in time order: one sweep over the queue
+    for (int i = 0; i < N; ++i) {
+      const T t = T(k + i) * dt_;
+      if (!top_up_straight_walk(plan_, t, q, next, hint)) return false;
+      const Interval<T> r = q.region(t, axis_, hint);
+      qp.lb(i) = r.lo;
+      qp.ub(i) = r.hi;
+    }
     return true;
   }
 

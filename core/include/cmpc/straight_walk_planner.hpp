@@ -16,11 +16,26 @@ bool straight_walk_fits(const ZmpRegionPlan<T>& plan, T span, int capacity) {
   return is_finite(per_step) && per_step >= T(0) && per_step < T(capacity - 3);
 }
 
-// Fills `q` with the straight walk's feet and steps covering [t_from, t_to]. False when `q` cannot
-// hold them (straight_walk_fits says beforehand) or the plan is not configured.
+// The straight walk's next step to queue (s >= 1), as a queue entry and its offset from T_init.
+template <typename T>
+Footstep<T> straight_walk_step(const ZmpRegionPlan<T>& plan, int s, T& offset) {
+  const GaitParams<T>& g = plan.gait();
+  Footstep<T> step;
+  step.index = s;
+  step.foot = plan.swing_foot(s);
+  step.box = FootBox<T>{plan.landing(s, Axis::X), plan.landing(s, Axis::Y), g.d_x / T(2), g.d_y / T(2)};
+  step.t_ss = g.T_ss;
+  step.t_ds = g.T_ds;
+  offset = T(s - 1) * plan.step_period();  // section 5's product, not a running sum
+  return step;
+}
+
+// Fills `q` with the straight walk's feet and steps covering [t_from, t_to]; `next` (when given)
+// gets the number of the first step not queued. False when `q` cannot hold them
+// (straight_walk_fits says beforehand) or the plan is not configured.
 template <typename T, int Capacity>
 [[nodiscard]] bool fill_straight_walk(const ZmpRegionPlan<T>& plan, T t_from, T t_to,
-                                      FootstepQueue<T, Capacity>& q) {
+                                      FootstepQueue<T, Capacity>& q, int* next = nullptr) {
   if (!plan.configured()) return false;
   const GaitParams<T>& g = plan.gait();
   const T hx = g.d_x / T(2), hy = g.d_y / T(2);
@@ -46,18 +61,40 @@ template <typename T, int Capacity>
   q.set_anchor(g.T_init);
   q.set_standing_bounding_box(true);  // section 5's hull
   if (first == 1 && g.init_region == InitRegion::Moving) q.set_standing_shift(T(0));
-  const T period = plan.step_period();
-  for (int s = first; g.plan_end == PlanEnd::Continue || s <= g.steps; ++s) {
-    Footstep<T> step;
-    step.index = s;
-    step.foot = plan.swing_foot(s);
-    step.box = at(s);
-    step.t_ss = g.T_ss;
-    step.t_ds = g.T_ds;
-    const T offset = T(s - 1) * period;  // section 5's product, not a running sum
+  int s = first;
+  for (; g.plan_end == PlanEnd::Continue || s <= g.steps; ++s) {
+    T offset = T(0);
+    const Footstep<T> step = straight_walk_step(plan, s, offset);
     if (!q.push(step, offset)) return false;
-    if (g.T_init + offset > t_to) break;  // the first step after the window: its start is covered
+    if (g.T_init + offset > t_to) {  // the first step after the window: its start is covered
+      ++s;
+      break;
+    }
   }
+  if (next != nullptr) *next = s;
+  return true;
+}
+
+// The sliding window: before the region at t is asked, make sure a step follows the one under way
+// at t (pushing the walk's next steps; when the window is full, dropping its first step, which
+// lies three steps behind the last begun one: T_ss > 0, so it has ended). `next` is the number of
+// the next step to queue. Bounded: one push per step that begins by t.
+template <typename T, int Capacity>
+[[nodiscard]] bool top_up_straight_walk(const ZmpRegionPlan<T>& plan, T t, FootstepQueue<T, Capacity>& q,
+                                        int& next, int& hint) {
+  static_assert(Capacity >= 4, "the window holds a finished step, the current one and the next");
+  const GaitParams<T>& g = plan.gait();
+  while (q.last_has_begun(t) && (g.plan_end == PlanEnd::Continue || next <= g.steps)) {
+    if (q.full()) {
+      q.drop_front(1);
+      --hint;
+    }
+    T offset = T(0);
+    const Footstep<T> step = straight_walk_step(plan, next, offset);
+    if (!q.push(step, offset)) return false;
+    ++next;
+  }
+  if (hint < 0) hint = 0;
   return true;
 }
 
