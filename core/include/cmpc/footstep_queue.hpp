@@ -11,8 +11,9 @@
 
 namespace cmpc {
 
-// Steps the queue holds: enough for the supported horizons (T_c up to ~2 s at the paper's 0.15 s
-// steps; the straight-walk planner needs floor(T_c / step period) + 4, checked at configure).
+// Steps a planner's queue holds: a whole horizon's at the paper's 0.15 s steps up to T_c ~ 2 s
+// (floor(T_c / step period) + 3 with the step before the one under way). The controllers' own
+// straight walk slides a 4-step window instead (mpc_formulation.hpp), whatever T_c.
 inline constexpr int kFootstepCapacity = 16;
 
 // An axis-aligned foot box in S: centre and half sizes, m.

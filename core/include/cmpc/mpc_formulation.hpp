@@ -93,7 +93,7 @@ class MpcAxisBase {
 
   // The straight-walk planner's steps for tick k's whole horizon in one queue (contract section
   // 12; assemble() slides a smaller window over the same steps). False when not configured or
-  // when the horizon sees more steps than the queue holds (straight_walk_fits).
+  // when the horizon sees more steps than the queue holds.
   [[nodiscard]] bool planned_queue(std::int64_t k, FootstepQueue<T>& q) const {
     if (!configured_ || k < 0) return false;
     return fill_straight_walk(plan_, T(k) * dt_, T(k + N - 1) * dt_, q);

@@ -7,15 +7,6 @@
 
 namespace cmpc {
 
-// Steps the planner puts in a queue for a window of length `span` (s) at most: the step before the
-// one under way, the steps starting in the window (floor(span / period) + 1) and one past it, plus
-// one for rounding. The controllers refuse a gait whose horizon needs more than the queue holds.
-template <typename T>
-bool straight_walk_fits(const ZmpRegionPlan<T>& plan, T span, int capacity) {
-  const T per_step = span / plan.step_period();
-  return is_finite(per_step) && per_step >= T(0) && per_step < T(capacity - 3);
-}
-
 // The straight walk's next step to queue (s >= 1), as a queue entry and its offset from T_init.
 template <typename T>
 Footstep<T> straight_walk_step(const ZmpRegionPlan<T>& plan, int s, T& offset) {
@@ -31,8 +22,8 @@ Footstep<T> straight_walk_step(const ZmpRegionPlan<T>& plan, int s, T& offset) {
 }
 
 // Fills `q` with the straight walk's feet and steps covering [t_from, t_to]; `next` (when given)
-// gets the number of the first step not queued. False when `q` cannot hold them
-// (straight_walk_fits says beforehand) or the plan is not configured.
+// gets the number of the first step not queued. False when `q` cannot hold them (at most
+// floor((t_to - t_from) / (T_ss + T_ds)) + 3 steps) or the plan is not configured.
 template <typename T, int Capacity>
 [[nodiscard]] bool fill_straight_walk(const ZmpRegionPlan<T>& plan, T t_from, T t_to,
                                       FootstepQueue<T, Capacity>& q, int* next = nullptr) {
