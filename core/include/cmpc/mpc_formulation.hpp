@@ -8,7 +8,9 @@
 #include "cmpc/disturbance_envelope.hpp"
 #include "cmpc/feasibility.hpp"
 #include "cmpc/lip_model.hpp"
+#include "cmpc/footstep_queue.hpp"
 #include "cmpc/stability_constraint.hpp"
+#include "cmpc/straight_walk_planner.hpp"
 #include "cmpc/zmp_region_plan.hpp"
 
 namespace cmpc {
@@ -84,10 +86,18 @@ class MpcAxisBase {
   const Eigen::Matrix<T, N, 1>& stability_weights_vector() const { return A_; }
 
   // z_prev at tick 0: the region centre at t = 0.
-  T initial_zmp() const { return plan_.region(T(0), axis_).centre(); }
+  T initial_zmp() const { return region_of_plan(T(0)).centre(); }
 
   // Centre of the support region at t_k = k dt: the command a safe mode holds.
-  T region_centre(std::int64_t k) const { return plan_.region(T(k) * dt_, axis_).centre(); }
+  T region_centre(std::int64_t k) const { return region_of_plan(T(k) * dt_).centre(); }
+
+  // The straight-walk planner's steps for tick k's whole horizon in one queue (contract section
+  // 12; assemble() slides a smaller window over the same steps). False when not configured or
+  // when the horizon sees more steps than the queue holds.
+  [[nodiscard]] bool planned_queue(std::int64_t k, FootstepQueue<T>& q) const {
+    if (!configured_ || k < 0) return false;
+    return fill_straight_walk(plan_, T(k) * dt_, T(k + N - 1) * dt_, q);
+  }
 
   // Turns an assembled QP into the always-feasible fallback of contract section 8: a slack on each
   // stability row, weighted by rho = rho_scale * max diag(P); boxes stay hard.
@@ -104,18 +114,53 @@ class MpcAxisBase {
     return Status::Ok;
   }
 
-  // Common part of C1 and C2: weights, boxes, cost.
-  void fill_common(std::int64_t k, T z_prev, CondensedQp<T, N>& qp) const {
+  // The region at t through the planner's queue: one time needs at most 3 steps (the one before
+  // the step under way, that step, the next). The plan's own region when the queue cannot be
+  // filled, which configure() rules out.
+  CMPC_NOINLINE Interval<T> region_of_plan(T t) const {
+    FootstepQueue<T, 4> q;
+    if (!configured_ || !fill_straight_walk(plan_, t, t, q)) return plan_.region(t, axis_);
+    return q.region(t, axis_);
+  }
+
+  // Tick k's boxes from the straight-walk planner through a sliding window of the footstep queue
+  // (kPlannerWindow steps: the planner tops it up as the slices advance, contract section 12), so
+  // any horizon length fits. CMPC_NOINLINE: the window's frame ends here, before any solve. False
+  // only when not configured.
+  static constexpr int kPlannerWindow = 4;
+  CMPC_NOINLINE bool fill_planned_boxes(std::int64_t k, CondensedQp<T, N>& qp) const {
+    FootstepQueue<T, kPlannerWindow> q;
+    int next = 0;
+    if (!configured_ || k < 0 || !fill_straight_walk(plan_, T(k) * dt_, T(k) * dt_, q, &next)) return false;
+    int hint = 0;  // slices are in time order: one sweep over the queue
+    for (int i = 0; i < N; ++i) {
+      const T t = T(k + i) * dt_;
+      if (!top_up_straight_walk(plan_, t, q, next, hint)) return false;
+      const Interval<T> r = q.region(t, axis_, hint);
+      qp.lb(i) = r.lo;
+      qp.ub(i) = r.hi;
+    }
+    return true;
+  }
+
+  // Boxes from a queue: slice i at (k + i) dt.
+  template <int Capacity>
+  void fill_boxes(std::int64_t k, const FootstepQueue<T, Capacity>& queue, CondensedQp<T, N>& qp) const {
+    int hint = 0;  // slices are in time order: one sweep over the queue
+    for (int i = 0; i < N; ++i) {
+      const Interval<T> r = queue.region(T(k + i) * dt_, axis_, hint);
+      qp.lb(i) = r.lo;
+      qp.ub(i) = r.hi;
+    }
+  }
+
+  // Common part of C1 and C2 besides the boxes: weights and cost.
+  void fill_common(T z_prev, CondensedQp<T, N>& qp) const {
     qp.horizon = N;
     qp.diff_weight = T(2);
     qp.h0 = T(2) * params_.w_prev;
     qp.q0 = T(-2) * params_.w_prev * z_prev;
     qp.A = A_;
-    for (int i = 0; i < N; ++i) {
-      const Interval<T> r = plan_.region(T(k + i) * dt_, axis_);
-      qp.lb(i) = r.lo;
-      qp.ub(i) = r.hi;
-    }
     qp.soft = false;
     qp.rho = T(0);
   }
@@ -151,15 +196,36 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
   static constexpr int kCoupled = n;
   static constexpr ControllerKind kKind = ControllerKind::Contingency;
 
-  // Fills `qp` for tick k (t_k = k dt). On error nothing in `qp` or `terms` is meaningful.
+  // Fills `qp` for tick k (t_k = k dt), its boxes from the straight-walk planner's queue. On error
+  // nothing in `qp` or `terms` is meaningful.
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
+    if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
+    return finish(m, z_prev, qp, terms);
+  }
+
+  // The same with the boxes from a given footstep queue (a planner's, contract section 12).
+  template <int Capacity>
+  [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                                const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                                TickTerms<T>& terms) const {
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    this->fill_boxes(k, queue, qp);
+    return finish(m, z_prev, qp, terms);
+  }
+
+ private:
+  // Everything but the boxes.
+  [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                              TickTerms<T>& terms) const {
     qp.kind = ControllerKind::Contingency;
     qp.coupled = n;
-    this->fill_common(k, z_prev, qp);
+    this->fill_common(z_prev, qp);
     EnvelopeSample<T> env = make_envelope(this->params_.bounds, m.surface_acc);
     if (m.surface_acc_unknown) {
       env.upper = make_envelope(this->params_.bounds, this->params_.bounds.a_max).upper;
@@ -195,9 +261,27 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
     const Status s = this->check_inputs(m, z_prev);
     if (s != Status::Ok) return s;
     if (k < 0) return Status::InvalidHorizon;
+    if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
+    return finish(m, z_prev, qp, terms);
+  }
+
+  template <int Capacity>
+  [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                                const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                                TickTerms<T>& terms) const {
+    const Status s = this->check_inputs(m, z_prev);
+    if (s != Status::Ok) return s;
+    if (k < 0) return Status::InvalidHorizon;
+    this->fill_boxes(k, queue, qp);
+    return finish(m, z_prev, qp, terms);
+  }
+
+ private:
+  [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
+                              TickTerms<T>& terms) const {
     qp.kind = ControllerKind::Regular;
     qp.coupled = 0;
-    this->fill_common(k, z_prev, qp);
+    this->fill_common(z_prev, qp);
     const T omega = this->omega();
     const T w2 = omega * omega;
     const DisturbanceBounds<T>& bd = this->params_.bounds;
