@@ -153,6 +153,16 @@ big_numbers)
     expect 2 "$sil" --config "$cfg" --set "$kv" --out "$dir/x"; names "${kv%%=*}"
     expect 2 "$replay" /dev/null --config "$cfg" --set "$kv" --out "$dir/x"; names "${kv%%=*}"
   done
+  # Every firmware.* key of --set, refused by its parse or by the firmware's own check: the error
+  # names the key as typed (fusion_band=1e308 and accel_limit=1e308 pass the parse and used to be
+  # named by the firmware's accelerometers.fusion_band / accelerometers.limit).
+  for kv in firmware.fusion_band=1e308 firmware.fusion_band=-1 firmware.accel_limit=1e308 firmware.accel_limit=0 \
+            firmware.accel_sources=5 firmware.safe_after_stale_ms=-1 firmware.overrun_limit=2000000 \
+            firmware.budget_us=4e9 firmware.base_id=0x7f0 firmware.start_enabled=maybe; do
+    expect 2 "$sil" --config "$cfg" --set "$kv" --out "$dir/x"; names "${kv%%=*}:"
+    expect 2 "$replay" /dev/null --config "$cfg" --set "$kv" --out "$dir/x"; names "${kv%%=*}:"
+    expect 2 "$plant" --can vcan-none --config "$cfg" --set "$kv" --out "$dir/x"; names "${kv%%=*}:"
+  done
   for v in 1e300 inf nan -1; do
     expect 2 "$fw" --can vcan-none --config "$nao" --duration "$v"; names "duration"
     expect 2 "$lockstep" --can vcan-none --config "$nao" --duration "$v"; names "duration"

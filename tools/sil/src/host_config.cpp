@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 #include "cmpc_fw/loop_dispatch.hpp"
 #include "cmpc_fw_linux/fw_config.hpp"
@@ -58,6 +59,28 @@ long long parse_int(const std::string& key, const std::string& v, long long lo, 
 double nonneg(const std::string& key, double d) {
   if (d < 0.0) throw sim::ConfigError(key, "must be >= 0");
   return d;
+}
+
+// The firmware.* keys of --set and the firmware's own key each one sets (what check_robot_config
+// names): an error of the firmware's check names the key as the user typed it.
+struct SetKey {
+  const char* set_key;
+  const char* fw_key;
+};
+constexpr SetKey kFirmwareSetKeys[] = {
+    {"firmware.accel_sources", "accelerometers.count"},     {"firmware.fusion_band", "accelerometers.fusion_band"},
+    {"firmware.accel_limit", "accelerometers.limit"},       {"firmware.safe_after_stale_ms", "safety.safe_after_stale_ms"},
+    {"firmware.overrun_limit", "safety.overrun_limit"},     {"firmware.budget_us", "safety.budget_us"},
+    {"firmware.base_id", "bus.base_id"},                    {"firmware.start_enabled", "safety.start_enabled"},
+};
+
+// The key to name for a firmware check's failure: the --set key when one of `own` set that field.
+std::string typed_key(const char* fw_key, const std::vector<std::pair<std::string, std::string>>& own) {
+  for (const SetKey& k : kFirmwareSetKeys)
+    if (std::string(k.fw_key) == fw_key)
+      for (const auto& kv : own)
+        if (kv.first == k.set_key) return k.set_key;
+  return fw_key;
 }
 
 }  // namespace
@@ -181,7 +204,11 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
     throw sim::ConfigError("horizon.N", std::string("the firmware is built for N in {") + fw::kFirmwareHorizonsText +
                                             "} (got " + std::to_string(h.sim.N) + ")");
   const fw::ConfigCheck check = fw::check_robot_config(R);
-  if (!check.ok()) throw sim::ConfigError(check.key, std::string(check.problem) + " (the firmware's configuration)");
+  if (!check.ok()) {
+    const std::string key = typed_key(check.key, own);
+    throw sim::ConfigError(key, std::string(check.problem) + (key == check.key ? std::string(" (the firmware's configuration)")
+                                                                                 : std::string(" (the firmware's ") + check.key + ")"));
+  }
   h.loop = fw::to_loop_settings<double>(R);
   return h;
 }
