@@ -80,6 +80,18 @@ verdict)
   # (line 20 moved after line 60: the new line 60 is 0.04 s older than line 59)
   awk 'NR==20{held=$0; next} NR==60{print; print held; next} {print}' "$dir/base/bus.log" > "$dir/back.log"
   expect 2 "$replay" "$dir/back.log" "${c1[@]}" --out "$dir/rep_back"; names "backwards"; names ":60:"
+  # A setpoint frame of the firmware's own that does not decode (its CRC byte changed; cut to 7
+  # bytes) cannot be compared: a damaged log, counted and named (it used to be left out: exit 0).
+  awk '/ 120#/ && ++n == 10 { i = index($0, "#"); c = substr($0, i + 1, 2);
+       $0 = substr($0, 1, i) (c == "00" ? "01" : "00") substr($0, i + 3) } { print }' "$dir/base/bus.log" > "$dir/crc.log"
+  expect 2 "$replay" "$dir/crc.log" "${c1[@]}" --out "$dir/rep_crc"; names "1 of the log's 130 setpoint frames"
+  names "could not be decoded"; names "crc_mismatch"
+  [ ! -e "$dir/rep_crc" ] || fail "a damaged log's replay wrote its --out"
+  awk '/ 120#/ && ++n == 10 { $0 = substr($0, 1, length($0) - 2) } { print }' "$dir/base/bus.log" > "$dir/dlc.log"
+  expect 2 "$replay" "$dir/dlc.log" "${c1[@]}" --out "$dir/rep_dlc"; names "could not be decoded"; names "wrong_dlc"
+  # A remote frame at the setpoint's identifier carries no setpoint: not counted.
+  awk 'NR == 30 { print; sub(/ vcan0 .*/, " vcan0 120#R") } { print }' "$dir/base/bus.log" > "$dir/rtr.log"
+  expect 0 "$replay" "$dir/rtr.log" "${c1[@]}" --out "$dir/rep_rtr"
   ;;
 failed_run)
   # 700 steps: the COM leaves RobotState's range (today +-32 m, velocity +-20 m/s; the ZMP's is

@@ -7,7 +7,8 @@
 // difference above the tolerance, a logged setpoint with no replayed counterpart, nothing compared
 // (no setpoint of the controller in the log) or a run error, 2 bad option, config or log (a line
 // that is not candump -L, timestamps going backwards, a gap or span beyond the replay's bounds, no
-// frame of the protocol at the firmware's base id), 130 SIGINT/SIGTERM (nothing written).
+// frame of the protocol at the firmware's base id, a setpoint frame of the firmware's that does not
+// decode), 130 SIGINT/SIGTERM (nothing written).
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -67,6 +68,15 @@ int main(int argc, char** argv) {
   const cmpc::sim::ControllerKind id = cmpc::sil::firmware_controller(hc.sim);
   try {
     const cmpc::sil::ReplayResult r = cmpc::sil::replay_log(hc, id, log, lockstep, stop_requested);
+    if (r.undecodable > 0) {
+      // The controller's own setpoints that cannot be read cannot be compared: a damaged log.
+      std::fprintf(stderr, "cmpc-replay: %s: %zu of the log's %zu setpoint frames (id 0x%03X) could not be decoded "
+                   "(the first: frame %zu, %s); they cannot be compared\n", log_path.c_str(), r.undecodable,
+                   r.undecodable + r.logged.size(),
+                   static_cast<unsigned>(cmpc::proto::can_id(hc.loop.protocol, cmpc::proto::Message::ZmpSetpoint)),
+                   r.first_undecodable_frame, cmpc::proto::to_string(r.first_undecodable_status));
+      return 2;
+    }
     std::filesystem::create_directories(out);
     cmpc::sil::write_setpoints_csv(out + "/setpoints.csv", r.replayed);
     if (r.replayed.empty()) {

@@ -70,6 +70,18 @@ bool decode_setpoint(const proto::ProtocolConfig& pc, const hal::CanFrame& f, Re
   return true;
 }
 
+// A logged frame that is not a setpoint the replay can read: counted when it is a data frame at the
+// setpoint's identifier (its own setpoint, damaged), so that it is never silently left uncompared.
+void note_undecodable(const proto::ProtocolConfig& pc, const hal::CanFrame& f, std::size_t i, ReplayResult& r) {
+  if (f.flags != 0 || f.id != proto::can_id(pc, proto::Message::ZmpSetpoint)) return;
+  proto::DecodedFrame d;
+  const proto::DecodeStatus st = proto::decode(pc, f, d);
+  if (++r.undecodable == 1) {
+    r.first_undecodable_frame = i + 1;
+    r.first_undecodable_status = st;
+  }
+}
+
 bool is_trigger(const proto::ProtocolConfig& pc, const hal::CanFrame& f) { return proto::is_burst_end(pc, f); }
 
 // Matches each logged setpoint with the replayed one of its alive counter at its tick or up to 3
@@ -160,10 +172,14 @@ ReplayResult run_lockstep(const HostConfig& c, const std::vector<hal::Timestampe
   bus.set_lockstep_limit(log.size());
   tick();  // the tick cmpc-fw runs when it is stopped, with what came after the last burst
   std::int64_t seen = 0;
-  for (const hal::TimestampedFrame& f : log) {
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const hal::TimestampedFrame& f = log[i];
     if (is_trigger(c.loop.protocol, f.frame)) ++seen;
     ReplaySetpoint s;
-    if (!decode_setpoint(c.loop.protocol, f.frame, s)) continue;
+    if (!decode_setpoint(c.loop.protocol, f.frame, s)) {
+      note_undecodable(c.loop.protocol, f.frame, i, r);
+      continue;
+    }
     s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
     s.k = seen;
     r.logged.push_back(s);
@@ -201,9 +217,13 @@ ReplayResult run_with(const HostConfig& c, const std::vector<hal::TimestampedFra
     }
     ++r.ticks;
   }
-  for (const hal::TimestampedFrame& f : log) {
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const hal::TimestampedFrame& f = log[i];
     ReplaySetpoint s;
-    if (!decode_setpoint(c.loop.protocol, f.frame, s)) continue;
+    if (!decode_setpoint(c.loop.protocol, f.frame, s)) {
+      note_undecodable(c.loop.protocol, f.frame, i, r);
+      continue;
+    }
     s.t = static_cast<double>(f.rx_time_ns - t0) * 1e-9;
     // The scheduler tick the frame was sent in, or after it when the bus delayed it.
     s.k = (f.rx_time_ns - t0) / period;

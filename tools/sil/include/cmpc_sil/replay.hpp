@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cmpc_hal/can_frame.hpp"
+#include "cmpc_hal/can_protocol.hpp"
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sim/closed_loop.hpp"
 
@@ -25,6 +26,11 @@ struct ReplaySetpoint {
 struct ReplayResult {
   std::vector<ReplaySetpoint> replayed;
   std::vector<ReplaySetpoint> logged;  // the log's own ZmpSetpoint frames with a good CRC, in order
+  // The log's data frames at the firmware's ZmpSetpoint identifier that do not decode (DLC, E2E
+  // CRC, reserved bits, range): not in `logged`, so never compared; cmpc-replay calls it a bad log.
+  std::size_t undecodable = 0;
+  std::size_t first_undecodable_frame = 0;  // 1-based index in the log's frames (0: none)
+  proto::DecodeStatus first_undecodable_status = proto::DecodeStatus::Ok;
   // Each logged setpoint is matched to the replayed one with its alive counter sent at its tick or
   // up to 3 ticks before (a frame delayed, held back or duplicated on the bus keeps its counter).
   std::size_t compared = 0;
