@@ -136,6 +136,21 @@ output)
   [ $rc -eq 130 ] || fail "SIGINT: exit $rc ($(cat "$dir/int.txt"))"
   left=$(ls -A "$dir/o4" | grep -v '^\.cmpc-lock$' || true)
   [ -z "$left" ] || fail "SIGINT left: $left"
+  # cmpc-plant --out is claimed as cmpc-sil's, before the bus is opened (so testable without one):
+  # a non-empty directory refused without --force, one in use refused (exit 3), and --force removes
+  # the previous run's CSVs before the run (here the bus then fails: nothing stale is left).
+  mkdir -p "$dir/p1" && echo note > "$dir/p1/notes.txt"
+  expect 2 "$plant" --can vcan-none --config "$cfg" --out "$dir/p1"; names "not empty"
+  [ "$(ls "$dir/p1")" = notes.txt ] || fail "a refused cmpc-plant wrote into --out"
+  mkdir -p "$dir/p2"
+  exec 9> "$dir/p2/.cmpc-lock" && flock -n 9 || fail "cannot lock $dir/p2 for the test"
+  expect 3 "$plant" --can vcan-none --config "$cfg" --out "$dir/p2" --force; names "in use"
+  exec 9>&-
+  echo stale > "$dir/p1/sine_c1_x.csv"
+  printf 'old_run.csv\n' > "$dir/p1/.cmpc-files" && echo old > "$dir/p1/old_run.csv"
+  expect 3 "$plant" --can vcan-none --config "$cfg" --out "$dir/p1" --force; names "vcan-none"
+  [ ! -e "$dir/p1/sine_c1_x.csv" ] && [ ! -e "$dir/p1/old_run.csv" ] || fail "cmpc-plant --force left a previous run's CSV"
+  [ -f "$dir/p1/notes.txt" ] || fail "cmpc-plant --force removed a file no run wrote"
   # cmpc-can -o: a FIFO is written as a stream (still a FIFO after), a directory refused (3).
   mkfifo "$dir/fifo"
   cat "$dir/fifo" > "$dir/from_fifo.txt" &

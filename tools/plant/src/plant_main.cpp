@@ -11,9 +11,14 @@
 // once the firmware's status for that period arrived (or --lockstep-timeout-ms passed, counted
 // as a period without a setpoint); periods start on absolute 100 Hz deadlines, late ones at once.
 // Then both processes count the same ticks whatever a tick costs (emulation, a loaded host).
-// Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config, 3 CAN
-// interface missing or unusable, 4 the run is not valid: the plant's state left what RobotState
-// carries (its frames could not be encoded). SIGINT/SIGTERM end the run: the CSVs of the periods run.
+// --out DIR is claimed before the bus is opened (tools/common output_dir.hpp, as cmpc-sil): locked
+// for the run, a non-empty DIR refused without --force, with --force the previous run's files
+// (its manifest, every top-level .csv) removed first; the CSVs are listed in DIR/.cmpc-files.
+// Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config (a
+// non-empty --out without --force), 3 CAN interface missing or unusable, or --out in use by another
+// run, 4 the run is not valid: the plant's state left what RobotState carries (its frames could not
+// be encoded). SIGINT/SIGTERM end the run: the CSVs of the periods run (each complete, renamed into
+// place), then the manifest.
 #include <poll.h>
 
 #include <CLI/CLI.hpp>
@@ -21,7 +26,7 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,7 @@
 #include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_tools/cli.hpp"
+#include "cmpc_tools/output_dir.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -58,12 +64,13 @@ int main(int argc, char** argv) {
   std::string iface, config, out;
   std::vector<std::string> sets;
   double duration = 0.0;
-  bool lockstep = false;
+  bool lockstep = false, force = false;
   int lockstep_timeout_ms = 2000;
   app.add_option("--can", iface, "CAN interface, e.g. vcan0")->required();
   app.add_option("--config", config, "simulator TOML file")->required();
   app.add_option("--set", sets, "section.key=value (also plant.*), repeatable");
   app.add_option("--out", out, "output directory")->required();
+  app.add_flag("--force", force, "replace a previous run's files in --out (else a non-empty --out is refused)");
   app.add_option("--duration", duration, "seconds (default: the scenario's run duration)");
   app.add_flag("--lockstep", lockstep, "step on the firmware's status frames (with cmpc-fw-lockstep)");
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "lock-step: longest wait for a status frame, ms")
@@ -82,6 +89,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmpc-plant: --duration: must be a number of seconds in [0, %.0f] (the rows kept until the "
                  "CSVs are written)\n", max_s);
     return 2;
+  }
+  // The output directory, claimed before the bus is opened: a busy or non-empty --out is refused
+  // before a frame is sent, and the lock is held until the CSVs and the manifest are written.
+  std::unique_ptr<cmpc::tools::OutputDirClaim> claim;
+  try {
+    claim = std::make_unique<cmpc::tools::OutputDirClaim>(out, force, std::vector<std::string>{"*.csv"});
+  } catch (const cmpc::tools::OutputDirError& e) {
+    std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
+    using Kind = cmpc::tools::OutputDirError::Kind;
+    return e.kind() == Kind::Busy ? 3 : e.kind() == Kind::NotEmpty ? 2 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cmpc-plant: %s: %s\n", out.c_str(), e.what());
+    return 1;
   }
   cmpc::hal::SocketCanOpenResult opened = cmpc::hal::SocketCanBus::open(iface.c_str());
   if (!opened.ok()) {
@@ -163,12 +183,13 @@ int main(int argc, char** argv) {
     plant.advance(k);
   }
   try {
-    std::filesystem::create_directories(out);
     for (cmpc::Axis axis : cmpc::sim::moving_axes(hc.sim)) {
       const std::string name = std::string(cmpc::sim::to_string(hc.sim.scenario.kind)) + "_" +
                                cmpc::sim::to_string(ids[0]) + "_" + cmpc::sim::axis_name(axis) + ".csv";
-      cmpc::sim::write_trace_csv(out + "/" + name, runs[axis == cmpc::Axis::X ? 0 : 1]);
+      cmpc::sim::write_trace_csv(claim->path(name), runs[axis == cmpc::Axis::X ? 0 : 1]);
+      claim->record(name);
     }
+    claim->write_manifest();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
     return 1;
