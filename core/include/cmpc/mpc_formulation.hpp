@@ -107,11 +107,12 @@ class MpcAxisBase {
   }
 
  protected:
-  [[nodiscard]] Status check_inputs(const AxisMeasurement<T>& m, T z_prev) const {
+  // What every assemble() checks before its boxes: configured, finite inputs, k >= 0.
+  [[nodiscard]] Status check_tick(std::int64_t k, const AxisMeasurement<T>& m, T z_prev) const {
     if (!configured_) return Status::NotConfigured;
     if (!is_finite(m.com) || !is_finite(m.com_vel) || !is_finite(m.surface_acc) || !is_finite(z_prev))
       return Status::NonFiniteInput;
-    return Status::Ok;
+    return k < 0 ? Status::InvalidHorizon : Status::Ok;
   }
 
   // The region at t through the planner's queue: one time needs at most 3 steps (the one before
@@ -200,9 +201,8 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
   // nothing in `qp` or `terms` is meaningful.
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
-    const Status s = this->check_inputs(m, z_prev);
+    const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
-    if (k < 0) return Status::InvalidHorizon;
     if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
     return finish(m, z_prev, qp, terms);
   }
@@ -212,9 +212,8 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
   [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
                                 const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
                                 TickTerms<T>& terms) const {
-    const Status s = this->check_inputs(m, z_prev);
+    const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
-    if (k < 0) return Status::InvalidHorizon;
     this->fill_boxes(k, queue, qp);
     return finish(m, z_prev, qp, terms);
   }
@@ -258,9 +257,8 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
 
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
                                 CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
-    const Status s = this->check_inputs(m, z_prev);
+    const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
-    if (k < 0) return Status::InvalidHorizon;
     if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
     return finish(m, z_prev, qp, terms);
   }
@@ -269,9 +267,8 @@ class RegularMpc : public detail::MpcAxisBase<T, N> {
   [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
                                 const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
                                 TickTerms<T>& terms) const {
-    const Status s = this->check_inputs(m, z_prev);
+    const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
-    if (k < 0) return Status::InvalidHorizon;
     this->fill_boxes(k, queue, qp);
     return finish(m, z_prev, qp, terms);
   }
