@@ -5,8 +5,9 @@ cmpc_add_suite(hal_codec_limits test_codec_limits.cpp)
 cmpc_add_suite(hal_memory_bus_faults_detected test_memory_bus_faults_detected.cpp)
 cmpc_add_suite(hal_receiver_state test_receiver_state.cpp)
 cmpc_add_suite(hal_protocol_filters test_protocol_filters.cpp)
+cmpc_add_suite(hal_footstep_plan_messages test_footstep_plan_messages.cpp)
 foreach(suite hal_crc8_check_values hal_e2e_counter_wraparound hal_codec_limits hal_memory_bus_faults_detected
-        hal_receiver_state hal_protocol_filters)
+        hal_receiver_state hal_protocol_filters hal_footstep_plan_messages)
   target_link_libraries(${suite} PRIVATE cmpc::can_protocol cmpc::hal_memory)
 endforeach()
 cmpc_add_suite(hal_baremetal_backend test_baremetal_backend.cpp)
@@ -51,4 +52,9 @@ add_test(NAME can_fuzz_candump_reader
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_candump_reader.cpp
                  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_candump ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMPC_FUZZ_SECONDS}
                  ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/can/src/candump.cpp)
-set_tests_properties(hal_fuzz_frame_decoder can_fuzz_candump_reader PROPERTIES TIMEOUT 300)
+add_test(NAME hal_fuzz_plan_assembler
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_plan_assembler.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_plan ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMPC_FUZZ_SECONDS}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/hal/protocol/src/can_protocol.cpp
+                 ${PROJECT_SOURCE_DIR}/hal/protocol/src/plan_assembler.cpp)
+set_tests_properties(hal_fuzz_frame_decoder can_fuzz_candump_reader hal_fuzz_plan_assembler PROPERTIES TIMEOUT 300)

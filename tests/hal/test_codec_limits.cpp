@@ -142,7 +142,7 @@ TEST(CodecLimits, FramesThatAreNotOursAreRejected) {
   f.dlc = 15;  // a malformed DLC from a careless backend
   CHECK(decode(kConfig, f, d) == DecodeStatus::WrongDlc);
   f = good;
-  f.id = kConfig.base_id + 0x30;
+  f.id = kConfig.base_id + 0x37;
   CHECK(decode(kConfig, f, d) == DecodeStatus::UnknownId);
   for (std::uint8_t flag : {std::uint8_t{CanFrame::kExtended}, std::uint8_t{CanFrame::kRemote},
                             std::uint8_t{CanFrame::kError}, std::uint8_t{0x10}, std::uint8_t{0x80}}) {
@@ -176,14 +176,14 @@ TEST(CodecLimits, BaseIdentifierIsConfigurableWithinElevenBits) {
   ProtocolConfig top{static_cast<std::uint16_t>(0x7FF - kMaxIdOffset)};
   CHECK(valid(top));
   CanFrame f;
-  ControllerDiagnosticsMsg diag{DiagnosticPage::Ticks, 9};  // the highest offset
-  CHECK(encode(top, diag, 0, f) == EncodeStatus::Ok);
+  PlanStatusMsg status;  // the highest offset
+  CHECK(encode(top, status, 0, f) == EncodeStatus::Ok);
   CHECK_EQUAL(0x7FFu, f.id);
   DecodedFrame d;
   CHECK(decode(top, f, d) == DecodeStatus::Ok);
   ProtocolConfig too_high{static_cast<std::uint16_t>(0x7FF - kMaxIdOffset + 1)};
   CHECK_FALSE(valid(too_high));
-  CHECK(encode(too_high, diag, 0, f) == EncodeStatus::BadConfig);
+  CHECK(encode(too_high, status, 0, f) == EncodeStatus::BadConfig);
   CHECK(decode(too_high, f, d) == DecodeStatus::BadConfig);
 }
 
@@ -268,9 +268,17 @@ TEST(CodecLimits, TypedMessagesRoundTrip) {
 
 TEST(CodecLimits, ResolutionMeetsTheRequirement) {
   // positions 1 um or finer, velocities 1 um/s, accelerations 1e-4 m/s^2, ranges of tens of metres
-  // (the ZMP setpoint's +-16 m, the COM's +-32 m)
+  // (the ZMP setpoint's +-16 m, the COM's +-32 m); a footstep's position 0.1 mm or finer over
+  // +-50 m (issue 18), its durations 1 ms or finer
   for (const SignalSpec& s : kSignals) {
     const char* u = s.unit;
+    const bool foot = s.name[0] == 'F' && s.name[1] == 'o' && s.name[2] == 'o' && s.name[3] == 't';
+    if (foot && u[0] == 'm' && u[1] == '\0') {
+      CHECK(s.scale <= 1e-4);
+      CHECK(s.max() >= 50.0 && s.min() <= -50.0);
+      continue;
+    }
+    if (u[0] == 's' && u[1] == '\0') CHECK(s.scale <= 1e-3);
     if (u[0] == 'm' && u[1] == '\0') {
       CHECK(s.scale <= 1e-6);
       CHECK(s.max() >= 16.0 && s.min() <= -16.0);

@@ -56,12 +56,14 @@ TEST(ProtocolFilters, EveryBaseAdmitsExactlyTheControllersMessages) {
   CHECK(worst <= CanBus::kMaxFilters);
 }
 
-TEST(ProtocolFilters, TheDefaultBaseTakesTwoFilters) {
-  proto::ProtocolConfig c;  // 0x100: 0x100-0x101 and 0x108-0x109 (command, heartbeat, states), 0x110-0x113
+TEST(ProtocolFilters, TheDefaultBaseTakesFourFilters) {
+  // 0x100: 0x100-0x101 and 0x108-0x109 (command, heartbeat, states), 0x110-0x113 (accelerometers),
+  // 0x130-0x131 and 0x132 (the footstep plan's header, placement, timing)
+  proto::ProtocolConfig c;
   CanFilter f[CanBus::kMaxFilters];
   std::size_t n = 0;
   CHECK_TRUE(proto::receive_filters(c, proto::kControllerNode, f, CanBus::kMaxFilters, n));
-  UNSIGNED_LONGS_EQUAL(2, n);
+  UNSIGNED_LONGS_EQUAL(4, n);
 }
 
 TEST(ProtocolFilters, UnknownReceiversBadBasesAndTooLittleRoomAreRefused) {

@@ -202,6 +202,26 @@ EncodeStatus encode(const ProtocolConfig& c, const ControllerDiagnosticsMsg& m, 
   return encode(c, Message::ControllerDiagnostics, v, counter, out);
 }
 
+EncodeStatus encode(const ProtocolConfig& c, const FootstepPlanHeaderMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.plan_id), static_cast<double>(m.step_count),
+                      static_cast<double>(m.first_index), m.start_time_s};
+  return encode(c, Message::FootstepPlanHeader, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const FootstepPlacementMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.plan_id), static_cast<double>(m.step_number), flag(m.left), m.x_m, m.y_m};
+  return encode(c, Message::FootstepPlacement, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const FootstepTimingMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.plan_id), static_cast<double>(m.step_number), m.single_stance_s,
+                      m.double_stance_s, m.yaw_rad, flag(m.end_of_plan)};
+  return encode(c, Message::FootstepTiming, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const PlanStatusMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.plan_id), static_cast<double>(m.answer),
+                      static_cast<double>(m.active_step), static_cast<double>(m.steps_left), flag(m.walking)};
+  return encode(c, Message::PlanStatus, v, counter, out);
+}
+
 bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out) {
   if (f.message != Message::SupervisorCommand) return false;
   out.command = static_cast<SupervisorCommand>(f.raw[0]);
@@ -253,6 +273,43 @@ bool unpack(const DecodedFrame& f, ControllerDiagnosticsMsg& out) {
   if (f.message != Message::ControllerDiagnostics) return false;
   out.page = static_cast<DiagnosticPage>(f.raw[0]);
   out.value = static_cast<std::uint64_t>(f.raw[1]);
+  return true;
+}
+
+bool unpack(const DecodedFrame& f, FootstepPlanHeaderMsg& out) {
+  if (f.message != Message::FootstepPlanHeader) return false;
+  out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
+  out.step_count = static_cast<std::uint8_t>(f.raw[1]);
+  out.first_index = static_cast<std::uint16_t>(f.raw[2]);
+  out.start_time_s = f.value[3];
+  return true;
+}
+bool unpack(const DecodedFrame& f, FootstepPlacementMsg& out) {
+  if (f.message != Message::FootstepPlacement) return false;
+  out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
+  out.step_number = static_cast<std::uint8_t>(f.raw[1]);
+  out.left = f.raw[2] != 0;
+  out.x_m = f.value[3];
+  out.y_m = f.value[4];
+  return true;
+}
+bool unpack(const DecodedFrame& f, FootstepTimingMsg& out) {
+  if (f.message != Message::FootstepTiming) return false;
+  out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
+  out.step_number = static_cast<std::uint8_t>(f.raw[1]);
+  out.single_stance_s = f.value[2];
+  out.double_stance_s = f.value[3];
+  out.yaw_rad = f.value[4];
+  out.end_of_plan = f.raw[5] != 0;
+  return true;
+}
+bool unpack(const DecodedFrame& f, PlanStatusMsg& out) {
+  if (f.message != Message::PlanStatus) return false;
+  out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
+  out.answer = static_cast<std::uint8_t>(f.raw[1]);
+  out.active_step = static_cast<std::uint16_t>(f.raw[2]);
+  out.steps_left = static_cast<std::uint8_t>(f.raw[3]);
+  out.walking = f.raw[4] != 0;
   return true;
 }
 

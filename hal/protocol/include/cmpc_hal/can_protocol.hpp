@@ -28,7 +28,7 @@ constexpr std::uint8_t kFrameDlc = 8;
 constexpr std::uint8_t kCrcStartBit = 0;
 constexpr std::uint8_t kCounterStartBit = 8;
 constexpr std::uint8_t kFirstSignalBit = 12;
-constexpr std::size_t kMaxSignalsPerMessage = 5;
+constexpr std::size_t kMaxSignalsPerMessage = 6;
 
 enum class Message : std::uint8_t {
   SupervisorCommand = 0,
@@ -43,8 +43,14 @@ enum class Message : std::uint8_t {
   ControllerCounters = 9,
   SupervisorHeartbeat = 10,
   ControllerDiagnostics = 11,
+  // A footstep plan (issue 18, contract section 12): a header, then per step a placement and a
+  // timing frame; PlanStatus answers it.
+  FootstepPlanHeader = 12,
+  FootstepPlacement = 13,
+  FootstepTiming = 14,
+  PlanStatus = 15,
 };
-constexpr std::size_t kMessageCount = 12;
+constexpr std::size_t kMessageCount = 16;
 constexpr std::size_t kAccelerometerCount = 4;
 
 constexpr std::size_t index(Message m) { return static_cast<std::size_t>(m); }
@@ -211,6 +217,15 @@ constexpr SignalSpec named(const char* name, std::uint8_t start, std::uint8_t wi
 }
 
 inline constexpr const char* kEnableNames[] = {"off", "on"};
+// Footstep plans: at most kMaxPlanSteps steps per plan (the core's footstep queue capacity).
+constexpr std::uint8_t kMaxPlanSteps = 16;
+constexpr std::int64_t kFootPositionRaw = 524287;  // 20-bit signed at 0.1 mm: +-52.4 m
+constexpr std::int64_t kYawRaw = 3142;             // 1 mrad: +-3.142 rad
+inline constexpr const char* kFootNames[] = {"right", "left"};
+// PlanStatus.Answer: core's PlanStatus values (core/include/cmpc/footstep_queue.hpp), and 6 for
+// "no plan answered yet".
+inline constexpr const char* kPlanAnswerNames[] = {"accepted", "in_single_stance", "late",    "inconsistent",
+                                                   "infeasible", "full",            "none_yet"};
 inline constexpr const char* kFlagNames[] = {"no", "yes"};
 
 inline constexpr SignalSpec kSignals[] = {
@@ -258,6 +273,32 @@ inline constexpr SignalSpec kSignals[] = {
     {"Value", 20, 32, false, 1.0, 0.0, 0, kDiagnosticRawMax, "", true,
      "the page's counter, monotonic since start; the start_* pages: the start certificate, with their own scale and unit",
      nullptr, 0, false, false, true, 0},
+    // FootstepPlanHeader
+    num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan this frame belongs to (a new id starts a new plan)"),
+    num("StepCount", 16, 5, false, 1.0, 0, kMaxPlanSteps, "", false, "steps in the plan (0: stop after step FirstIndex - 1)"),
+    num("FirstIndex", 21, 16, false, 1.0, 0, 65535, "", false, "the step index the plan replaces from (mod 65536)"),
+    num("StartTime", 37, 27, false, 1e-3, 0, (std::int64_t{1} << 27) - 1, "s", false,
+        "controller time at which step FirstIndex's single stance starts"),
+    // FootstepPlacement
+    num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan this frame belongs to"),
+    num("StepNumber", 16, 4, false, 1.0, 0, kMaxPlanSteps - 1, "", false, "the step's place in the plan (0: FirstIndex)"),
+    named("Foot", 20, 1, 0, 1, "the swing foot", kFootNames, 2, false),
+    num("FootX", 21, 20, true, 1e-4, -kFootPositionRaw, kFootPositionRaw, "m", false, "where the foot lands, surface frame x"),
+    num("FootY", 41, 20, true, 1e-4, -kFootPositionRaw, kFootPositionRaw, "m", false, "where the foot lands, surface frame y"),
+    // FootstepTiming
+    num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan this frame belongs to"),
+    num("StepNumber", 16, 4, false, 1.0, 0, kMaxPlanSteps - 1, "", false, "the step's place in the plan (0: FirstIndex)"),
+    num("SingleStance", 20, 12, false, 1e-3, 1, 4095, "s", false, "the step's single stance"),
+    num("DoubleStance", 32, 12, false, 1e-3, 0, 4095, "s", false, "the double stance after it"),
+    num("FootYaw", 44, 13, true, 1e-3, -kYawRaw, kYawRaw, "rad", false,
+        "the landed foot's yaw in the surface frame (it enters as the axis-aligned box inside it)"),
+    named("EndOfPlan", 57, 1, 0, 1, "1: the plan's last step", kFlagNames, 2, false),
+    // PlanStatus
+    num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan answered"),
+    named("Answer", 16, 3, 0, 6, "accepted, or why refused (core's PlanStatus)", kPlanAnswerNames, 7, false),
+    num("ActiveStep", 19, 16, false, 1.0, 0, 65535, "", false, "index of the step under way, or the next (mod 65536)"),
+    num("StepsLeft", 35, 5, false, 1.0, 0, kMaxPlanSteps, "", false, "steps queued, the one under way included"),
+    named("Walking", 40, 1, 0, 1, "1: a step is under way; 0: standing", kFlagNames, 2, false),
 };
 constexpr std::size_t kSignalCount = sizeof(kSignals) / sizeof(kSignals[0]);
 
@@ -281,8 +322,16 @@ inline constexpr MessageSpec kMessages[kMessageCount] = {
      "the supervisor's heartbeat and enable request; silent for the heartbeat timeout stops the robot"},
     {Message::ControllerDiagnostics, "ControllerDiagnostics", 0x2A, 1, "CONTROLLER", "SUPERVISOR", 25, 2,
      "the loop's counters, one page per frame, cycling"},
+    {Message::FootstepPlanHeader, "FootstepPlanHeader", 0x30, 0, "PLANNER", "CONTROLLER", 27, 4,
+     "a footstep plan's header; sent on event, then its steps' placement and timing frames"},
+    {Message::FootstepPlacement, "FootstepPlacement", 0x31, 0, "PLANNER", "CONTROLLER", 31, 5,
+     "one step of a plan: the swing foot and where it lands"},
+    {Message::FootstepTiming, "FootstepTiming", 0x32, 0, "PLANNER", "CONTROLLER", 36, 6,
+     "one step of a plan: its durations, the foot's yaw, the end-of-plan marker"},
+    {Message::PlanStatus, "PlanStatus", 0x38, 0, "CONTROLLER", "PLANNER", 42, 5,
+     "the answer to the last plan and the queue's state; sent on event"},
 };
-constexpr std::uint16_t kMaxIdOffset = 0x2A;
+constexpr std::uint16_t kMaxIdOffset = 0x38;
 
 constexpr const MessageSpec& spec(Message m) { return kMessages[index(m)]; }
 constexpr const SignalSpec& signal(Message m, std::size_t i) { return kSignals[spec(m).first_signal + i]; }
@@ -436,6 +485,34 @@ struct ControllerDiagnosticsMsg {
   DiagnosticPage page = DiagnosticPage::Ticks;
   std::uint64_t value = 0;  // saturates at 2^32 - 1 on the wire
 };
+struct FootstepPlanHeaderMsg {
+  std::uint8_t plan_id = 0;        // 0..15
+  std::uint8_t step_count = 0;     // 0..kMaxPlanSteps
+  std::uint16_t first_index = 0;   // mod 65536
+  double start_time_s = 0.0;       // 1 ms quanta, 0 .. 134217.727 s
+};
+struct FootstepPlacementMsg {
+  std::uint8_t plan_id = 0;
+  std::uint8_t step_number = 0;    // 0..kMaxPlanSteps - 1
+  bool left = false;               // the swing foot
+  double x_m = 0.0;                // 0.1 mm quanta, +-52.4287 m
+  double y_m = 0.0;
+};
+struct FootstepTimingMsg {
+  std::uint8_t plan_id = 0;
+  std::uint8_t step_number = 0;
+  double single_stance_s = 0.1;    // 1 ms quanta, 0.001 .. 4.095 s
+  double double_stance_s = 0.0;    // 0 .. 4.095 s
+  double yaw_rad = 0.0;            // 1 mrad quanta, +-3.142 rad
+  bool end_of_plan = false;
+};
+struct PlanStatusMsg {
+  std::uint8_t plan_id = 0;
+  std::uint8_t answer = 6;         // kPlanAnswerNames; 6: none yet
+  std::uint16_t active_step = 0;
+  std::uint8_t steps_left = 0;     // 0..kMaxPlanSteps
+  bool walking = false;
+};
 
 constexpr Message message_of(Axis axis) { return axis == Axis::X ? Message::RobotStateX : Message::RobotStateY; }
 constexpr Message accel_message(std::uint8_t sensor) {
@@ -458,6 +535,14 @@ constexpr Message accel_message(std::uint8_t sensor) {
                                   hal::CanFrame& out);
 [[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const ControllerDiagnosticsMsg& m, std::uint8_t counter,
                                   hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const FootstepPlanHeaderMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const FootstepPlacementMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const FootstepTimingMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const PlanStatusMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
 
 // Typed views of a decoded frame: false (and `out` untouched) when it is another message.
 [[nodiscard]] bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out);
@@ -468,6 +553,10 @@ constexpr Message accel_message(std::uint8_t sensor) {
 [[nodiscard]] bool unpack(const DecodedFrame& f, ControllerCountersMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, SupervisorHeartbeatMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, ControllerDiagnosticsMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, FootstepPlanHeaderMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, FootstepPlacementMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, FootstepTimingMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, PlanStatusMsg& out);
 
 // A sender's alive counters, one per message: take() returns the counter for the next frame.
 class SenderCounters {

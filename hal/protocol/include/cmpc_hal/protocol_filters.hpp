@@ -1,7 +1,7 @@
 // Receive filters for one node of the protocol: the identifiers of every message the table
 // (can_protocol.hpp) names that node as the receiver of, and nothing else, as few CanFilters as
 // an exact cover allows (identifiers that differ in one bit share a filter whose mask leaves that
-// bit out). At the default base 0x100 the controller's eight messages take two filters. A node
+// bit out). At the default base 0x100 the controller's eleven messages take four filters. A node
 // installs them at start (CanBus::set_filters), so that foreign traffic on a shared bus costs it
 // nothing; a table that grows keeps its receivers' filters without anyone editing a list.
 #pragma once
