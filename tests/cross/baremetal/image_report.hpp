@@ -20,8 +20,12 @@ inline tools::ScenarioConfig scenario_config(Scenario s) {
   c.kind = s == Scenario::Sine ? tools::ScenarioKind::Sine : tools::ScenarioKind::Random;
   return c;
 }
-// A run's profile: random knots for the paper's run (1.3 s + the 1 s look-ahead, 0.1 s apart: 22).
-using TargetSurfaceMotion = tools::FixedSurfaceMotion<64>;
+// A run's profile: random knots for the paper's run (1.3 s + the 1 s look-ahead from the 0.3 s
+// start, 0.1 s apart: ceil(2.0 / 0.1) + 2 = 22, 23 if the span's rounding lands above 20 knot
+// steps), sized to that with one spare: this is the test harness's storage, not the firmware's,
+// and each byte of it counts against the loop image's RAM budget. A scenario needing more is
+// refused by FixedSurfaceMotion::configure (the images exit 5), never truncated.
+using TargetSurfaceMotion = tools::FixedSurfaceMotion<24>;
 
 // `scenario,t,axis,controller,zmp,feasible,instructions` for axis 0 (x) or 1 (y).
 inline void put_tick_line(ConsoleOut& out, Scenario scenario, double t, int axis, const char* controller, double zmp,
