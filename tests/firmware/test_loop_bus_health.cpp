@@ -113,7 +113,7 @@ TEST(LoopBusHealth, AForeignNodesFramesNeverReachTheLoop) {
   // Another node's traffic: identifiers next to the protocol's, the controller's own outputs, and
   // an extended frame carrying a protocol identifier.
   const std::uint32_t base = hc.loop.protocol.base_id;
-  const hal::CanFrame strangers[] = {foreign(base + 0x02), foreign(base + 0x0A), foreign(base + 0x14),
+  const hal::CanFrame strangers[] = {foreign(base + 0x02), foreign(base + 0x0A), foreign(base + 0x15),
                                      foreign(base + 0x20), foreign(base + 0x28), foreign(0x555),
                                      foreign(base + 0x08, hal::CanFrame::kExtended)};
   for (const hal::CanFrame& f : strangers) CHECK(bus.node(1).send(f) == hal::SendResult::Sent);

@@ -18,13 +18,15 @@ namespace {
 constexpr std::uint16_t F = fw::kEventInputsFresh, S = fw::kEventStateFresh, T = fw::kEventStateTimedOut,
                         E = fw::kEventEnable, H = fw::kEventHeartbeatLost, D = fw::kEventDisable,
                         R = fw::kEventReset, O = fw::kEventOverruns, L = fw::kEventLatched,
-                        C = fw::kEventStartCertified;
+                        C = fw::kEventStartCertified, G = fw::kEventPlannerGait, Q = fw::kEventStepsQueued,
+                        P = fw::kEventPlannerAlive;
 constexpr int kStates = proto::kLoopStateCount;
 constexpr std::uint16_t kAllEvents = (1u << fw::kLoopEventCount) - 1;
 
 constexpr std::uint8_t bit(LoopState s) { return static_cast<std::uint8_t>(1u << static_cast<int>(s)); }
-constexpr std::uint8_t kAny = 0x3F;
-constexpr std::uint8_t kWalking = bit(LoopState::Running) | bit(LoopState::Holding);
+constexpr std::uint8_t kAny = 0xFF;
+constexpr std::uint8_t kWalking = bit(LoopState::Running) | bit(LoopState::Holding) | bit(LoopState::Standing) |
+                                  bit(LoopState::Finishing);
 
 // One row of the header's table: in one of `states`, with every event of `on` and none of `off`.
 // `next` kSame: stays; `next_if_f` used instead of next when F is set (Disabled's row).
@@ -37,33 +39,40 @@ struct Row {
   bool clear;
 };
 constexpr int kSame = -1;
+constexpr int kWalk = -2;  // the header's "walk": Running without G; with G Standing, Running or Finishing
 constexpr int W = static_cast<int>(LoopState::WaitingForState), SB = static_cast<int>(LoopState::Standby),
               RU = static_cast<int>(LoopState::Running), HO = static_cast<int>(LoopState::Holding),
               SS = static_cast<int>(LoopState::SafeStop), DI = static_cast<int>(LoopState::Disabled);
 
 constexpr Row kRows[] = {
     {kAny, D, 0, DI, DI, 0, false},
-    {bit(LoopState::WaitingForState), F | E | C, L | H, RU, RU, 0, false},
+    {bit(LoopState::WaitingForState), F | E | C, L | H, kWalk, kWalk, 0, false},
     {bit(LoopState::WaitingForState), F | R, 0, SB, SB, 0, true},
     {bit(LoopState::WaitingForState), F, 0, SB, SB, 0, false},
     {bit(LoopState::WaitingForState), R, 0, kSame, kSame, 0, true},
     {bit(LoopState::Standby), R, F, W, W, 0, true},
     {bit(LoopState::Standby), 0, F, W, W, 0, false},
-    {bit(LoopState::Standby), E | C, L | H, RU, RU, 0, false},
+    {bit(LoopState::Standby), E | C, L | H, kWalk, kWalk, 0, false},
     {bit(LoopState::Standby), R, 0, kSame, kSame, 0, true},
     {kWalking, H, 0, SS, SS, proto::kLatchedHeartbeatLost, false},
     {kWalking, 0, E, SS, SS, proto::kLatchedEnableDropped, false},
     {kWalking, O, 0, SS, SS, proto::kLatchedOverruns, false},
     {kWalking, T, 0, SS, SS, proto::kLatchedStateLost, false},
     {kWalking, 0, S, HO, HO, 0, false},
-    {kWalking, S, 0, RU, RU, 0, false},
-    {bit(LoopState::SafeStop), R | F | E, H, RU, RU, 0, true},
+    {kWalking, S, 0, kWalk, kWalk, 0, false},
+    {bit(LoopState::SafeStop), R | F | E, H, kWalk, kWalk, 0, true},
     {bit(LoopState::Disabled), R | H, 0, W, SB, 0, true},
     {bit(LoopState::Disabled), H, 0, W, SB, 0, false},
     {bit(LoopState::Disabled), R, E, W, SB, 0, true},
     {bit(LoopState::Disabled), 0, E, W, SB, 0, false},
     {bit(LoopState::Disabled), R, 0, kSame, kSame, 0, true},
 };
+
+LoopState walk(std::uint16_t ev) {
+  if (!(ev & G)) return LoopState::Running;
+  if (!(ev & Q)) return LoopState::Standing;
+  return (ev & P) ? LoopState::Running : LoopState::Finishing;
+}
 
 // SafeStop's rows that stay and latch what happens: H, O and T each add their cause.
 std::uint8_t safe_stop_latch(std::uint16_t ev) {
@@ -78,6 +87,7 @@ fw::Transition expected(LoopState s, std::uint16_t ev) {
   for (const Row& r : kRows) {
     if ((r.states & bit(s)) == 0 || (ev & r.on) != r.on || (ev & r.off) != 0) continue;
     const int n = (ev & F) ? r.next_if_f : r.next;
+    if (n == kWalk) return fw::Transition{walk(ev), r.latch, r.clear};
     return fw::Transition{n == kSame ? s : static_cast<LoopState>(n), r.latch, r.clear};
   }
   // No row: stays (SafeStop latches what it sees meanwhile).
@@ -105,7 +115,7 @@ TEST(LoopStateTable, EveryStateUnderEveryEventCombination) {
       ++checked;
     }
   }
-  LONGS_EQUAL(kStates * 1024, checked);
+  LONGS_EQUAL(kStates * 8192, checked);
 }
 
 // Properties a robot relies on, whatever the rows: checked over every state and event set.
@@ -118,7 +128,8 @@ TEST(LoopStateTable, NoWalkWithoutAFreshEnableAndEveryLossStops) {
       // Entering Running from a state that sends nothing, or from a safe stop: fresh inputs, a
       // live enable and nothing latched; a first start (not the reset of a safe stop) also a
       // certified start.
-      if (t.next == LoopState::Running && s != LoopState::Running && s != LoopState::Holding) {
+      const bool walks_now = fw::walking_state(t.next), walked = fw::walking_state(s) || s == LoopState::Holding;
+      if (walks_now && !walked) {
         CHECK((ev & F) && (ev & E) && !(ev & H) && !latched_after);
         if (s != LoopState::SafeStop) CHECK(ev & C);
       }
@@ -129,7 +140,7 @@ TEST(LoopStateTable, NoWalkWithoutAFreshEnableAndEveryLossStops) {
       // A Disable always wins.
       if (ev & D) CHECK(t.next == LoopState::Disabled);
       // Walking with the heartbeat lost, the enable withdrawn, overruns or the state timed out: a safe stop.
-      if ((s == LoopState::Running || s == LoopState::Holding) && !(ev & D) &&
+      if (walked && !(ev & D) &&
           ((ev & H) || !(ev & E) || (ev & O) || (ev & T)))
         CHECK(t.next == LoopState::SafeStop);
       // A safe stop is left only by a Disable or a reset with fresh inputs and a live enable.
@@ -137,9 +148,15 @@ TEST(LoopStateTable, NoWalkWithoutAFreshEnableAndEveryLossStops) {
         CHECK((ev & D) || ((ev & R) && (ev & F) && (ev & E) && !(ev & H)));
       // Disabled is left only once the enable is withdrawn.
       if (s == LoopState::Disabled && t.next != LoopState::Disabled) CHECK(!(ev & E) || (ev & H));
-      // Setpoints in Running, Holding and SafeStop only.
+      // Setpoints in Running, Holding, SafeStop, Standing and Finishing only.
       CHECK(fw::sends_setpoint(t.next) == (t.next == LoopState::Running || t.next == LoopState::Holding ||
-                                            t.next == LoopState::SafeStop));
+                                            t.next == LoopState::SafeStop || t.next == LoopState::Standing ||
+                                            t.next == LoopState::Finishing));
+      // The configured gait never stands or finishes; a planner's gait walks only queued steps, and
+      // walks on past the planner's silence only as Finishing.
+      if (!(ev & G)) CHECK(t.next != LoopState::Standing && t.next != LoopState::Finishing);
+      if ((ev & G) && t.next == LoopState::Running) CHECK((ev & Q) && (ev & P));
+      if (t.next == LoopState::Finishing) CHECK((ev & G) && (ev & Q) && !(ev & P));
     }
   }
 }

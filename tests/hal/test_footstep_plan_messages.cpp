@@ -126,13 +126,21 @@ TEST(FootstepPlanMessages, RoundTripAtTheWireQuanta) {
   s.active_step = 1234;
   s.steps_left = 16;
   s.walking = true;
+  s.plan_clock_s = 8388.607;  // the clock's last value before it wraps
   PlanStatusMsg r;
   CHECK(unpack(decoded(frame_of(s)), r));
+  DOUBLES_EQUAL(8388.607, r.plan_clock_s, 1e-9);
   LONGS_EQUAL(4, r.answer);
   LONGS_EQUAL(1234, r.active_step);
   LONGS_EQUAL(16, r.steps_left);
   CHECK(r.walking);
   CHECK_FALSE(unpack(decoded(frame_of(s)), g));  // another message
+  PlannerHeartbeatMsg hb;
+  hb.plan_id = 15;
+  PlannerHeartbeatMsg hr;
+  CHECK(unpack(decoded(frame_of(hb)), hr));
+  LONGS_EQUAL(15, hr.plan_id);
+  CHECK_FALSE(unpack(decoded(frame_of(hb)), r));
 }
 
 TEST(FootstepPlanMessages, OutOfRangeValuesAreRefusedNotClamped) {
@@ -161,7 +169,13 @@ TEST(FootstepPlanMessages, OutOfRangeValuesAreRefusedNotClamped) {
   t.yaw_rad = 3.2;
   CHECK(encode(kConfig, t, 0, f) == EncodeStatus::OutOfRange);
   PlanStatusMsg s;
-  s.answer = 7;
+  s.answer = 8;
+  CHECK(encode(kConfig, s, 0, f) == EncodeStatus::OutOfRange);
+  s.answer = kPlanAnswerNotWalking;
+  CHECK(encode(kConfig, s, 0, f) == EncodeStatus::Ok);
+  s.plan_clock_s = 8388.608;  // one past the clock's 23 bits at 1 ms: the sender wraps it
+  CHECK(encode(kConfig, s, 0, f) == EncodeStatus::OutOfRange);
+  s.plan_clock_s = -0.001;
   CHECK(encode(kConfig, s, 0, f) == EncodeStatus::OutOfRange);
 }
 

@@ -56,14 +56,15 @@ TEST(ProtocolFilters, EveryBaseAdmitsExactlyTheControllersMessages) {
   CHECK(worst <= CanBus::kMaxFilters);
 }
 
-TEST(ProtocolFilters, TheDefaultBaseTakesFourFilters) {
+TEST(ProtocolFilters, TheDefaultBaseTakesFiveFilters) {
   // 0x100: 0x100-0x101 and 0x108-0x109 (command, heartbeat, states), 0x110-0x113 (accelerometers),
-  // 0x130-0x131 and 0x132 (the footstep plan's header, placement, timing)
+  // 0x114 (the planner's heartbeat), 0x130-0x131 and 0x132 (the footstep plan's header, placement,
+  // timing)
   proto::ProtocolConfig c;
   CanFilter f[CanBus::kMaxFilters];
   std::size_t n = 0;
   CHECK_TRUE(proto::receive_filters(c, proto::kControllerNode, f, CanBus::kMaxFilters, n));
-  UNSIGNED_LONGS_EQUAL(4, n);
+  UNSIGNED_LONGS_EQUAL(5, n);
 }
 
 TEST(ProtocolFilters, UnknownReceiversBadBasesAndTooLittleRoomAreRefused) {

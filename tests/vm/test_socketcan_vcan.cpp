@@ -530,9 +530,10 @@ TEST(SocketCanVcan, TheControllersFiltersPassOnlyTheProtocolsMessagesToIt) {
     CHECK_FALSE(f.frame.extended());
     ids[got++] = f.frame.id;
   }
-  // SupervisorCommand, SupervisorHeartbeat, RobotStateX/Y, SurfaceAccel0..3 and the planner's
-  // FootstepPlanHeader/Placement/Timing at base 0x100.
-  const std::uint32_t expected[] = {0x100, 0x101, 0x108, 0x109, 0x110, 0x111, 0x112, 0x113, 0x130, 0x131, 0x132};
+  // SupervisorCommand, SupervisorHeartbeat, RobotStateX/Y, SurfaceAccel0..3, the planner's
+  // PlannerHeartbeat and FootstepPlanHeader/Placement/Timing at base 0x100.
+  const std::uint32_t expected[] = {0x100, 0x101, 0x108, 0x109, 0x110, 0x111, 0x112,
+                                    0x113, 0x114, 0x130, 0x131, 0x132};
   UNSIGNED_LONGS_EQUAL(sizeof(expected) / sizeof(expected[0]), got);
   for (std::size_t i = 0; i < got; ++i) UNSIGNED_LONGS_EQUAL(expected[i], ids[i]);
   UNSIGNED_LONGS_EQUAL(0, rx.stats().rx_overflows);

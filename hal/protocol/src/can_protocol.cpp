@@ -218,8 +218,13 @@ EncodeStatus encode(const ProtocolConfig& c, const FootstepTimingMsg& m, std::ui
 }
 EncodeStatus encode(const ProtocolConfig& c, const PlanStatusMsg& m, std::uint8_t counter, hal::CanFrame& out) {
   const double v[] = {static_cast<double>(m.plan_id), static_cast<double>(m.answer),
-                      static_cast<double>(m.active_step), static_cast<double>(m.steps_left), flag(m.walking)};
+                      static_cast<double>(m.active_step), static_cast<double>(m.steps_left), flag(m.walking),
+                      m.plan_clock_s};
   return encode(c, Message::PlanStatus, v, counter, out);
+}
+EncodeStatus encode(const ProtocolConfig& c, const PlannerHeartbeatMsg& m, std::uint8_t counter, hal::CanFrame& out) {
+  const double v[] = {static_cast<double>(m.plan_id)};
+  return encode(c, Message::PlannerHeartbeat, v, counter, out);
 }
 
 bool unpack(const DecodedFrame& f, SupervisorCommandMsg& out) {
@@ -310,6 +315,12 @@ bool unpack(const DecodedFrame& f, PlanStatusMsg& out) {
   out.active_step = static_cast<std::uint16_t>(f.raw[2]);
   out.steps_left = static_cast<std::uint8_t>(f.raw[3]);
   out.walking = f.raw[4] != 0;
+  out.plan_clock_s = f.value[5];
+  return true;
+}
+bool unpack(const DecodedFrame& f, PlannerHeartbeatMsg& out) {
+  if (f.message != Message::PlannerHeartbeat) return false;
+  out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
   return true;
 }
 

@@ -49,8 +49,11 @@ enum class Message : std::uint8_t {
   FootstepPlacement = 13,
   FootstepTiming = 14,
   PlanStatus = 15,
+  // The planner's liveness: silent for its timeout while walking, the robot walks the steps it
+  // has queued and stands (loop state finishing), never further.
+  PlannerHeartbeat = 16,
 };
-constexpr std::size_t kMessageCount = 16;
+constexpr std::size_t kMessageCount = 17;
 constexpr std::size_t kAccelerometerCount = 4;
 
 constexpr std::size_t index(Message m) { return static_cast<std::size_t>(m); }
@@ -222,10 +225,15 @@ constexpr std::uint8_t kMaxPlanSteps = 16;
 constexpr std::int64_t kFootPositionRaw = 524287;  // 20-bit signed at 0.1 mm: +-52.4 m
 constexpr std::int64_t kYawRaw = 3142;             // 1 mrad: +-3.142 rad
 inline constexpr const char* kFootNames[] = {"right", "left"};
-// PlanStatus.Answer: core's PlanStatus values (core/include/cmpc/footstep_queue.hpp), and 6 for
-// "no plan answered yet".
-inline constexpr const char* kPlanAnswerNames[] = {"accepted", "in_single_stance", "late",    "inconsistent",
-                                                   "infeasible", "full",            "none_yet"};
+// PlanStatus.Answer: core's PlanStatus values (core/include/cmpc/footstep_queue.hpp), 6 for
+// "no plan answered yet" and 7 for a plan the firmware did not check: it takes plans only while
+// the walk is enabled and the robot state fresh (loop states standing, running, finishing).
+inline constexpr const char* kPlanAnswerNames[] = {"accepted",   "in_single_stance", "late",     "inconsistent",
+                                                   "infeasible", "full",             "none_yet", "not_walking"};
+constexpr std::uint8_t kPlanAnswerNone = 6;
+constexpr std::uint8_t kPlanAnswerNotWalking = 7;
+// PlanStatus.PlanClock: the plan clock (controller time, the footstep plans' time base) wraps.
+constexpr std::int64_t kPlanClockRaw = (std::int64_t{1} << 23) - 1;  // 1 ms: 8388.607 s
 inline constexpr const char* kFlagNames[] = {"no", "yes"};
 
 inline constexpr SignalSpec kSignals[] = {
@@ -295,10 +303,16 @@ inline constexpr SignalSpec kSignals[] = {
     named("EndOfPlan", 57, 1, 0, 1, "1: the plan's last step", kFlagNames, 2, false),
     // PlanStatus
     num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan answered"),
-    named("Answer", 16, 3, 0, 6, "accepted, or why refused (core's PlanStatus)", kPlanAnswerNames, 7, false),
+    named("Answer", 16, 3, 0, 7, "accepted, or why refused (core's PlanStatus; 7: not checked, not walking)",
+          kPlanAnswerNames, 8, false),
     num("ActiveStep", 19, 16, false, 1.0, 0, 65535, "", false, "index of the step under way, or the next (mod 65536)"),
     num("StepsLeft", 35, 5, false, 1.0, 0, kMaxPlanSteps, "", false, "steps queued, the one under way included"),
     named("Walking", 40, 1, 0, 1, "1: a step is under way; 0: standing", kFlagNames, 2, false),
+    num("PlanClock", 41, 23, false, 1e-3, 0, kPlanClockRaw, "s", false,
+        "controller time, the plans' StartTime base, mod 8388.608 s (frozen outside running, holding, "
+        "standing, finishing)"),
+    // PlannerHeartbeat
+    num("PlanId", 12, 4, false, 1.0, 0, 15, "", false, "the plan the planner last sent"),
 };
 constexpr std::size_t kSignalCount = sizeof(kSignals) / sizeof(kSignals[0]);
 
@@ -328,8 +342,12 @@ inline constexpr MessageSpec kMessages[kMessageCount] = {
      "one step of a plan: the swing foot and where it lands"},
     {Message::FootstepTiming, "FootstepTiming", 0x32, 0, "PLANNER", "CONTROLLER", 36, 6,
      "one step of a plan: its durations, the foot's yaw, the end-of-plan marker"},
-    {Message::PlanStatus, "PlanStatus", 0x38, 0, "CONTROLLER", "PLANNER", 42, 5,
-     "the answer to the last plan and the queue's state; sent on event"},
+    {Message::PlanStatus, "PlanStatus", 0x38, 1, "CONTROLLER", "PLANNER", 42, 6,
+     "the answer to the last plan, the queue's state and the plan clock; sent every period when the gait "
+     "comes from a planner"},
+    {Message::PlannerHeartbeat, "PlannerHeartbeat", 0x14, 10, "PLANNER", "CONTROLLER", 48, 1,
+     "the planner's heartbeat; silent for its timeout while walking, the robot finishes its queued steps "
+     "and stands"},
 };
 constexpr std::uint16_t kMaxIdOffset = 0x38;
 
@@ -508,10 +526,14 @@ struct FootstepTimingMsg {
 };
 struct PlanStatusMsg {
   std::uint8_t plan_id = 0;
-  std::uint8_t answer = 6;         // kPlanAnswerNames; 6: none yet
+  std::uint8_t answer = kPlanAnswerNone;  // kPlanAnswerNames
   std::uint16_t active_step = 0;
   std::uint8_t steps_left = 0;     // 0..kMaxPlanSteps
   bool walking = false;
+  double plan_clock_s = 0.0;       // 1 ms quanta, mod 8388.608 s (the sender wraps it)
+};
+struct PlannerHeartbeatMsg {
+  std::uint8_t plan_id = 0;        // 0..15
 };
 
 constexpr Message message_of(Axis axis) { return axis == Axis::X ? Message::RobotStateX : Message::RobotStateY; }
@@ -541,6 +563,8 @@ constexpr Message accel_message(std::uint8_t sensor) {
                                   hal::CanFrame& out);
 [[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const FootstepTimingMsg& m, std::uint8_t counter,
                                   hal::CanFrame& out);
+[[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const PlannerHeartbeatMsg& m, std::uint8_t counter,
+                                  hal::CanFrame& out);
 [[nodiscard]] EncodeStatus encode(const ProtocolConfig& c, const PlanStatusMsg& m, std::uint8_t counter,
                                   hal::CanFrame& out);
 
@@ -557,6 +581,7 @@ constexpr Message accel_message(std::uint8_t sensor) {
 [[nodiscard]] bool unpack(const DecodedFrame& f, FootstepPlacementMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, FootstepTimingMsg& out);
 [[nodiscard]] bool unpack(const DecodedFrame& f, PlanStatusMsg& out);
+[[nodiscard]] bool unpack(const DecodedFrame& f, PlannerHeartbeatMsg& out);
 
 // A sender's alive counters, one per message: take() returns the counter for the next frame.
 class SenderCounters {

@@ -16,12 +16,15 @@ enum class LoopState : std::uint8_t {
   Holding = 3,          // robot state stale: the last setpoint held, ZmpSetpoint.Hold set
   SafeStop = 4,         // a latched fault: gait frozen, ZMP slewed to the support's centre, until reset
   Disabled = 5,         // the supervisor's Disable: no setpoint until it withdraws and renews the enable
+  // With the gait from a planner (issue 18), Running walks the plan's steps, and:
+  Standing = 6,         // no step queued: the controller keeps the ZMP in the two feet's support
+  Finishing = 7,        // the planner is silent: the queued steps are walked, then standing, no further
 };
-constexpr std::uint8_t kLoopStateCount = 6;
+constexpr std::uint8_t kLoopStateCount = 8;
 
 // Names, indexed by value: the DBC's value table and cmpc-can's decoder print them.
-inline constexpr const char* kLoopStateNames[kLoopStateCount] = {"waiting_for_state", "standby", "running",
-                                                                 "holding",           "safe_stop", "disabled"};
+inline constexpr const char* kLoopStateNames[kLoopStateCount] = {
+    "waiting_for_state", "standby", "running", "holding", "safe_stop", "disabled", "standing", "finishing"};
 constexpr const char* to_string(LoopState s) {
   return static_cast<std::uint8_t>(s) < kLoopStateCount ? kLoopStateNames[static_cast<std::uint8_t>(s)] : "unknown";
 }
@@ -39,9 +42,11 @@ enum FaultFlag : std::uint16_t {
   kFaultSendFailed = 1u << 8,      // a frame could not be sent this tick
   kFaultRxRejected = 1u << 9,      // frames failed decode / E2E this tick
   kFaultSlewing = 1u << 10,        // the setpoint is rate-limited towards its target
+  kFaultPlannerStale = 1u << 11,   // gait from a planner: no planner heartbeat within its timeout
   kFaultEncodeFailed = 1u << 12,   // a value outside the protocol's range: the frame was not sent
   kFaultNonFinite = 1u << 13,      // core refused a measurement: last setpoint held
   kFaultCentreHeld = 1u << 14,     // an axis's fallback failed too: box centre held
+  kFaultPlanRefused = 1u << 15,    // a footstep plan was refused this tick (PlanStatus.Answer says why)
 };
 constexpr std::uint16_t kFaultFallback = kFaultFallbackX | kFaultFallbackY;
 constexpr std::uint16_t fallback_flag(int axis) { return axis == 0 ? kFaultFallbackX : kFaultFallbackY; }
@@ -58,8 +63,8 @@ enum LatchedCause : std::uint8_t {
 // Names, indexed by bit (nullptr: unused): the DBC's value tables and cmpc-can's decoder.
 inline constexpr const char* kFaultFlagNames[16] = {
     "accel_unknown", "accel_excluded", "state_stale", "heartbeat_stale", "fallback_x", "fallback_y",
-    "overrun",       "bus_off",        "send_failed", "rx_rejected",     "slewing",    nullptr,
-    "encode_failed", "non_finite",     "centre_held", nullptr};
+    "overrun",       "bus_off",        "send_failed", "rx_rejected",     "slewing",    "planner_stale",
+    "encode_failed", "non_finite",     "centre_held", "plan_refused"};
 inline constexpr const char* kLatchedNames[4] = {"state_lost", "overruns", "heartbeat_lost", "enable_dropped"};
 
 }  // namespace cmpc::proto
