@@ -19,6 +19,7 @@ endif()
 # cmpc_core_freestanding_check.
 add_library(cmpc_hal_freestanding_check STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/src/can_protocol.cpp
                                                ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/src/protocol_filters.cpp
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/src/plan_assembler.cpp
                                                src/baremetal_can.cpp)
 target_link_libraries(cmpc_hal_freestanding_check PRIVATE cmpc::hal)
 target_include_directories(cmpc_hal_freestanding_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include

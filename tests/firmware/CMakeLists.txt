@@ -48,6 +48,7 @@ cmpc_add_fw_suite(firmware_handshake test_handshake.cpp)
 cmpc_add_fw_suite(firmware_safe_stop test_safe_stop.cpp)
 cmpc_add_fw_suite(firmware_start_policy test_start_policy.cpp)
 cmpc_add_fw_suite(firmware_loop_bus_health test_loop_bus_health.cpp)
+cmpc_add_fw_suite(firmware_planner_gait test_planner_gait.cpp)
 cmpc_add_fw_suite(firmware_timing_budget test_timing_budget.cpp)
 # Counts every malloc of its process: one executable of its own, with tests/core's counter.
 cmpc_add_fw_suite(firmware_loop_allocates_nothing test_loop_allocates_nothing.cpp ${PROJECT_SOURCE_DIR}/tests/core/allocation_counter.cpp)

@@ -120,6 +120,21 @@ class AxisControllerT {
     return solve_tick(formulation_.assemble(k, queue, m, z_prev_, qp_, terms), terms, out);
   }
 
+  // Would tick k's boxes from `queue` leave the hard QP feasible from m (section 8's closed form)?
+  // A re-plan's check (contract section 12): it assembles into the controller's own QP, which the
+  // next tick assembles anew, so it costs one assembly and no memory. On Ok `feasible` says it; on
+  // an error (NotConfigured, NonFiniteInput) `feasible` is false. z_prev and the warm start stay.
+  template <int Capacity>
+  [[nodiscard]] Status feasible_with(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
+                                     const AxisMeasurement<T>& m, bool& feasible) {
+    feasible = false;
+    if (!configured_) return Status::NotConfigured;
+    TickTerms<T> terms;
+    const Status s = formulation_.assemble(k, queue, m, z_prev_, qp_, terms);
+    feasible = s == Status::Ok && terms.feasibility.feasible;
+    return s;
+  }
+
   const AxisCounters& counters() const { return counters_; }
   const Formulation& formulation() const { return formulation_; }
   const DualActiveSetSolver<T, N>& solver() const { return solver_; }

@@ -267,6 +267,10 @@ class FootstepQueue {
     return feet_[index_of(stance)];
   }
 
+  // The standing box on feet p and q (the rule above: inside both feet, or section 5's bounding
+  // box when set_standing_bounding_box is on); a safe stop's support in double stance.
+  Interval<T> two_feet_box(const FootBox<T>& p, const FootBox<T>& q, Axis a) const { return standing(p, q, a); }
+
   int count() const { return count_; }
   bool full() const { return count_ >= Capacity; }
   // Has the last queued step's single stance begun at t (the queue has no step after the current)?

@@ -38,4 +38,24 @@ template <typename Formulation, typename T, int Capacity, int PlanCapacity, int 
   return PlanStatus::Accepted;
 }
 
+// The same rule with the axes' controllers as the judges (AxisControllerT::feasible_with: each
+// assembles into its own QP, no scratch) and the caller's `candidate` as the copy, for a loop that
+// keeps its stack small. `candidate` holds the new plan's queue afterwards, whatever the answer.
+template <typename Controller, typename T, int Capacity, int PlanCapacity>
+[[nodiscard]] PlanStatus replan_checked(FootstepQueue<T, Capacity>& queue, FootstepQueue<T, Capacity>& candidate,
+                                        const FootstepPlan<T, PlanCapacity>& plan, T now, std::int64_t k,
+                                        Controller (&axes)[2], const AxisMeasurement<T> (&measurements)[2]) {
+  candidate = queue;
+  const PlanStatus st = candidate.replan(plan, now);
+  if (st != PlanStatus::Accepted) return st;
+  for (int a = 0; a < 2; ++a) {
+    bool feasible = false;
+    if (axes[a].feasible_with(k, candidate, measurements[a], feasible) != Status::Ok)
+      return PlanStatus::Inconsistent;
+    if (!feasible) return PlanStatus::Infeasible;
+  }
+  queue = candidate;
+  return PlanStatus::Accepted;
+}
+
 }  // namespace cmpc

@@ -21,6 +21,19 @@ Footstep<T> straight_walk_step(const ZmpRegionPlan<T>& plan, int s, T& offset) {
   return step;
 }
 
+// The straight walk's feet before step 1 (its stance foot at landing(0), its swing foot at the
+// swing start), as [left, right]: where a planner's robot stands before its first plan.
+template <typename T>
+void straight_walk_feet(const ZmpRegionPlan<T>& plan, FootBox<T>& left, FootBox<T>& right) {
+  const GaitParams<T>& g = plan.gait();
+  const T hx = g.d_x / T(2), hy = g.d_y / T(2);
+  const FootBox<T> stance{plan.landing(0, Axis::X), plan.landing(0, Axis::Y), hx, hy};
+  const FootBox<T> swing{plan.first_swing_start(Axis::X), plan.first_swing_start(Axis::Y), hx, hy};
+  const bool swing_left = plan.swing_foot(1) == Foot::Left;
+  left = swing_left ? swing : stance;
+  right = swing_left ? stance : swing;
+}
+
 // Fills `q` with the straight walk's feet and steps covering [t_from, t_to]; `next` (when given)
 // gets the number of the first step not queued. False when `q` cannot hold them (at most
 // floor((t_to - t_from) / (T_ss + T_ds)) + 3 steps) or the plan is not configured.

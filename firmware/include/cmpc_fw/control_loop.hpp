@@ -37,16 +37,31 @@
 // machine's C never set) and the certificate goes out on the diagnostics pages start_*; wait
 // configures both controllers with the initial double stance extended by the certified wait, so
 // the walk's tick 0 is feasible and the first step comes after the wait.
+// Gait from a planner (settings.gait_source = Planner, contract section 12): the controllers take
+// their boxes from a footstep queue instead of the configured walk. Before any plan the robot
+// stands on the configured walk's feet before its step 1 (Standing: the box inside both feet). A
+// plan's frames are assembled whole (proto::PlanAssembler) and checked in the tick that completes
+// them -- only in Standing, Running or Finishing, i.e. enabled on fresh inputs -- by core's re-plan
+// rules and the closed form of both axes at that tick's measurement (replan_check.hpp); every
+// answer, and the queue and plan clock, go out in PlanStatus each tick. At most one plan is checked
+// per tick: one completed while another waits for its check replaces it. A partial plan dropped by
+// the assembler is answered inconsistent. Running walks the queued steps while the planner's
+// heartbeat is alive; silent for planner_timeout_ns, Finishing walks only what is queued, then the
+// queue's end stands the robot (Standing): never a step the planner did not send.
 // Time origin: the controllers' tick 0 (t = 0 of the gait plan) is the first running tick; the
-// gait clock runs in Running and Holding (and SafeStop under FollowPlan) and stands still
-// otherwise. In a lock-step run the state, the accelerometers and the heartbeat arrive at tick 0,
+// gait clock runs in Running, Holding, Standing and Finishing (and SafeStop under FollowPlan) and
+// stands still otherwise; it is the plans' time base (PlanStatus.PlanClock). In a lock-step run the state, the accelerometers and the heartbeat arrive at tick 0,
 // so the walk starts at tick 0.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 #include <utility>
 
 #include "cmpc/axis_controller.hpp"
+#include "cmpc/footstep_queue.hpp"
+#include "cmpc/replan_check.hpp"
+#include "cmpc/straight_walk_planner.hpp"
 #include "cmpc_fw/compute_stats.hpp"
 #include "cmpc_fw/fusion.hpp"
 #include "cmpc_fw/int_math.hpp"
@@ -58,6 +73,7 @@
 #include "cmpc_fw/start_gate.hpp"
 #include "cmpc_hal/can_bus.hpp"
 #include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_hal/plan_assembler.hpp"
 #include "cmpc_hal/protocol_filters.hpp"
 #include "cmpc_hal/clock.hpp"
 #include "cmpc_hal/fault_flags.hpp"
@@ -78,6 +94,8 @@ using proto::kFaultFallbackY;
 using proto::kFaultHeartbeatStale;
 using proto::kFaultNonFinite;
 using proto::kFaultOverrun;
+using proto::kFaultPlannerStale;
+using proto::kFaultPlanRefused;
 using proto::kFaultRxRejected;
 using proto::kFaultSendFailed;
 using proto::kFaultSlewing;
@@ -89,6 +107,8 @@ class ControlLoop {
  public:
   static constexpr int kHorizon = Controller::kHorizon;
   using Scalar = typename Controller::Scalar;  // the controller's (double or float)
+  using Queue = FootstepQueue<Scalar, kFootstepCapacity>;
+  static_assert(kFootstepCapacity >= proto::kMaxPlanSteps, "the queue holds a whole plan");
 
   // `clock` schedules the ticks; `timing` measures compute (the same clock on a board; a real
   // clock when `clock` is a fake one in lock-step runs). Both must outlive the loop.
@@ -163,6 +183,7 @@ class ControlLoop {
       state_slot_[a] = StateSlot{};
     }
     for (AccelSlot& s : accel_) s = AccelSlot{};
+    start_planner();
   }
 
   // Waits for the next release and runs one tick. Returns the tick's report.
@@ -217,6 +238,9 @@ class ControlLoop {
   const Interval<double>& stop_support(int axis) const { return stop_support_[axis & 1]; }
   // The bus took the receive filters of the protocol's messages to the controller at start.
   bool filters_installed() const { return filters_installed_; }
+  // Gait from a planner: the footstep queue the controllers walk, and the last PlanStatus sent.
+  const Queue& queue() const { return queue_; }
+  const proto::PlanStatusMsg& plan_status() const { return plan_status_; }
 
  private:
   struct StateSlot {
@@ -234,6 +258,13 @@ class ControlLoop {
     std::int64_t rx_ns = 0;
     bool seen = false;
     bool enable = false;
+  };
+  struct PlannerSlot {
+    std::int64_t rx_ns = 0;   // the planner's last heartbeat
+    bool seen = false;
+    bool plan_pending = false;  // `assembled` is whole and waits for this tick's check
+    bool refused = false;       // an answer this tick was a refusal (FaultFlags.plan_refused)
+    std::uint8_t partial_id = 0;  // the plan id of the frames being assembled
   };
 
   using Formulation = std::decay_t<decltype(std::declval<const Controller&>().formulation())>;
@@ -261,6 +292,9 @@ class ControlLoop {
     if (!(s.zmp_slew_m_per_s > 0.0) || !(s.zmp_slew_m_per_s < 1e6)) return false;
     if (!(s.safe_stop_gain >= 0.0) || !(s.safe_stop_gain < 1e6)) return false;
     if (s.timeout_periods < 2 || s.timeout_periods > proto::kMaxCounterJump + 1) return false;
+    if (s.gait_source != GaitSource::StraightWalk && s.gait_source != GaitSource::Planner) return false;
+    if (s.gait_source == GaitSource::Planner && (s.start_policy != StartPolicy::None || s.planner_timeout_ns <= 0))
+      return false;
     return s.safe_stop_policy == SafeStopPolicy::FreezeGait || s.safe_stop_policy == SafeStopPolicy::FollowPlan;
   }
 
@@ -364,6 +398,8 @@ class ControlLoop {
     } else if (proto::unpack(d, sc)) {
       ++counters_.supervisor_commands;
       pending_events_ |= sc.command == proto::SupervisorCommand::Disable ? kEventDisable : kEventReset;
+    } else if (planner_gait()) {
+      accept_planner(d, rx_ns);
     }
   }
 
@@ -419,16 +455,22 @@ class ControlLoop {
     if (settings_.start_enabled || (alive && heartbeat_.enable)) ev |= kEventEnable;
     if (latched_ != 0) ev |= kEventLatched;
     if (start_certified_) ev |= kEventStartCertified;
+    if (planner_gait()) {
+      ev |= kEventPlannerGait;
+      if (planner_.seen && now - planner_.rx_ns <= settings_.planner_timeout_ns) ev |= kEventPlannerAlive;
+      else flags |= kFaultPlannerStale;
+    }
     return ev;
   }
 
   void decide(std::int64_t k, std::int64_t now, std::uint16_t& flags) {
-    const std::uint16_t ev = events(now, flags);
+    std::uint16_t ev = events(now, flags);
     const LoopState before = state_;
     // The gait clock ran over the interval since the last tick if the walk was on then.
     if (walk_started_ && clock_runs(before)) gait_k_ += k - last_k_;
     last_k_ = k;
-    const Transition t = next_state(before, ev);
+    Transition t = next_state(before, ev);
+    if (planner_gait()) t = with_plan(before, ev, t, flags);
     if (t.clear_latched) {
       latched_ = 0;
       sched_.clear_consecutive();
@@ -437,7 +479,7 @@ class ControlLoop {
     latched_ = static_cast<std::uint8_t>(latched_ | t.latch);
     state_ = t.next;
     report_.events = ev;
-    if (state_ == LoopState::Running && !walk_started_) {
+    if (walking_state(state_) && !walk_started_) {
       walk_started_ = true;
       gait_k_ = 0;
     }
@@ -447,7 +489,7 @@ class ControlLoop {
   }
 
   bool clock_runs(LoopState s) const {
-    return s == LoopState::Running || s == LoopState::Holding ||
+    return walking_state(s) || s == LoopState::Holding ||
            (s == LoopState::SafeStop && settings_.safe_stop_policy == SafeStopPolicy::FollowPlan);
   }
 
@@ -455,8 +497,11 @@ class ControlLoop {
     if (state_ == LoopState::SafeStop) {
       ++counters_.safe_stop_entries;
       const double t = static_cast<double>(gait_k_) * static_cast<double>(sched_.period_ns()) * 1e-9;
-      for (int a = 0; a < 2; ++a)
-        stop_support_[a] = fw::stop_support(ctrl_[a].formulation().plan(), t, a == 0 ? Axis::X : Axis::Y);
+      for (int a = 0; a < 2; ++a) {
+        const Axis axis = a == 0 ? Axis::X : Axis::Y;
+        stop_support_[a] = planner_gait() ? fw::stop_support(queue_, t, axis)
+                                          : fw::stop_support(ctrl_[a].formulation().plan(), t, axis);
+      }
     }
     // A new source of setpoints after some were sent: rate-limited until it is caught up with.
     // Running -> Holding keeps the setpoint where it is: no step to limit.
@@ -466,22 +511,31 @@ class ControlLoop {
 
   double target_for(int a, std::uint16_t& flags) {
     switch (state_) {
-      case LoopState::Running: return run_controller(a, flags);
+      case LoopState::Running:
+      case LoopState::Standing:
+      case LoopState::Finishing: return run_controller(a, flags);
       case LoopState::SafeStop: return safe_stop_target(a);
       default: return target_[a];  // held (Holding), or not sent
     }
   }
 
-  double run_controller(int a, std::uint16_t& flags) {
+  // This tick's measurement of axis a in the controller's precision.
+  AxisMeasurement<Scalar> scalar_measurement(int a) const {
     const AxisMeasurement<double>& m = report_.measurement[a];
     AxisMeasurement<Scalar> ms;
     ms.com = static_cast<Scalar>(m.com);
     ms.com_vel = static_cast<Scalar>(m.com_vel);
     ms.surface_acc = static_cast<Scalar>(m.surface_acc);
     ms.surface_acc_unknown = m.surface_acc_unknown;
-    count_bound_violation(a, m);
+    return ms;
+  }
+
+  double run_controller(int a, std::uint16_t& flags) {
+    const AxisMeasurement<Scalar> ms = scalar_measurement(a);
+    count_bound_violation(a, report_.measurement[a]);
     AxisTickOutput<Scalar> out;
-    if (ctrl_[a].tick(gait_k_, ms, out) != Status::Ok) {
+    const Status st = planner_gait() ? ctrl_[a].tick(gait_k_, queue_, ms, out) : ctrl_[a].tick(gait_k_, ms, out);
+    if (st != Status::Ok) {
       flags |= kFaultNonFinite;
       ++counters_.non_finite_ticks;
       return target_[a];
@@ -510,6 +564,8 @@ class ControlLoop {
   }
 
   double safe_stop_target(int a) const {
+    if (settings_.safe_stop_policy == SafeStopPolicy::FollowPlan && planner_gait())
+      return static_cast<double>(queue_.region(plan_time(gait_k_), a == 0 ? Axis::X : Axis::Y).centre());
     if (settings_.safe_stop_policy == SafeStopPolicy::FollowPlan)
       return static_cast<double>(ctrl_[a].formulation().region_centre(gait_k_));
     if ((report_.events & kEventStateFresh) == 0) return stop_support_[a].centre();
@@ -586,6 +642,7 @@ class ControlLoop {
     dm.value = diagnostic(dm.page);
     if (++diag_page_ >= proto::kDiagnosticPageCount) diag_page_ = 0;
     if (send(dm, proto::Message::ControllerDiagnostics, flags)) ++counters_.diagnostics_sent;
+    if (planner_gait()) send_plan_status(flags);
     report_.flags = flags;
   }
 
@@ -594,6 +651,7 @@ class ControlLoop {
       case LoopState::SafeStop: ++counters_.safe_stop_ticks; break;
       case LoopState::Holding: ++counters_.holding_ticks; break;
       case LoopState::Disabled: ++counters_.disabled_ticks; break;
+      case LoopState::Finishing: ++counters_.finishing_ticks; break;
       default: break;
     }
     if ((report_.events & kEventStateFresh) == 0) ++counters_.state_stale_ticks;
@@ -685,6 +743,122 @@ class ControlLoop {
     return false;
   }
 
+  // ---- gait from a planner: plans in, the queue, PlanStatus out ----
+
+  bool planner_gait() const { return settings_.gait_source == GaitSource::Planner; }
+  // The plan clock at gait tick gk, s: the time the controllers' slice 0 sees (k dt, as core).
+  Scalar plan_time(std::int64_t gk) const { return static_cast<Scalar>(gk) * ctrl_[0].formulation().dt(); }
+
+  // Before any plan: the configured walk's feet before its step 1, the box inside both.
+  void start_planner() {
+    planner_ = PlannerSlot{};
+    assembler_.reset();
+    plan_status_ = proto::PlanStatusMsg{};
+    if (!planner_gait()) return;
+    FootBox<Scalar> left, right;
+    straight_walk_feet(ctrl_[0].formulation().plan(), left, right);
+    (void)queue_.place_feet(left, right);  // valid: configure() accepted the gait's sizes
+    queue_.set_next_index(1);              // the straight walk's numbering: step 1 comes first
+    queue_.set_standing_bounding_box(false);
+  }
+
+  void accept_planner(const proto::DecodedFrame& d, std::int64_t rx_ns) {
+    proto::PlannerHeartbeatMsg hb;
+    if (proto::unpack(d, hb)) {
+      ++counters_.planner_heartbeats;
+      planner_.rx_ns = rx_ns;
+      planner_.seen = true;
+      return;
+    }
+    const bool was_assembling = assembler_.active();
+    const std::uint8_t partial = planner_.partial_id;
+    switch (assembler_.add(d, assembled_)) {
+      case proto::AssemblyStatus::NotAPlanFrame: return;
+      case proto::AssemblyStatus::Complete: planner_.plan_pending = true; break;
+      case proto::AssemblyStatus::Restarted:  // the partial plan before this frame's is dropped
+        if (was_assembling) answer(partial, static_cast<std::uint8_t>(PlanStatus::Inconsistent));
+        break;
+      case proto::AssemblyStatus::Inconsistent:
+        answer(static_cast<std::uint8_t>(d.raw[0]), static_cast<std::uint8_t>(PlanStatus::Inconsistent));
+        break;
+      case proto::AssemblyStatus::Pending: break;
+    }
+    planner_.partial_id = static_cast<std::uint8_t>(d.raw[0]);  // PlanId: every plan frame's first signal
+  }
+
+  void answer(std::uint8_t plan_id, std::uint8_t answer) {
+    plan_status_.plan_id = plan_id;
+    plan_status_.answer = answer;
+    if (answer == static_cast<std::uint8_t>(PlanStatus::Accepted)) {
+      ++counters_.plans_accepted;
+    } else {
+      ++counters_.plans_refused;
+      planner_.refused = true;
+    }
+  }
+
+  // The tick's plan, the queue's clock and the W event; the transition again with W (W only
+  // chooses among the walking states, so the plan is checked exactly when the tick walks).
+  Transition with_plan(LoopState before, std::uint16_t& ev, const Transition& t, std::uint16_t& flags) {
+    const std::int64_t gk = walk_started_ ? gait_k_ : 0;  // the walk's first tick is plan time 0
+    if (planner_.plan_pending) check_plan(gk, walking_state(t.next));
+    queue_.advance(plan_time(gk));
+    if (queue_.count() > 0) ev |= kEventStepsQueued;
+    if (planner_.refused) flags |= kFaultPlanRefused;
+    planner_.refused = false;
+    return next_state(before, ev);
+  }
+
+  void check_plan(std::int64_t gk, bool walking) {
+    planner_.plan_pending = false;
+    if (!walking) {
+      answer(assembled_.plan_id, proto::kPlanAnswerNotWalking);
+      return;
+    }
+    FootstepPlan<Scalar, kFootstepCapacity> plan;
+    to_core_plan(assembled_, plan);
+    const AxisMeasurement<Scalar> m[2] = {scalar_measurement(0), scalar_measurement(1)};
+    Queue candidate;
+    const PlanStatus st = replan_checked(queue_, candidate, plan, plan_time(gk), gk, ctrl_, m);
+    answer(assembled_.plan_id, static_cast<std::uint8_t>(st));
+  }
+
+  // The wire's plan in core's terms: FirstIndex (mod 65536) unwrapped to the index nearest the
+  // queue's head, each foot the configured foot's box turned by its yaw (the box inside it).
+  void to_core_plan(const proto::AssembledPlan& a, FootstepPlan<Scalar, kFootstepCapacity>& p) const {
+    const GaitParams<Scalar>& g = ctrl_[0].formulation().plan().gait();
+    const Scalar hx = g.d_x / Scalar(2), hy = g.d_y / Scalar(2);  // as the straight walk sizes them
+    const std::int32_t head = queue_.head_index();
+    const auto ahead = static_cast<std::int16_t>(static_cast<std::uint16_t>(a.first_index - static_cast<std::uint16_t>(head)));
+    p.plan_id = a.plan_id;
+    p.first_index = head + ahead;
+    p.start_time = static_cast<Scalar>(a.start_time_s);
+    p.count = a.count;
+    p.complete = true;  // the assembler hands on whole plans only
+    for (int i = 0; i < a.count && i < kFootstepCapacity; ++i) {
+      const proto::AssembledStep& w = a.steps[i];
+      Footstep<Scalar>& s = p.steps[i];
+      s.index = p.first_index + i;
+      s.foot = w.left ? Foot::Left : Foot::Right;
+      s.box = turned_foot_box<Scalar>(static_cast<Scalar>(w.x_m), static_cast<Scalar>(w.y_m), hx, hy,
+                                      static_cast<Scalar>(w.yaw_rad));
+      s.t_ss = static_cast<Scalar>(w.single_stance_s);
+      s.t_ds = static_cast<Scalar>(w.double_stance_s);
+    }
+  }
+
+  void send_plan_status(std::uint16_t& flags) {
+    const Scalar t = plan_time(gait_k_);
+    plan_status_.active_step = static_cast<std::uint16_t>(queue_.head_index());  // mod 65536
+    plan_status_.steps_left = static_cast<std::uint8_t>(queue_.count());
+    plan_status_.walking = queue_.active_slot(t) >= 0;
+    // The clock in whole ms, wrapped at the signal's 23 bits (2^23 ms = 8388.608 s).
+    const double ms = static_cast<double>(gait_k_) * static_cast<double>(sched_.period_ns()) * 1e-6;
+    const double wrapped = ms - 8388608.0 * std::floor(ms / 8388608.0);
+    plan_status_.plan_clock_s = std::floor(wrapped + 1e-6) * 1e-3;
+    if (send(plan_status_, proto::Message::PlanStatus, flags)) ++counters_.plan_status_sent;
+  }
+
   void run_tick(std::int64_t k, std::int64_t now) {
     ++counters_.ticks;
     if (++counters_phase_ >= settings_.counters_every) counters_phase_ = 0;
@@ -718,6 +892,11 @@ class ControlLoop {
   StateSlot state_slot_[2]{};
   AccelSlot accel_[kMaxAccelSources]{};
   HeartbeatSlot heartbeat_{};
+  PlannerSlot planner_{};
+  Queue queue_{};                      // gait from a planner: the steps the controllers walk
+  proto::PlanAssembler assembler_{};
+  proto::AssembledPlan assembled_{};   // the last whole plan (planner_.plan_pending: unchecked)
+  proto::PlanStatusMsg plan_status_{}; // the last answer, the queue and the plan clock
   Interval<double> stop_support_[2]{};
   StartReport start_{};
   double target_[2] = {0.0, 0.0};  // this tick's target (the held one while holding)

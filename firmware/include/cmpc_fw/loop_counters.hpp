@@ -38,6 +38,12 @@ struct LoopCounters {
   std::uint64_t supervisor_commands = 0;
   std::uint64_t heartbeats = 0;
   std::uint64_t resets = 0;             // ResetFaults that left a safe stop
+  // Gait from a planner (LoopSettings::gait_source = Planner):
+  std::uint64_t planner_heartbeats = 0;
+  std::uint64_t plans_accepted = 0;
+  std::uint64_t plans_refused = 0;      // answered with a reason (PlanStatus.Answer != 0)
+  std::uint64_t plan_status_sent = 0;
+  std::uint64_t finishing_ticks = 0;    // ticks walking the queue with the planner silent
 };
 
 // What the last tick did.

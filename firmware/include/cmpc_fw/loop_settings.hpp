@@ -16,7 +16,8 @@ enum class LoopStatus : std::uint8_t {
   BadProtocol = 3,        // base identifier too high, or protocol.period_ns is not the loop's period
   BadSettings = 4,        // accel_sources not in 1..4, a negative time, a non-finite band or slew,
                           // timeout_periods outside 2..8, a start policy
-                          // or max_wait out of range
+                          // or max_wait out of range, a gait source or planner timeout out of
+                          // range, or a start policy other than none with a planner
   AlreadyStarted = 5,     // configure() after start(): configure first, then start
   CertificateFailed = 6,  // the start policy asks for core's start certificate and core refused
                           // the parameters it certifies (controller_status() says why)
@@ -54,6 +55,13 @@ constexpr const char* to_string(StartPolicy p) {
   return p == StartPolicy::Wait ? "wait" : (p == StartPolicy::Refuse ? "refuse" : "none");
 }
 
+// Where the footsteps come from (the firmware configuration's gait.source).
+enum class GaitSource : std::uint8_t {
+  StraightWalk = 0,  // the configured straight walk (contract section 5), fixed at configure()
+  Planner = 1,       // a planner's plans over the bus (section 12): standing until the first
+};
+constexpr const char* to_string(GaitSource s) { return s == GaitSource::Planner ? "planner" : "straight_walk"; }
+
 struct LoopSettings {
   AxisControllerParams<double> axis[2]{};  // x, y
   GaitParams<double> gait{};
@@ -82,6 +90,9 @@ struct LoopSettings {
   double safe_stop_gain = 0.0;          // 1/s: the safe stop's DCM gain k (safe_stop.hpp); 0: omega
   StartPolicy start_policy = StartPolicy::None;
   double start_max_wait_s = 1.0;        // s: the longest extra initial double stance `wait` takes
+  GaitSource gait_source = GaitSource::StraightWalk;
+  std::int64_t planner_timeout_ns = 300 * 1000 * 1000;  // planner heartbeat silent this long ->
+                                        // Finishing (the queued steps, then Standing)
 };
 
 namespace detail {

@@ -25,10 +25,11 @@
 
 namespace cmpc::fw {
 
+constexpr std::int64_t kNsPerMs = 1000000;
+
 // A value the integrator must give; NaN until given.
 inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 
-constexpr std::int64_t kNsPerMs = 1000000;
 
 // The paper's model, a NAO-sized pendulum (config/paper.toml [model]).
 struct RobotSection {
@@ -54,13 +55,14 @@ struct AxisBoundsSection {
   double j_max = kUnset;      // m/s^3, > 0
 };
 
-// Where the footsteps come from. Only the paper's straight walk exists so far.
-enum class GaitSource : std::uint8_t { StraightWalk = 0 };
-constexpr const char* to_string(GaitSource) { return "straight_walk"; }
-
+// Where the footsteps come from (GaitSource, loop_settings.hpp): the configured straight walk, or
+// a planner's plans over the bus. With a planner the straight walk's keys still give the feet the
+// robot stands on before the first plan (landing(0) and the first swing foot's start) and the
+// feet's size (d_x, d_y).
 struct GaitSection {
   GaitSource source = GaitSource::StraightWalk;
   GaitParams<double> straight_walk{};  // the paper's defaults (core's GaitParams)
+  std::int64_t planner_timeout_ns = 300 * kNsPerMs;  // planner heartbeat silent this long -> finishing
 };
 
 struct SolverSection {
@@ -182,7 +184,10 @@ constexpr ConfigCheck check_bounds(const AxisBoundsSection& b, int axis) {
 constexpr ConfigCheck check_gait(const GaitSection& g) {
   const GaitParams<double>& w = g.straight_walk;
   return first_bad({
-      g.source == GaitSource::StraightWalk ? fine() : bad("gait.source", "must be straight_walk"),
+      g.source == GaitSource::StraightWalk || g.source == GaitSource::Planner
+          ? fine() : bad("gait.source", "must be straight_walk or planner"),
+      g.planner_timeout_ns >= 10 * kNsPerMs && g.planner_timeout_ns <= 3600 * 1000 * kNsPerMs
+          ? fine() : bad("gait.planner_timeout_ms", "must be in [10, 3600000] ms"),
       need("gait.s_x", w.s_x, -kBig, kBig, "must be a finite number, m"),
       need("gait.s_y", w.s_y, 0.0, kBig, "must be a finite number >= 0, m"),
       need("gait.d_x", w.d_x, 1e-300, kBig, "must be a finite number > 0, m"),
@@ -233,6 +238,9 @@ constexpr ConfigCheck check_safety(const RobotConfig& c) {
       c.start.policy == StartPolicy::None || c.start.policy == StartPolicy::Wait || c.start.policy == StartPolicy::Refuse
           ? fine() : bad("start.policy", "must be none, wait or refuse"),
       need("start.max_wait", c.start.max_wait, 0.0, 1e3, "must be in [0, 1000] s"),
+      c.start.policy == StartPolicy::None || c.gait.source != GaitSource::Planner
+          ? fine() : bad("start.policy", "must be none with gait.source = planner (the certificate is the configured "
+                                         "walk's; a planner's plans are checked one by one as they arrive)"),
       c.realtime.priority >= 1 && c.realtime.priority <= 99 ? fine() : bad("realtime.priority", "must be in 1..99"),
       c.realtime.cpu >= -1 && c.realtime.cpu <= 1023 ? fine() : bad("realtime.cpu", "must be -1 (none) or 0..1023"),
   });
@@ -292,6 +300,8 @@ constexpr LoopSettings to_loop_settings(const RobotConfig& c) {
     p.bounds.j_max = c.bounds[a].j_max;
   }
   s.gait = c.gait.straight_walk;
+  s.gait_source = c.gait.source;
+  s.planner_timeout_ns = c.gait.planner_timeout_ns;
   s.solver.max_iterations = c.solver.max_iterations;
   s.solver.feasibility_tol = feasibility_tol_for<Scalar>(c);
   s.protocol.base_id = c.bus.base_id;

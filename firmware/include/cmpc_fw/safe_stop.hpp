@@ -3,7 +3,7 @@
 // kept there -- balancing the robot's divergent component of motion (DCM) over that point while
 // fresh robot states come, the centre itself while they do not.
 //
-// Support at the frozen time t (core's ZmpRegionPlan, contract section 5):
+// Support at the frozen time t (core's ZmpRegionPlan, contract section 5; a planner's queue below):
 //   initial or final double stance, or a double stance between steps -> the hull of both feet
 //     (its centre is the feet's midpoint: the widest support, "double support where the feet allow")
 //   single stance -> the stance foot's box
@@ -13,6 +13,7 @@
 //   centre c at rate k (1/s), and the COM follows it. p is clamped to the support.
 // Pure functions, no state, no allocation.
 #pragma once
+#include "cmpc/footstep_queue.hpp"
 #include "cmpc/zmp_region_plan.hpp"
 
 namespace cmpc::fw {
@@ -41,6 +42,23 @@ Interval<double> stop_support(const ZmpRegionPlan<T>& plan, double t, Axis axis)
     }
   }
   return Interval<double>{-half, half};
+}
+
+// The same from a planner's footstep queue (contract section 12) at its time t: in single stance
+// the stance foot's box; otherwise the box inside the two feet in contact (never section 5's
+// bounding box, whose corners can leave the feet).
+template <typename T, int Capacity>
+Interval<double> stop_support(const FootstepQueue<T, Capacity>& q, double t, Axis axis) {
+  int hint = 0;
+  const QueueLocation<T> l = q.locate(static_cast<T>(t), hint);
+  Interval<T> r{};
+  switch (l.phase) {
+    case QueuePhase::Single:
+    case QueuePhase::Ended: r = q.region_at(l, axis); break;
+    case QueuePhase::Double: r = q.two_feet_box(q.stance_box(l.slot), q.step(l.slot).box, axis); break;
+    case QueuePhase::Standing: r = q.two_feet_box(q.foot(Foot::Left), q.foot(Foot::Right), axis); break;
+  }
+  return Interval<double>{static_cast<double>(r.lo), static_cast<double>(r.hi)};
 }
 
 // The balance law above; `gain` is k in 1/s. Clamped to the support.

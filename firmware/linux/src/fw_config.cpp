@@ -189,9 +189,11 @@ void add_model_fields(std::vector<Field>& f) {
 
 // [gait]: the straight walk.
 void add_gait_fields(std::vector<Field>& f) {
-  f.push_back(choice<GaitSource>("gait.source", "straight_walk (the paper's gait, the keys below)",
+  f.push_back(choice<GaitSource>("gait.source",
+                                 "straight_walk (the paper's gait, the keys below) | planner (footstep plans over "
+                                 "the bus; the keys below give the feet it stands on first and their size)",
                                  [](RobotConfig& c) -> GaitSource& { return c.gait.source; },
-                                 {{"straight_walk", GaitSource::StraightWalk}}));
+                                 {{"straight_walk", GaitSource::StraightWalk}, {"planner", GaitSource::Planner}}));
   f.push_back(real("gait.s_x", "m: stride", [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_x; }));
   f.push_back(real("gait.s_y", "m: step width (between the feet's centres)",
                    [](RobotConfig& c) -> double& { return c.gait.straight_walk.s_y; }));
@@ -211,6 +213,10 @@ void add_gait_fields(std::vector<Field>& f) {
   f.push_back(choice<Foot>("gait.first", "right | left: the foot that swings first",
                            [](RobotConfig& c) -> Foot& { return c.gait.straight_walk.first; },
                            {{"right", Foot::Right}, {"left", Foot::Left}}));
+  f.push_back(duration("gait.planner_timeout_ms",
+                       "ms: with gait.source = planner, its heartbeat silent this long: the queued steps are walked, "
+                       "then the robot stands (state finishing)",
+                       [](RobotConfig& c) -> std::int64_t& { return c.gait.planner_timeout_ns; }, 1e6));
 }
 
 // [solver], [bus], [accelerometers].

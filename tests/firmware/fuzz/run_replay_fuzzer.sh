@@ -27,7 +27,7 @@ sources=(tests/firmware/fuzz/fuzz_replay.cpp tools/sil/src/replay.cpp tools/sil/
          tools/sim/src/closed_loop_n100.cpp tools/sim/src/closed_loop_n200.cpp tools/sim/src/run_cost.cpp
          tools/sim/src/start_policy.cpp
          firmware/linux/src/fw_config.cpp firmware/src/fusion.cpp hal/protocol/src/can_protocol.cpp
-         hal/protocol/src/protocol_filters.cpp core/src/core_instantiations.cpp)
+         hal/protocol/src/protocol_filters.cpp hal/protocol/src/plan_assembler.cpp core/src/core_instantiations.cpp)
 objs=()
 for s in "${sources[@]}"; do
   o="$work/obj/$(echo "$s" | tr '/' '_').o"
