@@ -48,9 +48,15 @@ struct Footstep {
   T t_ds = T(0);            // s, >= 0
 };
 
-// A (re-)plan as the planner sends it, assembled whole before it reaches the queue.
+// A (re-)plan as the planner sends it, assembled whole before it reaches the queue. The queue reads
+// a plan through `complete`, `count`, `first_index`, `start_time`, kCapacity and step(i), so a
+// caller may hand it any type with those (a view that converts a wire format on the fly, with no
+// copy of the steps).
 template <typename T, int Capacity = kFootstepCapacity>
 struct FootstepPlan {
+  static constexpr int kCapacity = Capacity;
+  Footstep<T> step(int i) const { return steps[i]; }
+
   std::uint32_t plan_id = 0;
   std::int32_t first_index = 0;  // r: replaces queued steps r, r + 1, ... (drops all after)
   T start_time = T(0);           // t_r: start of steps[0]'s single stance, controller time, s
@@ -134,8 +140,8 @@ class FootstepQueue {
 
   // Re-plan at t_now (contract section 12): accepted whole, or refused whole with the reason and
   // the queue untouched. Infeasible is not decided here (the controllers' closed form decides it).
-  template <int PlanCapacity>
-  [[nodiscard]] PlanStatus replan(const FootstepPlan<T, PlanCapacity>& p, T now) {
+  template <typename Plan>
+  [[nodiscard]] PlanStatus replan(const Plan& p, T now) {
     const PlanStatus form = check_form(p, now);
     if (form != PlanStatus::Accepted) return form;
     const int keep = static_cast<int>(p.first_index - head_);
@@ -153,9 +159,9 @@ class FootstepQueue {
     count_ = keep;
     if (count_ == 0) head_ = p.first_index;
     for (int i = 0; i < p.count; ++i) {
-      steps_[count_] = p.steps[i];
+      steps_[count_] = p.step(i);
       offset_[count_] = offset;
-      offset += p.steps[i].t_ss + p.steps[i].t_ds;
+      offset += steps_[count_].t_ss + steps_[count_].t_ds;
       ++count_;
     }
     return PlanStatus::Accepted;
@@ -339,17 +345,18 @@ class FootstepQueue {
   }
   bool ended(T now, int slot) const { return has_begun(now - t0_, end_offset(slot)); }
 
-  template <int PlanCapacity>
-  PlanStatus check_form(const FootstepPlan<T, PlanCapacity>& p, T now) const {
-    if (!p.complete || p.count < 0 || p.count > PlanCapacity || !is_finite(now))
+  template <typename Plan>
+  PlanStatus check_form(const Plan& p, T now) const {
+    if (!p.complete || p.count < 0 || p.count > Plan::kCapacity || !is_finite(now))
       return PlanStatus::Inconsistent;
     if (p.count > 0 && !is_finite(p.start_time)) return PlanStatus::Inconsistent;
     // r within [first queued index, one past the last]: no gap, nothing before the queue.
     const std::int64_t keep = static_cast<std::int64_t>(p.first_index) - head_;
     if (keep < 0 || keep > count_) return PlanStatus::Inconsistent;
     for (int i = 0; i < p.count; ++i) {
-      if (!valid(p.steps[i])) return PlanStatus::Inconsistent;
-      if (static_cast<std::int64_t>(p.steps[i].index) != static_cast<std::int64_t>(p.first_index) + i)
+      const Footstep<T> s = p.step(i);
+      if (!valid(s)) return PlanStatus::Inconsistent;
+      if (static_cast<std::int64_t>(s.index) != static_cast<std::int64_t>(p.first_index) + i)
         return PlanStatus::Inconsistent;
     }
     return PlanStatus::Accepted;

@@ -40,10 +40,11 @@ template <typename Formulation, typename T, int Capacity, int PlanCapacity, int 
 
 // The same rule with the axes' controllers as the judges (AxisControllerT::feasible_with: each
 // assembles into its own QP, no scratch) and the caller's `candidate` as the copy, for a loop that
-// keeps its stack small. `candidate` holds the new plan's queue afterwards, whatever the answer.
-template <typename Controller, typename T, int Capacity, int PlanCapacity>
+// keeps its stack small (`plan` may be any type FootstepQueue::replan reads, e.g. a view of a wire
+// format). `candidate` holds the new plan's queue afterwards, whatever the answer.
+template <typename Controller, typename T, int Capacity, typename Plan>
 [[nodiscard]] PlanStatus replan_checked(FootstepQueue<T, Capacity>& queue, FootstepQueue<T, Capacity>& candidate,
-                                        const FootstepPlan<T, PlanCapacity>& plan, T now, std::int64_t k,
+                                        const Plan& plan, T now, std::int64_t k,
                                         Controller (&axes)[2], const AxisMeasurement<T> (&measurements)[2]) {
   candidate = queue;
   const PlanStatus st = candidate.replan(plan, now);

@@ -815,37 +815,45 @@ class ControlLoop {
       answer(assembled_.plan_id, proto::kPlanAnswerNotWalking);
       return;
     }
-    FootstepPlan<Scalar, kFootstepCapacity> plan;
-    to_core_plan(assembled_, plan);
+    const GaitParams<Scalar>& g = ctrl_[0].formulation().plan().gait();
+    const WirePlan plan(assembled_, queue_.head_index(), g.d_x / Scalar(2), g.d_y / Scalar(2));
     const AxisMeasurement<Scalar> m[2] = {scalar_measurement(0), scalar_measurement(1)};
     Queue candidate;
     const PlanStatus st = replan_checked(queue_, candidate, plan, plan_time(gk), gk, ctrl_, m);
     answer(assembled_.plan_id, static_cast<std::uint8_t>(st));
   }
 
-  // The wire's plan in core's terms: FirstIndex (mod 65536) unwrapped to the index nearest the
-  // queue's head, each foot the configured foot's box turned by its yaw (the box inside it).
-  void to_core_plan(const proto::AssembledPlan& a, FootstepPlan<Scalar, kFootstepCapacity>& p) const {
-    const GaitParams<Scalar>& g = ctrl_[0].formulation().plan().gait();
-    const Scalar hx = g.d_x / Scalar(2), hy = g.d_y / Scalar(2);  // as the straight walk sizes them
-    const std::int32_t head = queue_.head_index();
-    const auto ahead = static_cast<std::int16_t>(static_cast<std::uint16_t>(a.first_index - static_cast<std::uint16_t>(head)));
-    p.plan_id = a.plan_id;
-    p.first_index = head + ahead;
-    p.start_time = static_cast<Scalar>(a.start_time_s);
-    p.count = a.count;
-    p.complete = true;  // the assembler hands on whole plans only
-    for (int i = 0; i < a.count && i < kFootstepCapacity; ++i) {
-      const proto::AssembledStep& w = a.steps[i];
-      Footstep<Scalar>& s = p.steps[i];
-      s.index = p.first_index + i;
+  // The wire's plan as core's queue reads a plan (FootstepPlan's members), converted step by step
+  // on demand (no copy of the steps): FirstIndex (mod 65536) unwrapped to the index nearest the
+  // queue's head, each foot the configured foot's box (half sizes as the straight walk's) turned by
+  // its yaw (the box inside it).
+  struct WirePlan {
+    static constexpr int kCapacity = proto::kMaxPlanSteps;
+    WirePlan(const proto::AssembledPlan& a, std::int32_t head, Scalar half_x, Scalar half_y)
+        : wire(a), hx(half_x), hy(half_y) {
+      const auto ahead = static_cast<std::int16_t>(static_cast<std::uint16_t>(a.first_index - static_cast<std::uint16_t>(head)));
+      first_index = head + ahead;
+      start_time = static_cast<Scalar>(a.start_time_s);
+      count = a.count;
+    }
+    Footstep<Scalar> step(int i) const {
+      const proto::AssembledStep& w = wire.steps[i];
+      Footstep<Scalar> s;
+      s.index = first_index + i;
       s.foot = w.left ? Foot::Left : Foot::Right;
       s.box = turned_foot_box<Scalar>(static_cast<Scalar>(w.x_m), static_cast<Scalar>(w.y_m), hx, hy,
                                       static_cast<Scalar>(w.yaw_rad));
       s.t_ss = static_cast<Scalar>(w.single_stance_s);
       s.t_ds = static_cast<Scalar>(w.double_stance_s);
+      return s;
     }
-  }
+    const proto::AssembledPlan& wire;
+    Scalar hx, hy;
+    std::int32_t first_index = 0;
+    Scalar start_time = Scalar(0);
+    int count = 0;
+    bool complete = true;  // the assembler hands on whole plans only
+  };
 
   void send_plan_status(std::uint16_t& flags) {
     const Scalar t = plan_time(gait_k_);
