@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "cmpc_fw/control_loop.hpp"
@@ -84,7 +85,7 @@ std::vector<hal::CanFrame> frames_of(const Plan& p, proto::SenderCounters& tx, c
 
 // A straight walk of n steps from the feet at y = +-0.05 (the paper's), stride 0.05 m, the right
 // foot first, the last step closing beside the other foot.
-Plan straight(std::uint8_t id, std::uint16_t first, double start, int n, double x0 = 0.0) {
+Plan straight(std::uint8_t id, std::uint16_t first, double start, int n, double x0 = 0.0, bool close = true) {
   Plan p;
   p.id = id;
   p.first = first;
@@ -93,7 +94,7 @@ Plan straight(std::uint8_t id, std::uint16_t first, double start, int n, double 
     Step s;
     s.left = (first + i) % 2 == 0;  // step 1 swings the right foot (the configured first)
     const double x = x0 + 0.05 * (i + 1);
-    s.x = i + 1 == n ? x0 + 0.05 * i : x;  // the closing step lands beside the other foot
+    s.x = close && i + 1 == n ? x0 + 0.05 * i : x;  // the closing step lands beside the other foot
     s.y = s.left ? 0.05 : -0.05;
     p.steps.push_back(s);
   }
@@ -101,14 +102,18 @@ Plan straight(std::uint8_t id, std::uint16_t first, double start, int n, double 
 }
 
 // The loop on an in-memory bus with a LIP plant at rest and a planner the test scripts.
-class Bench {
+template <typename Ctl>
+class BenchT {
  public:
-  explicit Bench(bool start_enabled = true) {
+  explicit BenchT(bool start_enabled = true) {
     hc_ = cmpc_fw_test::paper({"scenario.kind=sine"});
     hc_.loop.gait_source = fw::GaitSource::Planner;
     hc_.loop.start_enabled = start_enabled;
+    // A float controller's feasibility tolerance is float's (robot_config.hpp's feasibility_tol_for).
+    if (std::is_same<typename Ctl::Scalar, float>::value)
+      hc_.loop.solver.feasibility_tol = static_cast<double>(cmpc::default_feasibility_tol<float>());
     pc_ = hc_.loop.protocol;
-    loop_ = std::make_unique<fw::ControlLoop<Controller>>(bus_.node(0), clock_, clock_);
+    loop_ = std::make_unique<fw::ControlLoop<Ctl>>(bus_.node(0), clock_, clock_);
     status_ = loop_->configure(hc_.loop);
     omega_ = std::sqrt(hc_.loop.axis[0].model.g / hc_.loop.axis[0].model.l);
     rx_.configure(pc_);
@@ -120,7 +125,7 @@ class Bench {
   }
 
   fw::LoopStatus status() const { return status_; }
-  fw::ControlLoop<Controller>& loop() { return *loop_; }
+  fw::ControlLoop<Ctl>& loop() { return *loop_; }
   const proto::PlanStatusMsg& seen() const { return seen_; }
   std::int64_t k() const { return k_; }
   void send_later(const std::vector<hal::CanFrame>& f) { pending_.insert(pending_.end(), f.begin(), f.end()); }
@@ -180,7 +185,7 @@ class Bench {
   proto::ProtocolConfig pc_;
   hal::FakeClock clock_{0};
   hal::MemoryBus bus_{clock_, 2};
-  std::unique_ptr<fw::ControlLoop<Controller>> loop_;
+  std::unique_ptr<fw::ControlLoop<Ctl>> loop_;
   proto::SenderCounters tx_;
   proto::ProtocolReceiver rx_;
   proto::PlanStatusMsg seen_{};
@@ -191,22 +196,27 @@ class Bench {
   std::int64_t k_ = 0;
   std::uint64_t status_frames_ = 0;
 };
+using Bench = BenchT<Controller>;
 
 // The controller's setpoint (before the rate limit) inside the queue's region of the tick (slice 0), to 1e-9 m, on the ticks the
 // controller solved hard.
-void check_zmp_in_region(Bench& b, const fw::TickReport& r) {
+template <typename B>
+void check_zmp_in_region(B& b, const fw::TickReport& r) {
   if (!r.ran[0] || !r.ran[1]) return;
   if (r.outcome[0] != cmpc::TickOutcome::HardSolved || r.outcome[1] != cmpc::TickOutcome::HardSolved) return;
   const double t = static_cast<double>(r.k) * kDt;
   for (int a = 0; a < 2; ++a) {
-    const cmpc::Interval<double> box = b.loop().queue().region(t, a == 0 ? Axis::X : Axis::Y);
-    CHECK(r.target[a] >= box.lo - 1e-9 && r.target[a] <= box.hi + 1e-9);
+    const auto box = b.loop().queue().region(static_cast<decltype(b.loop().queue().foot(Foot::Left).x)>(t),
+                                             a == 0 ? Axis::X : Axis::Y);
+    const double tol = sizeof(box.lo) == sizeof(float) ? 1e-5 : 1e-9;  // m
+    CHECK(r.target[a] >= box.lo - tol && r.target[a] <= box.hi + tol);
   }
 }
 
 // The region of plan time t lies on the feet in contact then: the stance foot's box in single
 // stance, else inside the two feet's bounding box (to 1e-12 m).
-void check_region_on_feet(Bench& b, double t) {
+template <typename B>
+void check_region_on_feet(B& b, double t) {
   const auto& q = b.loop().queue();
   int hint = 0;
   const cmpc::QueueLocation<double> l = q.locate(t, hint);
@@ -416,4 +426,30 @@ TEST(PlannerGait, RandomPlansOverALossyBusAreTakenOnlyWhole) {
   CHECK(accepted >= 20 && refused >= 40);  // both paths taken, not only one
   CHECK(whole_sent > 100 && broken_sent > 40);
   CHECK_EQUAL(0u, accepted_broken);
+}
+
+// A float controller (a board with a single-precision FPU) on a plan clock past 100 s, where float
+// resolves 7.6e-6 s: a plan appended at the end of the previous one still joins it (the join
+// tolerance grows with the type's resolution), and both are walked. At 100.338 s the queue's float
+// sum t_0 + 4 (T_ss + T_ds) lands one ulp (7.6e-6 s) off the wire's 100.938 s: with a fixed 1e-6 s
+// tolerance the append was refused inconsistent.
+TEST(PlannerGait, AFloatControllerAppendsPlansLateInARun) {
+  BenchT<cmpc::ContingencyAxisController<float, 100, 1>> b;
+  CHECK(b.status() == fw::LoopStatus::Ok);
+  while (b.k() < 10000) (void)b.tick();  // 100 s standing
+  b.send_plan(straight(1, 1, 100.338, 4, 0.0, false));  // no closing step: the walk goes on
+  (void)b.tick();
+  LONGS_EQUAL(0, b.seen().answer);
+  while (b.k() < 10060) (void)b.tick();
+  b.send_plan(straight(2, 5, 100.938, 3, 0.20));  // appended: steps 5..7 from the end of step 4
+  (void)b.tick();
+  LONGS_EQUAL(0, b.seen().answer);
+  LONGS_EQUAL(2, b.seen().plan_id);
+  for (int i = 0; i < 150; ++i) {
+    const fw::TickReport& r = b.tick();
+    check_zmp_in_region(b, r);
+    CHECK(r.state == LoopState::Running || r.state == LoopState::Standing);
+  }
+  CHECK(b.loop().state() == LoopState::Standing);  // ended at 101.388 s
+  LONGS_EQUAL(8, b.seen().active_step);
 }

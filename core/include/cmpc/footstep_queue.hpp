@@ -4,6 +4,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "cmpc/numeric.hpp"
 #include "cmpc/status.hpp"
@@ -103,6 +104,12 @@ class FootstepQueue {
  public:
   static constexpr int kCapacity = Capacity;
   static constexpr T kJoinTolerance = T(1e-6);  // s: a plan's start against the previous step's end
+  // The join test's tolerance at time t: 1e-6 s, or 8 ulps of t where the type resolves times more
+  // coarsely (float past 8 s: a plan clock of 100 s in float has 7.6e-6 s steps).
+  static T join_tolerance(T t) {
+    const T ulps = T(8) * std::numeric_limits<T>::epsilon() * (T(1) + std::fabs(t));
+    return ulps > kJoinTolerance ? ulps : kJoinTolerance;
+  }
 
   // Standing on two feet, nothing queued; the next step may start at any time.
   [[nodiscard]] Status place_feet(const FootBox<T>& left, const FootBox<T>& right) {
@@ -147,8 +154,8 @@ class FootstepQueue {
     const int keep = static_cast<int>(p.first_index - head_);
     if (keep + p.count > Capacity) return PlanStatus::Full;
     if (keep < count_ && started(now, keep)) return PlanStatus::InSingleStance;
-    if (p.count > 0 && p.start_time < now - kJoinTolerance) return PlanStatus::Late;
-    if (keep > 0 && p.count > 0 && !(std::fabs(p.start_time - end_of(keep - 1)) <= kJoinTolerance))
+    if (p.count > 0 && p.start_time < now - join_tolerance(now)) return PlanStatus::Late;
+    if (keep > 0 && p.count > 0 && !(std::fabs(p.start_time - end_of(keep - 1)) <= join_tolerance(p.start_time)))
       return PlanStatus::Inconsistent;
     // Accepted: keep steps [0, keep), then the plan's.
     if (keep == 0) {
