@@ -18,6 +18,12 @@ check_include_file_cxx(valgrind/callgrind.h CMPC_HAVE_CALLGRIND_H)
 if(CMPC_HAVE_CALLGRIND_H)
   add_executable(cmpc-bench-ticks callgrind_ticks.cpp)
   target_link_libraries(cmpc-bench-ticks PRIVATE cmpc::core)
+  # A footstep re-plan's instructions (issue 18): core and tools/common's header-only plant.
+  add_executable(cmpc-bench-replan callgrind_replan.cpp)
+  target_link_libraries(cmpc-bench-replan PRIVATE cmpc::core)
+  target_include_directories(cmpc-bench-replan PRIVATE ${PROJECT_SOURCE_DIR}/tools/common/include)
+  # Outside valgrind: both plans must be accepted, every tick Ok (what the counts would measure).
+  add_test(NAME bench_replan_path COMMAND cmpc-bench-replan)
   add_executable(cmpc-bench-ticks-baseline callgrind_ticks.cpp)
   target_include_directories(cmpc-bench-ticks-baseline BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baseline)
   target_link_libraries(cmpc-bench-ticks-baseline PRIVATE cmpc::core)
