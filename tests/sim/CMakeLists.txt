@@ -55,3 +55,6 @@ foreach(fuzz_target config qp)
 endforeach()
 # The start policy (config [start], contract section 11.4).
 cmpc_add_sim_suite(sim_start_policy test_start_policy.cpp)
+# The planner node (tools/common planner_node.hpp, issue 18) against a stand-in controller.
+cmpc_add_sim_suite(tools_planner_node test_planner_node.cpp)
+target_link_libraries(tools_planner_node PRIVATE cmpc::planner cmpc_hal_memory)
