@@ -20,6 +20,7 @@
 #include "cmpc_hal/plan_assembler.hpp"
 #include "cmpc_tools/planner_node.hpp"
 #include "cmpc_tools/planner_script.hpp"
+#include "cmpc_sim/sim_config.hpp"
 
 #include "sim_test_support.hpp"  // last: CppUTest redefines new
 
@@ -375,4 +376,54 @@ TEST(PlannerNode, TimesOffTheMillisecondGridAreRefusedNamingTheKey) {
   } catch (const tools::ScriptError& e) {
     STRCMP_EQUAL("gait.T_ss", e.key().c_str());
   }
+}
+
+// The [planner] keys (tools/sim sim_config.cpp): every one range-checked and named in its error,
+// the table printed by to_toml only when it differs from the defaults, and read back the same.
+TEST_GROUP(PlannerConfigKeys){
+  void setup() override { MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads(); }
+  void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
+};
+
+namespace {
+std::string config_error(const std::vector<std::string>& sets) {
+  try {
+    (void)sim::load_config("", sets);
+  } catch (const sim::ConfigError& e) {
+    return e.key() + " | " + e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(PlannerConfigKeys, OutOfRangeValuesAreRefusedNamingTheKey) {
+  const struct {
+    const char* set;
+    const char* key;
+  } bad[] = {{"planner.scenario=sideways", "planner.scenario"}, {"planner.scenario=3", "planner.scenario"},
+             {"planner.steps=0", "planner.steps"},               {"planner.steps=201", "planner.steps"},
+             {"planner.steps=2.5", "planner.steps"},             {"planner.turn_radius=0.05", "planner.turn_radius"},
+             {"planner.turn_radius=nan", "planner.turn_radius"}, {"planner.turn_angle=3.2", "planner.turn_angle"},
+             {"planner.side_step=0.6", "planner.side_step"},     {"planner.pause=-1", "planner.pause"},
+             {"planner.event_at=1e9", "planner.event_at"},       {"planner.replan_stride=inf", "planner.replan_stride"},
+             {"planner.infeasible_offset=0", "planner.infeasible_offset"}, {"planner.settle=61", "planner.settle"},
+             {"planner.speed=1", "planner.speed"}};
+  for (const auto& b : bad) {
+    const std::string e = config_error({b.set});
+    CHECK_TEXT(e.rfind(std::string(b.key) + " | ", 0) == 0, (std::string(b.set) + " gave '" + e + "'").c_str());
+  }
+  STRCMP_EQUAL("", config_error({"planner.scenario=turn", "planner.turn_angle=-3.14", "planner.steps=200"}).c_str());
+}
+
+TEST(PlannerConfigKeys, TheTableRoundTripsAndIsAbsentByDefault) {
+  CHECK(sim::to_toml(sim::load_config("", {})).find("[planner]") == std::string::npos);
+  const sim::SimConfig a = sim::load_config("", {"planner.scenario=turn", "planner.turn_radius=0.8", "planner.settle=0.5"});
+  const std::string text = sim::to_toml(a);
+  CHECK(text.find("[planner]\nscenario = \"turn\"") != std::string::npos);
+  sim_test::TempDir dir("planner_roundtrip");
+  sim_test::write_file(dir.file("p.toml"), text);
+  const sim::SimConfig b = sim::load_config(dir.file("p.toml"), {});
+  STRCMP_EQUAL(text.c_str(), sim::to_toml(b).c_str());
+  CHECK(b.planner.scenario == PlannerScenario::Turn);
+  DOUBLES_EQUAL(0.8, b.planner.turn_radius, 0.0);
 }

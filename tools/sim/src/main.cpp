@@ -62,10 +62,18 @@ double announce_seconds() {
   return v && end != v && s >= 0.0 ? s : kAnnounceSeconds;
 }
 
+// The simulator walks its configured gait; a planner scenario is the firmware's (cmpc-sil,
+// cmpc-plant): refused, not ignored.
+void refuse_planner(const SimConfig& c) {
+  if (c.planner.scenario != cmpc::tools::PlannerScenario::None)
+    throw ConfigError("planner.scenario", "cmpc-sim walks the configured gait; planner scenarios run in cmpc-sil and cmpc-plant");
+}
+
 // Loads the configuration, estimates the command's cost, refuses it beyond the limits, and says
 // it when it is long.
 SimConfig load_checked(const CommonOptions& o, Command cmd, int workers_override) {
   SimConfig c = load_config(o.config, o.sets);
+  refuse_planner(c);
   if (workers_override > 0) c.margins.workers = workers_override;
   if (cmd == Command::Run) check_core_accepts(c);
   const RunCost cost = estimate_cost(c, cmd, c.margins.workers);
@@ -189,6 +197,7 @@ int cmd_report(Cli& o, std::FILE* progress, int argc, char** argv) {
 // Prints its own cost estimate up front (sensitivity.cpp times one variant first).
 int cmd_sensitivity(Cli& o, std::FILE* progress) {
   const SimConfig c = load_config(o.sens.config, o.sens.sets);
+  refuse_planner(c);
   OutputDirClaim dir(o.sens.out, o.sens.force, {"*.csv", "*.md", "*.png"});
   o.sens_opt.workers = o.workers;
   o.sens_plot.out_dir = o.sens.out;

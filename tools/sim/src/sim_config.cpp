@@ -70,6 +70,25 @@ std::string positive(double v) { return v > 0.0 ? "" : "must be > 0"; }
 std::string non_negative(double v) { return v >= 0.0 ? "" : "must be >= 0"; }
 std::string negative(double v) { return v < 0.0 ? "" : "must be < 0"; }
 std::string any_value(double) { return ""; }
+// The [planner] keys' ranges (tools/common planner_config.hpp's PlannerLimits).
+using PL = tools::PlannerLimits;
+std::string within(double v, double lo, double hi) {
+  return v >= lo && v <= hi ? "" : "must be in [" + tools::format_shortest(lo) + ", " + tools::format_shortest(hi) + "]";
+}
+std::string planner_radius(double v) { return within(v, PL::kRadiusMin, PL::kRadiusMax); }
+std::string planner_angle(double v) { return within(v, -PL::kAngleMax, PL::kAngleMax); }
+std::string planner_side(double v) { return within(v, -PL::kSideStepMax, PL::kSideStepMax); }
+std::string planner_pause(double v) { return within(v, 0.0, PL::kPauseMax); }
+std::string planner_event(double v) { return within(v, 0.0, PL::kEventMax); }
+std::string planner_stride(double v) { return within(v, -PL::kStrideMax, PL::kStrideMax); }
+std::string planner_offset(double v) { return within(v, PL::kOffsetMin, PL::kOffsetMax); }
+std::string planner_settle(double v) { return within(v, 0.0, PL::kSettleMax); }
+std::vector<std::pair<std::string, tools::PlannerScenario>> planner_names() {
+  std::vector<std::pair<std::string, tools::PlannerScenario>> v;
+  for (const auto& n : tools::kPlannerScenarioNames) v.emplace_back(n.name, n.value);
+  return v;
+}
+
 std::string supported_horizon(std::int64_t v) {
   for (int N : kSupportedHorizons)
     if (v == N) return "";
@@ -253,6 +272,17 @@ const std::vector<std::pair<std::string, Field>>& fields() {
                                                {{"none", StartPolicy::None}, {"wait", StartPolicy::Wait},
                                                 {"refuse", StartPolicy::Refuse}})},
       {"start.max_wait", double_field([](SimConfig& c) -> double& { return c.start.max_wait; }, non_negative)},
+      {"planner.scenario", enum_field<tools::PlannerScenario>([](SimConfig& c) -> tools::PlannerScenario& { return c.planner.scenario; },
+                                                              planner_names())},
+      {"planner.steps", int_field([](SimConfig& c) -> int& { return c.planner.steps; }, {1, PL::kStepsMax})},
+      {"planner.turn_radius", double_field([](SimConfig& c) -> double& { return c.planner.turn_radius; }, planner_radius)},
+      {"planner.turn_angle", double_field([](SimConfig& c) -> double& { return c.planner.turn_angle; }, planner_angle)},
+      {"planner.side_step", double_field([](SimConfig& c) -> double& { return c.planner.side_step; }, planner_side)},
+      {"planner.pause", double_field([](SimConfig& c) -> double& { return c.planner.pause; }, planner_pause)},
+      {"planner.event_at", double_field([](SimConfig& c) -> double& { return c.planner.event_at; }, planner_event)},
+      {"planner.replan_stride", double_field([](SimConfig& c) -> double& { return c.planner.replan_stride; }, planner_stride)},
+      {"planner.infeasible_offset", double_field([](SimConfig& c) -> double& { return c.planner.infeasible_offset; }, planner_offset)},
+      {"planner.settle", double_field([](SimConfig& c) -> double& { return c.planner.settle; }, planner_settle)},
   };
   return table;
 }
@@ -483,6 +513,16 @@ std::string to_toml(const SimConfig& c) {
   // exactly as it did before the policy existed.
   if (c.start.policy != StartConfig{}.policy || c.start.max_wait != StartConfig{}.max_wait)
     out << "\n[start]\npolicy = \"" << to_string(c.start.policy) << "\"\nmax_wait = " << d(c.start.max_wait) << "\n";
+  // [planner] likewise only when a key differs from its default.
+  const tools::PlannerConfig& pl = c.planner;
+  const tools::PlannerConfig q{};
+  if (pl.scenario != q.scenario || pl.steps != q.steps || pl.turn_radius != q.turn_radius || pl.turn_angle != q.turn_angle ||
+      pl.side_step != q.side_step || pl.pause != q.pause || pl.event_at != q.event_at || pl.replan_stride != q.replan_stride ||
+      pl.infeasible_offset != q.infeasible_offset || pl.settle != q.settle)
+    out << "\n[planner]\nscenario = \"" << tools::to_string(pl.scenario) << "\"\nsteps = " << pl.steps
+        << "\nturn_radius = " << d(pl.turn_radius) << "\nturn_angle = " << d(pl.turn_angle) << "\nside_step = " << d(pl.side_step)
+        << "\npause = " << d(pl.pause) << "\nevent_at = " << d(pl.event_at) << "\nreplan_stride = " << d(pl.replan_stride)
+        << "\ninfeasible_offset = " << d(pl.infeasible_offset) << "\nsettle = " << d(pl.settle) << "\n";
   return out.str();
 }
 

@@ -18,6 +18,7 @@
 #include "cmpc/zmp_region_plan.hpp"
 #include "cmpc_tools/horizons.hpp"
 #include "cmpc_tools/paper_setup.hpp"
+#include "cmpc_tools/planner_config.hpp"
 #include "cmpc_sim/surface_motion.hpp"
 
 namespace cmpc::sim {
@@ -153,6 +154,9 @@ struct SimConfig {
   ReportConfig report{};
   // [start]
   StartConfig start{};
+  // [planner]: the planner node's scenario (tools/common planner_config.hpp). Run by cmpc-sil and
+  // cmpc-plant (the firmware's gait then comes from the planner); cmpc-sim refuses one.
+  tools::PlannerConfig planner{};
 
   double dt() const { return T_c / N; }
   double run_duration() const;  // duration, or the gait's walk duration
