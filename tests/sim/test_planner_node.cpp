@@ -268,8 +268,9 @@ TEST(PlannerNode, TurnFeetFollowTheArcAndCloseSideBySide) {
   p.turn_angle = 1.5707963;
   const GaitParams<double> g;
   const PlannerScript s = tools::build_script(p, g, 0.0);
-  // 0.785 m of arc in 0.05 m steps: 16 steps and the closing one.
-  CHECK_EQUAL(17u, s.steps.size());
+  // 0.785 m of arc in strides of about 0.05 m, the last three shrinking (3/4, 1/2, 1/4): 18 steps
+  // and the closing one.
+  CHECK_EQUAL(19u, s.steps.size());
   for (const tools::ScriptStep& st : s.steps) {
     // Each foot half the step width off the centre line, on its own side, yaw the tangent.
     const double cx = 0.5 * std::sin(st.yaw), cy = 0.5 * (1.0 - std::cos(st.yaw));
@@ -277,18 +278,23 @@ TEST(PlannerNode, TurnFeetFollowTheArcAndCloseSideBySide) {
     const double side = -(st.x - cx) * std::sin(st.yaw) + (st.y - cy) * std::cos(st.yaw);
     DOUBLES_EQUAL(st.foot == Foot::Left ? 0.05 : -0.05, side, 1e-12);
   }
-  const tools::ScriptStep& a = s.steps[15];
-  const tools::ScriptStep& b = s.steps[16];
+  const tools::ScriptStep& a = s.steps[17];
+  const tools::ScriptStep& b = s.steps[18];
   DOUBLES_EQUAL(1.5707963, a.yaw, 1e-12);
   DOUBLES_EQUAL(a.yaw, b.yaw, 0.0);
   DOUBLES_EQUAL(0.1, std::hypot(a.x - b.x, a.y - b.y), 1e-12);
   CHECK(a.foot != b.foot);
-  // Sent and walked: one walk plan (17 steps do not fit: 16, then one append).
+  // Sent and walked: a walk plan of 16 (the queue's size), then appends as steps end, 19 in all.
   Rig r(p, g, s.end_s() + 0.5);
   r.run(s.end_s() + 0.5);
-  CHECK_EQUAL(2u, r.node.plans().size());
-  CHECK_EQUAL(2u, check_all_assembled(r));
-  CHECK_EQUAL(0, r.node.plans()[1].answer);
+  CHECK_EQUAL(16u, r.node.plans()[0].steps.size());
+  std::size_t sent = 0;
+  for (const tools::SentPlan& sp : r.node.plans()) {
+    sent += sp.steps.size();
+    CHECK_EQUAL(0, sp.answer);
+  }
+  CHECK_EQUAL(19u, sent);
+  CHECK_EQUAL(r.node.plans().size(), check_all_assembled(r));
   CHECK_EQUAL(0, r.controller.queue().count());  // the plan ended: standing on the last two feet
   DOUBLES_EQUAL(b.x, r.controller.queue().foot(b.foot).x, 0.5e-4);
 }

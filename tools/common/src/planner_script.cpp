@@ -1,6 +1,7 @@
 #include "cmpc_tools/planner_script.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "cmpc/straight_walk_planner.hpp"
 #include "cmpc_tools/checked_number.hpp"
@@ -46,17 +47,37 @@ void add_step(PlannerScript& s, const ZmpRegionPlan<double>& plan, const Timing&
   s.steps.push_back(st);
 }
 
-// A walk of `count` steps along the centre line (arc lengths x0 + j s_x, capped at x0 + length),
-// then a closing step: the other foot lands beside the last one.
+// Steps at the end of a walk whose strides shrink (kStopRamp / (kStopRamp + 1) of s_x, ...,
+// 1 / (kStopRamp + 1)): a walk stopped at full stride leaves the DCM past the last foot's box
+// (the paper's 2 cm feet: the closed form says so, and the robot then stands outside its support).
+constexpr int kStopRamp = 3;
+
+// The strides of a walk of `count` steps of `stride`, the last kStopRamp shrinking.
+std::vector<double> stop_strides(int count, double stride) {
+  const int ramp = count < kStopRamp ? count : kStopRamp;
+  std::vector<double> d;
+  for (int j = 0; j < count; ++j) {
+    const int left = count - j;  // this step and the ones after it
+    d.push_back(left <= ramp ? stride * static_cast<double>(left) / static_cast<double>(ramp + 1) : stride);
+  }
+  return d;
+}
+
+// A walk of `count` steps along the centre line from arc length x0 (stop_strides of s_x, scaled to
+// add up to `length` when it is finite), then a closing step: the other foot lands beside the last.
 void add_walk(PlannerScript& s, const ZmpRegionPlan<double>& plan, const Timing& t, std::int64_t start_ms, int count,
               double x0, double radius, int sign, double length) {
   s.walk_starts.push_back(s.steps.size());
-  double L = x0;
+  std::vector<double> d = stop_strides(count, s.gait.s_x);
+  double sum = 0.0;
+  for (double v : d) sum += v;
+  const double scale = std::isfinite(length) && sum > 0.0 ? length / sum : 1.0;
+  double L = 0.0;
   for (int j = 0; j < count; ++j) {
-    L = x0 + std::fmin(static_cast<double>(j + 1) * s.gait.s_x, length);
-    add_step(s, plan, t, start_ms + j * t.period(), along(L, radius, sign));
+    L = j + 1 == count && std::isfinite(length) ? length : L + d[static_cast<std::size_t>(j)] * scale;
+    add_step(s, plan, t, start_ms + j * t.period(), along(x0 + L, radius, sign));
   }
-  add_step(s, plan, t, start_ms + count * t.period(), along(L, radius, sign));
+  add_step(s, plan, t, start_ms + count * t.period(), along(x0 + L, radius, sign));
 }
 
 }  // namespace
@@ -99,7 +120,7 @@ PlannerScript build_script(const PlannerConfig& p, const GaitParams<double>& gai
   t.t_ds_ms = grid_ms("gait.T_ds", gait.T_ds);
   t.init_ms = grid_ms("gait.T_init", gait.T_init);
   if (t.t_ss_ms < 1) throw ScriptError("gait.T_ss", "must be at least 1 ms with a planner");
-  const double straight = 1e300;  // length cap of a walk without one
+  const double straight = std::numeric_limits<double>::infinity();  // a walk of no set length
   switch (p.scenario) {
     case PlannerScenario::None: break;
     case PlannerScenario::Straight: {
@@ -125,8 +146,9 @@ PlannerScript build_script(const PlannerConfig& p, const GaitParams<double>& gai
     }
     case PlannerScenario::Turn: {
       if (!(gait.s_x > 0.0)) throw ScriptError("gait.s_x", "must be > 0 for the turn scenario (the step along the arc)");
+      // Strides of about s_x (the last kStopRamp shrinking), scaled to end exactly at the angle.
       const double length = std::fabs(p.turn_angle) * p.turn_radius;
-      const int count = static_cast<int>(std::ceil(length / gait.s_x - 1e-9));
+      const int count = static_cast<int>(std::ceil(length / gait.s_x + kStopRamp / 2.0 - 1e-9));
       if (count < 1) throw ScriptError("planner.turn_angle", "gives no step (|angle| * radius < gait.s_x)");
       if (count > PlannerLimits::kStepsMax)
         throw ScriptError("planner.turn_angle", "gives " + std::to_string(count) + " steps; at most " +
@@ -173,12 +195,14 @@ std::vector<ScriptStep> replan_tail(const PlannerScript& s, std::int32_t r) {
   const std::int32_t last = s.walk_last(s.walk_of(r));
   const ScriptStep& before = s.step(r - 1);
   const std::int64_t period = before.t_ss_ms + before.t_ds_ms;
+  // The new walk's strides (the last kStopRamp shrinking), then the closing step beside the last.
+  const std::vector<double> d = stop_strides(static_cast<int>(last - r), s.config.replan_stride);
   double x = before.x;
   for (std::int32_t i = r; i <= last; ++i) {
     ScriptStep st;
     st.index = i;
     st.foot = plan.swing_foot(i);
-    if (i < last) x += s.config.replan_stride;
+    if (i < last) x += d[static_cast<std::size_t>(i - r)];
     st.x = x;
     st.y = nominal_y(s.gait, st.foot);
     st.start_ms = s.step(r).start_ms + (i - r) * period;
