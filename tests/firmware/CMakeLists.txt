@@ -131,3 +131,7 @@ if(CMPC_ARM_NONE_EABI_GXX)
                    ${CMPC_ARM_NONE_EABI_GXX} ${fw_bm_flags} -c ${PROJECT_SOURCE_DIR}/firmware/src/fusion.cpp
                    -o fw_fusion_cortex_m7.o)
 endif()
+# The planner node's scenarios through cmpc-sil (issue 18), and its straight walk against the
+# configured gait.
+cmpc_add_fw_suite(firmware_planner_scenarios test_planner_scenarios.cpp)
+cmpc_add_fw_suite(firmware_planner_matches_configured test_planner_matches_configured.cpp)

@@ -6,7 +6,7 @@
 find_package(CLI11 REQUIRED)
 add_library(cmpc_sil_lib STATIC src/host_config.cpp src/plant_node.cpp src/sil_run.cpp src/replay.cpp src/bus_recorder.cpp)
 target_include_directories(cmpc_sil_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpc_sil_lib PUBLIC cmpc::firmware cmpc::fw_linux cmpc_hal_memory cmpc_sim_lib cmpc::tools_common
+target_link_libraries(cmpc_sil_lib PUBLIC cmpc::firmware cmpc::fw_linux cmpc_hal_memory cmpc_sim_lib cmpc::tools_common cmpc::planner
                       PRIVATE cmpc::candump)
 
 add_executable(cmpc-sil src/sil_main.cpp)

@@ -110,6 +110,7 @@ fw::RobotConfig to_robot_config(const sim::SimConfig& c) {
     r.bounds[a].j_max = p.bounds.j_max;
   }
   r.gait.straight_walk = c.gait;
+  if (c.planner.scenario != tools::PlannerScenario::None) r.gait.source = fw::GaitSource::Planner;
   r.solver.max_iterations = c.max_iterations;
   r.solver.feasibility_tol = c.feasibility_tol;
   // The simulator's [start] is the firmware's start section (the same three policies and max_wait).
@@ -145,10 +146,33 @@ fw::RobotConfig load_fw_file(const std::string& fw_file, const sim::SimConfig& s
   };
   if (r.horizon.kind != firmware_controller(sim))
     differ("controller.kind", fw::controller_name(r.horizon.kind), fw::controller_name(firmware_controller(sim)));
+  const bool planner = sim.planner.scenario != tools::PlannerScenario::None;
+  if ((r.gait.source == fw::GaitSource::Planner) != planner)
+    differ(planner ? "planner.scenario" : "gait.source", fw::to_string(r.gait.source),
+           planner ? std::string("planner scenario ") + tools::to_string(sim.planner.scenario) : std::string("no planner scenario"));
   if (r.horizon.N != sim.N) differ("horizon.N", std::to_string(r.horizon.N), std::to_string(sim.N));
   if (r.horizon.n != sim.n) differ("horizon.n", std::to_string(r.horizon.n), std::to_string(sim.n));
   if (!(r.horizon.T_c == sim.T_c)) differ("horizon.T_c", std::to_string(r.horizon.T_c), std::to_string(sim.T_c));
   return r;
+}
+
+// The planner's script from the firmware's gait (the feet it stands on before the first plan are
+// that gait's), and the run's duration when none was given.
+void build_planner(HostConfig& h) {
+  const tools::PlannerConfig& p = h.sim.planner;
+  if (p.scenario == tools::PlannerScenario::None) return;
+  const GaitParams<double>& g = h.robot.gait.straight_walk;
+  const bool forever = p.scenario == tools::PlannerScenario::Straight && g.plan_end == PlanEnd::Continue;
+  try {
+    h.planner = tools::build_script(p, g, h.sim.run_duration() + h.sim.T_c + 0.5);
+  } catch (const tools::ScriptError& e) {
+    throw sim::ConfigError(e.key(), e.problem());
+  }
+  if (h.sim.duration > 0.0 || forever) return;
+  h.sim.duration = h.planner.end_s() + p.settle;
+  if (!(sim::run_ticks(h.sim.duration, h.sim.dt()) <= sim::kMaxTicksPerRun))
+    throw sim::ConfigError("planner.steps", "gives a run of more than " + std::to_string(static_cast<long long>(sim::kMaxTicksPerRun)) +
+                                                " ticks (set run.duration)");
 }
 
 }  // namespace
@@ -210,6 +234,7 @@ HostConfig load_host_config(const std::string& file, const std::vector<std::stri
                                                                                  : std::string(" (the firmware's ") + check.key + ")"));
   }
   h.loop = fw::to_loop_settings<double>(R);
+  build_planner(h);
   return h;
 }
 
@@ -225,7 +250,9 @@ std::string host_keys_help() {
          "  supervisor's heartbeat (bench runs only)\n"
          "plant.accel_count (int 1..4, default 1), plant.noise (m/s^2 std dev, 0..50), plant.bias0..3 (m/s^2, -100..100),\n"
          "plant.dropout (probability per sensor and period), plant.seed (int),\n"
-         "plant.supervisor (true|false, default true): the plant node sends the supervisor's heartbeat\n";
+         "plant.supervisor (true|false, default true): the plant node sends the supervisor's heartbeat\n"
+         "planner.* ([planner] in the TOML, see --help-config): the planner node's scenario; with one the\n"
+         "  firmware's gait comes from the planner (gait.source = planner) and the node sends it\n";
 }
 
 }  // namespace cmpc::sil

@@ -9,17 +9,69 @@
 #include "cmpc_sil/bus_recorder.hpp"
 #include "cmpc_sil/host_clock.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
+#include "cmpc_tools/atomic_output.hpp"
 
 namespace cmpc::sil {
 
 namespace {
+
+// The feet on the ground at plan time t: each foot's latest landing (the queue's feet before its
+// first slot, then every queued step whose single stance has ended), and which foot is in the air.
+template <typename Queue>
+void record_feet(const Queue& q, double t, PlanTick& pt) {
+  FootBox<double> feet[2] = {q.foot(Foot::Left), q.foot(Foot::Right)};
+  pt.stance = 'B';
+  const double tol = 1e-9;
+  for (int i = 0; i < q.count(); ++i) {
+    const auto& s = q.step(i);
+    const double start = static_cast<double>(q.start_of(i));
+    if (t + tol < start) break;
+    if (t + tol < start + static_cast<double>(s.t_ss)) {
+      pt.stance = s.foot == Foot::Left ? 'R' : 'L';  // the swing foot is up
+      break;
+    }
+    feet[s.foot == Foot::Left ? 0 : 1] = FootBox<double>{static_cast<double>(s.box.x), static_cast<double>(s.box.y),
+                                                        static_cast<double>(s.box.hx), static_cast<double>(s.box.hy)};
+  }
+  pt.left[0] = feet[0].x;
+  pt.left[1] = feet[0].y;
+  pt.right[0] = feet[1].x;
+  pt.right[1] = feet[1].y;
+}
+
+template <typename Loop>
+PlanTick plan_tick(const Loop& loop, const fw::TickReport& rep, std::int64_t k, double dt, const PlantNode& plant,
+                   const sim::PlantState measured[2]) {
+  PlanTick pt;
+  pt.k = k;
+  pt.t = static_cast<double>(k) * dt;
+  pt.status = loop.plan_status();
+  // The plan clock in whole ticks (PlanClock carries 1 ms; the loop's plan time is gait_k dt).
+  const double gk = std::nearbyint(pt.status.plan_clock_s / dt);
+  pt.plan_t = gk * dt;
+  pt.state = rep.state;
+  pt.queued = loop.queue().count();
+  for (int a = 0; a < 2; ++a) {
+    pt.ran[a] = rep.ran[a];
+    pt.zmp[a] = rep.zmp[a];
+    pt.applied[a] = plant.applied_zmp(a);
+    pt.com[a] = measured[a].com;
+    pt.com_vel[a] = measured[a].com_vel;
+    const Interval<double> r = loop.queue().region(pt.plan_t, a == 0 ? Axis::X : Axis::Y);
+    pt.region_lo[a] = r.lo;
+    pt.region_hi[a] = r.hi;
+  }
+  record_feet(loop.queue(), pt.plan_t, pt);
+  return pt;
+}
 
 template <typename Controller>
 SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {
   hal::FakeClock clock(0);
   SteadyClock steady;
   const hal::MonotonicClock& timing = o.timing_clock ? *o.timing_clock : steady;
-  auto bus = std::make_unique<hal::MemoryBus>(clock, 3, o.faults);
+  // A planner run has a fourth node, the planner's (the others' frames and faults as without it).
+  auto bus = std::make_unique<hal::MemoryBus>(clock, c.has_planner() ? 4 : 3, o.faults);
   hal::MemoryBusNode& fw_node = bus->node(0);
   hal::MemoryBusNode& plant_node = bus->node(1);
   hal::MemoryBusNode& logger = bus->node(2);
@@ -38,6 +90,8 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     if (run.sim.duration > 0.0) run.sim.duration += start.wait_s;
   }
   PlantNode plant(run, plant_node);
+  std::unique_ptr<tools::PlannerNode> planner;
+  if (c.has_planner()) planner = std::make_unique<tools::PlannerNode>(c.loop.protocol, bus->node(3), c.planner);
   loop->start_at(0);
 
   BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
@@ -79,6 +133,8 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
     }
     const double t = static_cast<double>(k) * dt;
     sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
+    // The planner's frames go before the plant's burst: they reach this tick.
+    if (planner) planner->poll(k, clock.now_ns());
     plant.publish(k);
     drain_logger();
     loop->wait_release();
@@ -96,6 +152,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
       res.reports.push_back(rep);
       res.received.push_back(ReceivedSetpoint{got, plant.last_setpoint()});
     }
+    if (planner) res.plan_ticks.push_back(plan_tick(*loop, rep, k, dt, plant, measured));
     for (int a = 0; a < 2; ++a) {
       sim::AxisRunResult& r = res.runs[static_cast<std::size_t>(a)];
       sim::TickRecord tr;
@@ -142,9 +199,14 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   res.compute_median_ns = loop->compute().quantile_ns(0.5);
   res.compute_p99_ns = loop->compute().quantile_ns(0.99);
   res.compute_max_ns = loop->compute().max_ns();
+  if (planner) {
+    res.plans = planner->plans();
+    res.planner = planner->counters();
+  }
 
   if (!o.out_dir.empty()) {
     write_axis_traces(o.out_dir, run.sim, id, res.runs, res.files);
+    if (planner) write_plan_outputs(o.out_dir, res, res.files);
     recorder.commit();
     res.files.push_back("bus.log");
   }
@@ -161,6 +223,48 @@ void write_axis_traces(const std::string& dir, const sim::SimConfig& c, sim::Con
     sim::write_trace_csv(dir + "/" + name, runs[axis == Axis::X ? 0 : 1]);
     files.push_back(name);
   }
+}
+
+namespace {
+const char* answer_name(std::uint8_t a) {
+  return a < 8 ? proto::kPlanAnswerNames[a] : "none";  // kNoAnswer: never answered
+}
+}  // namespace
+
+void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<std::string>& files) {
+  tools::AtomicFile plans(dir + "/plan.csv");
+  plans.printf("plan_id,kind,tick_sent,first_index,steps,start_time,frames_planned,frames_sent,answer,answer_tick,"
+               "expected\n");
+  tools::AtomicFile steps(dir + "/plan_steps.csv");
+  steps.printf("plan_id,kind,answer,index,foot,x,y,yaw,start_time,t_ss,t_ds\n");
+  for (const tools::SentPlan& p : r.plans) {
+    const int e = tools::expected_answer(p.kind);
+    plans.printf("%u,%s,%lld,%d,%zu,%.3f,%d,%d,%s,%lld,%s\n", p.plan_id, tools::to_string(p.kind),
+                 static_cast<long long>(p.tick_sent), p.first_index, p.steps.size(), static_cast<double>(p.start_ms) * 1e-3,
+                 p.frames_planned, p.frames_sent, answer_name(p.answer), static_cast<long long>(p.answer_tick),
+                 e < 0 ? "accepted" : proto::kPlanAnswerNames[e]);
+    for (const tools::ScriptStep& s : p.steps)
+      steps.printf("%u,%s,%s,%d,%s,%.17g,%.17g,%.17g,%.3f,%.3f,%.3f\n", p.plan_id, tools::to_string(p.kind),
+                   answer_name(p.answer), s.index, s.foot == Foot::Left ? "left" : "right", s.x, s.y, s.yaw,
+                   static_cast<double>(s.start_ms) * 1e-3, static_cast<double>(s.t_ss_ms) * 1e-3,
+                   static_cast<double>(s.t_ds_ms) * 1e-3);
+  }
+  tools::AtomicFile ticks(dir + "/plan_ticks.csv");
+  ticks.printf("k,t,plan_t,state,ran,active_step,steps_left,walking,plan_id,answer,queued,stance,zmp_x,zmp_y,"
+               "applied_x,applied_y,com_x,com_y,com_vel_x,com_vel_y,region_x_lo,region_x_hi,region_y_lo,region_y_hi,"
+               "left_x,left_y,right_x,right_y\n");
+  for (const PlanTick& t : r.plan_ticks)
+    ticks.printf("%lld,%.17g,%.17g,%s,%d,%u,%u,%d,%u,%s,%d,%c,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                 static_cast<long long>(t.k), t.t, t.plan_t, proto::to_string(t.state), t.ran[0] && t.ran[1] ? 1 : 0,
+                 t.status.active_step, t.status.steps_left, t.status.walking ? 1 : 0, t.status.plan_id,
+                 answer_name(t.status.answer), t.queued, t.stance, t.zmp[0], t.zmp[1], t.applied[0], t.applied[1],
+                 t.com[0], t.com[1], t.com_vel[0], t.com_vel[1], t.region_lo[0], t.region_hi[0], t.region_lo[1],
+                 t.region_hi[1], t.left[0], t.left[1], t.right[0], t.right[1]);
+  plans.commit();
+  steps.commit();
+  ticks.commit();
+  for (const char* f : {"plan.csv", "plan_steps.csv", "plan_ticks.csv"}) files.push_back(f);
 }
 
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {

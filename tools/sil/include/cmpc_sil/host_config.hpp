@@ -16,6 +16,7 @@
 #include "cmpc_fw/robot_config.hpp"
 #include "cmpc_sim/closed_loop.hpp"
 #include "cmpc_sim/sim_config.hpp"
+#include "cmpc_tools/planner_script.hpp"
 
 namespace cmpc::sil {
 
@@ -34,6 +35,10 @@ struct HostConfig {
   fw::RobotConfig robot;  // the firmware's configuration (translated from `sim`, or a firmware file)
   fw::LoopSettings loop;  // robot's LoopSettings for a double controller
   PlantOptions plant;
+  // The planner node's scenario (sim.planner, [planner] / --set planner.*), built from the gait at
+  // load: empty (scenario none) when the firmware walks its configured gait.
+  tools::PlannerScript planner;
+  bool has_planner() const { return planner.scenario != tools::PlannerScenario::None; }
 };
 
 // Keys: firmware.accel_sources (1..4), firmware.fusion_band (m/s^2), firmware.accel_limit,
@@ -45,17 +50,21 @@ struct HostConfig {
 sim::ControllerKind firmware_controller(const sim::SimConfig& c);
 
 // The firmware's configuration for a simulator config: robot, horizon, gait, solver and the bounds
-// the scenario resolves (sim::axis_params); the other sections keep the firmware's defaults.
+// the scenario resolves (sim::axis_params); the other sections keep the firmware's defaults. With a
+// planner scenario the gait's source is the planner (gait.source = planner).
 fw::RobotConfig to_robot_config(const sim::SimConfig& c);
 
 // After a change of h.sim (a study's next scenario): the firmware's robot, horizon, bounds, gait and
 // solver translated again (to_robot_config), its other sections (the firmware.* keys) kept, and
-// h.loop derived again.
+// h.loop derived again. The planner's script is not rebuilt.
 void retranslate_from_sim(HostConfig& h);
 
 // `fw_file` empty: the firmware side is to_robot_config(sim) with the firmware.* keys; else it is
 // that firmware file (firmware.* keys are then refused: set them in the file), which must name
-// the simulator's controller, N, n and T_c.
+// the simulator's controller, N, n and T_c (and gait.source = planner for a planner scenario).
+// A planner scenario's script is built from the firmware's gait; with run.duration = 0 the run
+// lasts until planner.settle after the plan's last step (straight with plan_end continue: the
+// configured walk's duration).
 HostConfig load_host_config(const std::string& file, const std::vector<std::string>& sets,
                             const std::string& fw_file = std::string());
 std::string host_keys_help();

@@ -16,6 +16,7 @@
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sil/plant_node.hpp"
 #include "cmpc_sim/closed_loop.hpp"
+#include "cmpc_tools/planner_node.hpp"
 
 namespace cmpc::sil {
 
@@ -55,6 +56,25 @@ struct ReceivedSetpoint {
   proto::ZmpSetpointMsg setpoint{};
 };
 
+// One tick of a planner run (HostConfig::has_planner), as plan_ticks.csv has it: what the planner
+// was told, the region of the plan the controller walked at that tick (its footstep queue's,
+// loop.queue().region at the tick's plan time) and the feet on the ground then.
+struct PlanTick {
+  std::int64_t k = 0;
+  double t = 0.0;          // s, run time (k dt)
+  double plan_t = 0.0;     // s, the plan clock (the gait clock: 0 at the first walking tick)
+  proto::LoopState state = proto::LoopState::WaitingForState;
+  bool ran[2] = {false, false};   // the axis controllers ran this tick
+  double zmp[2] = {0.0, 0.0};     // the ZMP the loop commanded (after the slew limit), m
+  double applied[2] = {0.0, 0.0}; // the ZMP the plant applied (the setpoint frame, 1 um quanta), m
+  double com[2] = {0.0, 0.0}, com_vel[2] = {0.0, 0.0};  // measured at t_k
+  double region_lo[2] = {0.0, 0.0}, region_hi[2] = {0.0, 0.0};  // the active region, m
+  double left[2] = {0.0, 0.0}, right[2] = {0.0, 0.0};  // the feet's latest landed centres, m
+  char stance = 'B';       // 'L' / 'R': single stance on that foot; 'B' both feet down
+  int queued = 0;          // steps in the controller's queue
+  proto::PlanStatusMsg status{};  // the PlanStatus the loop sent this tick
+};
+
 struct SilResult {
   sim::ControllerKind controller = sim::ControllerKind::Contingency;
   std::vector<sim::AxisRunResult> runs;  // x, y
@@ -82,9 +102,15 @@ struct SilResult {
   std::int64_t compute_median_ns = 0, compute_p99_ns = 0, compute_max_ns = 0;
   std::uint64_t iteration_cap_hits = 0;
   std::vector<std::string> files;
+  // Planner runs: every plan the planner node sent (with its answer) and every tick.
+  std::vector<tools::SentPlan> plans;
+  std::vector<PlanTick> plan_ticks;
+  tools::PlannerCounters planner{};
 };
 
-// Runs one controller (C1 or C2) on both axes. Throws std::runtime_error on an unsupported
+// Runs one controller (C1 or C2) on both axes. With a planner scenario (c.has_planner()) the
+// planner node sends the gait over the bus (a fourth node), polled before the plant's burst each
+// tick, and out_dir gets plan.csv, plan_steps.csv and plan_ticks.csv too. Throws std::runtime_error on an unsupported
 // horizon or a configuration the loop refuses.
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o);
 
@@ -92,5 +118,9 @@ SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions&
 // axes into dir, appending their names to `files`. Shared with cmpc-physics.
 void write_axis_traces(const std::string& dir, const sim::SimConfig& c, sim::ControllerKind id,
                        const std::vector<sim::AxisRunResult>& runs, std::vector<std::string>& files);
+
+// plan.csv (a row per plan sent), plan_steps.csv (a row per step of each plan) and plan_ticks.csv
+// (a row per tick) of a planner run into dir, appending their names to `files`.
+void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<std::string>& files);
 
 }  // namespace cmpc::sil

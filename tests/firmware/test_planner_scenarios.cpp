@@ -1,0 +1,221 @@
+// The planner node's scenarios end to end (issue 18): cmpc-sil's lock-step run with the gait from
+// the planner (gait.source = planner), the firmware loop unchanged, C1 on the paper's setup.
+// Each scenario, with the surface at rest (scenario.kind = none; the controller keeps the paper's
+// sine bounds, x +-0.04, y +-0.22 m/s^2) and some with the paper's sine too:
+// - the ZMP the loop commands stays inside the region of the plan that was active at that tick
+//   (loop.queue().region at the tick's plan time), to kRegionTol, at every tick of a walking state;
+// - no safe stop, and every plan gets its answer: accepted, or the refusal scenario's reason
+//   (late, in_single_stance, inconsistent for the partial plan, infeasible), the robot walking on
+//   with its previous plan (its last feet are the previous plan's, never the refused plan's);
+// - after the plan ends the robot stands on its last two feet with an empty queue and its COM
+//   comes to rest (at rest: |v| <= kRestSpeed at the run's end; with the sine: |v| <= kSineSpeed).
+// Cost: 14 runs of 2.5 to 5 s of robot time, about 1 s in all in host-release.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "fw_test_support.hpp"
+
+#include <CppUTest/TestHarness.h>
+// After TestHarness.h, which it needs.
+#include <CppUTest/MemoryLeakWarningPlugin.h>
+
+using cmpc::proto::LoopState;
+using cmpc::sil::PlanTick;
+using cmpc::sil::SilResult;
+using cmpc::tools::PlanKind;
+using cmpc::tools::SentPlan;
+
+namespace {
+
+// The commanded ZMP and the region are both doubles the loop computed; the solver meets its
+// boxes to feasibility_tol (1e-11 m) and the slew limit never leaves them: 1e-9 m is 1000 times
+// that, far below the 0.1 mm the plans carry.
+constexpr double kRegionTol = 1e-9;   // m
+constexpr double kRestSpeed = 1e-3;   // m/s at the run's end, surface at rest (measured <= 4e-4)
+constexpr double kSineSpeed = 5e-2;   // m/s at the run's end, the paper's sine (measured <= 1.1e-2)
+
+const std::vector<std::string> kAtRest = {"scenario.kind=none", "x.a_min=-0.04", "x.a_max=0.04", "y.a_min=-0.22",
+                                          "y.a_max=0.22"};
+
+SilResult run(const std::string& scenario, std::vector<std::string> sets) {
+  sets.push_back("controller.kind=c1");
+  sets.push_back("planner.scenario=" + scenario);
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper(sets);
+  return cmpc::sil::run_sil(hc, cmpc::sim::ControllerKind::Contingency, cmpc_fw_test::quiet());
+}
+
+bool walking(LoopState s) { return s == LoopState::Running || s == LoopState::Standing || s == LoopState::Finishing; }
+
+// The ZMP inside the active region at every tick of a walking state; returns the ticks compared.
+std::size_t check_regions(const SilResult& r, const std::string& what) {
+  std::size_t n = 0;
+  double worst = 0.0;
+  for (const PlanTick& t : r.plan_ticks) {
+    if (!walking(t.state)) continue;
+    ++n;
+    for (int a = 0; a < 2; ++a) worst = std::fmax(worst, std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]));
+  }
+  std::printf("\n%s: %zu ticks, ZMP outside the active region by %.3g m at most", what.c_str(), n, worst);
+  CHECK_TEXT(worst <= kRegionTol, what.c_str());
+  CHECK_TEXT(n * 10 >= r.plan_ticks.size() * 9, (what + ": walking states in at least 90% of the ticks").c_str());
+  return n;
+}
+
+// No safe stop, and every plan answered as its kind must be (`restart_refusal`: the answer a
+// walk from standing may get instead of accepted, see StartStop).
+void check_answers(const SilResult& r, const std::string& what, int restart_refusal = -1) {
+  LONGS_EQUAL_TEXT(0, static_cast<long>(r.loop.safe_stop_entries), what.c_str());
+  LONGS_EQUAL_TEXT(0, static_cast<long>(r.state_ticks[static_cast<std::size_t>(LoopState::SafeStop)]), what.c_str());
+  CHECK_TEXT(!r.plans.empty(), what.c_str());
+  for (const SentPlan& p : r.plans) {
+    const int want = cmpc::tools::expected_answer(p.kind);
+    const int got = p.answer;
+    const std::string line = what + ": plan " + std::to_string(p.plan_id) + " " + cmpc::tools::to_string(p.kind) +
+                             " answered " + std::to_string(got);
+    if (p.kind == PlanKind::Walk && p.first_index > 1 && got == restart_refusal) continue;
+    LONGS_EQUAL_TEXT(want < 0 ? 0 : want, got, line.c_str());
+  }
+}
+
+// The steps the controller accepted, the last version of each index.
+std::vector<cmpc::tools::ScriptStep> accepted_steps(const SilResult& r) {
+  std::vector<cmpc::tools::ScriptStep> s;
+  for (const SentPlan& p : r.plans) {
+    if (p.answer != 0) continue;
+    for (const cmpc::tools::ScriptStep& st : p.steps) {
+      if (static_cast<std::size_t>(st.index) > s.size()) s.resize(static_cast<std::size_t>(st.index));
+      s[static_cast<std::size_t>(st.index - 1)] = st;
+    }
+  }
+  return s;
+}
+
+// After the last accepted step's double stance: standing with an empty queue on its two last
+// feet, the COM coming to rest.
+void check_stands(const SilResult& r, const std::string& what, double max_speed) {
+  const std::vector<cmpc::tools::ScriptStep> steps = accepted_steps(r);
+  CHECK_TEXT(steps.size() >= 2, what.c_str());
+  const cmpc::tools::ScriptStep& a = steps[steps.size() - 1];
+  const cmpc::tools::ScriptStep& b = steps[steps.size() - 2];
+  const double end = static_cast<double>(a.end_ms()) * 1e-3;
+  const PlanTick& last = r.plan_ticks.back();
+  CHECK_TEXT(last.plan_t > end + 0.5, (what + ": the run stands at least 0.5 s after the plan").c_str());
+  for (const PlanTick& t : r.plan_ticks) {
+    if (t.plan_t < end + 0.02) continue;
+    CHECK_TEXT(t.state == LoopState::Standing, what.c_str());
+    LONGS_EQUAL_TEXT(0, t.queued, what.c_str());
+  }
+  const double* feet[2] = {a.foot == cmpc::Foot::Left ? last.left : last.right, b.foot == cmpc::Foot::Left ? last.left : last.right};
+  CHECK_TEXT(a.foot != b.foot, what.c_str());
+  DOUBLES_EQUAL(a.x, feet[0][0], 0.5e-4);  // the wire's 0.1 mm
+  DOUBLES_EQUAL(a.y, feet[0][1], 0.5e-4);
+  DOUBLES_EQUAL(b.x, feet[1][0], 0.5e-4);
+  DOUBLES_EQUAL(b.y, feet[1][1], 0.5e-4);
+  const double v = std::hypot(last.com_vel[0], last.com_vel[1]);
+  std::printf("; stands from %.2f s, COM speed at %.2f s %.3g m/s", end, last.plan_t, v);
+  CHECK_TEXT(v <= max_speed, what.c_str());
+}
+
+void walk_and_stop(const std::string& scenario, const std::vector<std::string>& sets, double max_speed,
+                   const std::string& what) {
+  const SilResult r = run(scenario, sets);
+  check_regions(r, what);
+  check_answers(r, what);
+  check_stands(r, what, max_speed);
+}
+
+const SentPlan& only(const SilResult& r, PlanKind k) {
+  const SentPlan* found = nullptr;
+  int n = 0;
+  for (const SentPlan& p : r.plans)
+    if (p.kind == k) {
+      found = &p;
+      ++n;
+    }
+  LONGS_EQUAL(1, n);
+  return *found;
+}
+
+// A refusal scenario: its plan refused with its reason, the walk going on with the previous plan
+// (its steps are the ones walked: the refused plan's never became feet).
+void refused(const std::string& scenario, PlanKind kind, const std::vector<std::string>& sets, double max_speed) {
+  const std::string what = scenario + (sets == kAtRest ? " at rest" : " sine");
+  const SilResult r = run(scenario, sets);
+  check_regions(r, what);
+  check_answers(r, what);
+  check_stands(r, what, max_speed);
+  const SentPlan& p = only(r, kind);
+  LONGS_EQUAL(cmpc::tools::expected_answer(kind), p.answer);
+  // The plan under way went on: no step of the refused plan was walked where it differs.
+  const std::vector<cmpc::tools::ScriptStep> walked = accepted_steps(r);
+  for (const cmpc::tools::ScriptStep& s : p.steps) {
+    const cmpc::tools::ScriptStep& w = walked.at(static_cast<std::size_t>(s.index - 1));
+    if (kind == PlanKind::Infeasible) CHECK(std::fabs(w.x - s.x) > 0.4);
+    if (kind == PlanKind::Late) CHECK(w.start_ms != s.start_ms);
+  }
+  // Answered at the tick that took it (lock-step: the frames sent before tick k reach tick k).
+  bool seen = false;
+  for (const PlanTick& t : r.plan_ticks)
+    if (t.k == p.tick_sent + (kind == PlanKind::Partial ? 1 : 0)) {
+      LONGS_EQUAL(p.plan_id, t.status.plan_id);
+      LONGS_EQUAL(p.answer, t.status.answer);
+      seen = true;
+    }
+  CHECK(seen);
+}
+
+}  // namespace
+
+TEST_GROUP(PlannerScenarios){
+  // Host code (config loader statics) that CppUTest would report as leaks; LeakSanitizer checks.
+  void setup() override { MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads(); }
+  void teardown() override { MemoryLeakWarningPlugin::restoreNewDeleteOverloads(); }
+};
+
+TEST(PlannerScenarios, TurnAtRest) { walk_and_stop("turn", kAtRest, kRestSpeed, "turn at rest"); }
+TEST(PlannerScenarios, TurnSine) { walk_and_stop("turn", {}, kSineSpeed, "turn sine"); }
+TEST(PlannerScenarios, SideStepAtRest) { walk_and_stop("side_step", kAtRest, kRestSpeed, "side_step at rest"); }
+TEST(PlannerScenarios, InPlaceAtRest) { walk_and_stop("in_place", kAtRest, kRestSpeed, "in_place at rest"); }
+TEST(PlannerScenarios, ReplanAtRest) {
+  const SilResult r = run("replan", kAtRest);
+  check_regions(r, "replan at rest");
+  check_answers(r, "replan at rest");
+  check_stands(r, "replan at rest", kRestSpeed);
+  // The re-plan replaced the steps from the next-but-one on: its feet are the ones walked.
+  const SentPlan& p = only(r, PlanKind::Replan);
+  const std::vector<cmpc::tools::ScriptStep> walked = accepted_steps(r);
+  for (const cmpc::tools::ScriptStep& s : p.steps) DOUBLES_EQUAL(s.x, walked.at(static_cast<std::size_t>(s.index - 1)).x, 0.0);
+}
+TEST(PlannerScenarios, ReplanSine) { walk_and_stop("replan", {}, kSineSpeed, "replan sine"); }
+
+TEST(PlannerScenarios, LateIsRefused) { refused("late", PlanKind::Late, kAtRest, kRestSpeed); }
+TEST(PlannerScenarios, PartialIsRefused) { refused("partial", PlanKind::Partial, kAtRest, kRestSpeed); }
+TEST(PlannerScenarios, OverlapIsRefused) { refused("overlap", PlanKind::Overlap, kAtRest, kRestSpeed); }
+TEST(PlannerScenarios, InfeasibleIsRefused) { refused("infeasible", PlanKind::Infeasible, kAtRest, kRestSpeed); }
+TEST(PlannerScenarios, InfeasibleIsRefusedSine) { refused("infeasible", PlanKind::Infeasible, {}, kSineSpeed); }
+
+// Walk, stand with an empty queue, walk again: the second walk is sent into the empty queue at
+// ActiveStep, T_init ahead of its start, once the robot stands.
+TEST(PlannerScenarios, StartStopStandsWithAnEmptyQueue) {
+  const SilResult r = run("start_stop", kAtRest);
+  check_regions(r, "start_stop at rest");
+  check_answers(r, "start_stop at rest", 4);
+  // Standing with nothing queued for most of the pause (1 s), the COM at rest.
+  std::size_t standing = 0;
+  double speed = 0.0;
+  for (const PlanTick& t : r.plan_ticks)
+    if (t.k >= 190 && t.k < 230) {  // 1.9 .. 2.3 s: walk 1 ends at 1.6 s, walk 2 is sent at 2.35 s
+      standing += t.state == LoopState::Standing && t.queued == 0 ? 1 : 0;
+      speed = std::fmax(speed, std::hypot(t.com_vel[0], t.com_vel[1]));
+    }
+  LONGS_EQUAL(40, static_cast<long>(standing));
+  CHECK(speed <= kRestSpeed);
+  const SentPlan* second = nullptr;
+  for (const SentPlan& p : r.plans)
+    if (p.kind == PlanKind::Walk && p.first_index > 1 && second == nullptr) second = &p;
+  CHECK(second != nullptr);
+  LONGS_EQUAL(10, second->first_index);  // 8 steps and the closing one before it
+  std::printf("; the second walk answered %u", second->answer);
+}
