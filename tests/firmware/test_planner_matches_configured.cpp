@@ -6,8 +6,11 @@
 // sequences agree to kZmpTolerance (measured: identical, 0 m) and the first infeasible ticks are
 // the same. Where the configured walk is infeasible at tick 0 (random, C1, x), the planner's first
 // plan is refused as infeasible at tick 0 (the contract's check of a plan at the tick that takes
-// it) and the robot stands: that tick is the configured run's first infeasible tick too.
+// it) and the robot stands: that tick is the configured run's first infeasible tick too. After a
+// run's first infeasible tick, appends may be refused as infeasible (random, C2): the queue holds
+// steps 1..16 from tick 0, past every horizon of the run, so the regions are unchanged.
 // Cost: 8 runs of 1.3 s of robot time, about 0.3 s in host-release.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -37,20 +40,35 @@ void compare(const std::string& scenario, cmpc::sim::ControllerKind id) {
   const std::string what = scenario + " " + cmpc::sim::to_string(id);
   LONGS_EQUAL_TEXT(cfg.ticks, pln.ticks, what.c_str());
   CHECK_TEXT(!pln.plans.empty() && pln.plans[0].tick_sent == 0, what.c_str());
+  std::int64_t first_fail = cfg.ticks;
   for (int a = 0; a < 2; ++a) {
     const cmpc::sim::AxisRunResult& c = cfg.runs[static_cast<std::size_t>(a)];
-    const cmpc::sim::AxisRunResult& p = pln.runs[static_cast<std::size_t>(a)];
     const std::string w = what + (a == 0 ? " x" : " y");
+    if (c.failed) first_fail = std::min<std::int64_t>(first_fail, c.fail_tick);
     if (c.failed && c.fail_tick == 0) {
-      // Refused at tick 0, the robot stands: the same first infeasible tick, no walk.
+      // Refused at tick 0 (the robot stands then): the same first infeasible tick. The node sends
+      // the walk again later (restart_lead ahead), so the runs differ from there on.
       LONGS_EQUAL_TEXT(static_cast<long>(cmpc::PlanStatus::Infeasible), pln.plans[0].answer, w.c_str());
-      LONGS_EQUAL_TEXT(0, pln.state_ticks[static_cast<std::size_t>(cmpc::proto::LoopState::Running)], w.c_str());
+      LONGS_EQUAL_TEXT(0, static_cast<long>(pln.plans[0].answer_tick), w.c_str());
+      CHECK_TEXT(pln.plan_ticks.at(0).state == cmpc::proto::LoopState::Standing, w.c_str());
       std::printf("\n%s: configured walk infeasible at tick 0; the planner's plan refused infeasible at tick %lld",
                   w.c_str(), static_cast<long long>(pln.plans[0].answer_tick));
       return;
     }
   }
-  for (const cmpc::tools::SentPlan& s : pln.plans) LONGS_EQUAL_TEXT(0, s.answer, what.c_str());
+  // Every plan accepted until the first infeasible tick; after it an append may be refused as
+  // infeasible (the closed form fails at the tick's measurement whatever is appended) -- the
+  // queue already holds steps 1..16, past every horizon of the 1.3 s run, so the regions agree.
+  int refused_after = 0;
+  for (const cmpc::tools::SentPlan& s : pln.plans) {
+    if (s.tick_sent < first_fail) LONGS_EQUAL_TEXT(0, s.answer, what.c_str());
+    else if (s.answer != 0) {
+      LONGS_EQUAL_TEXT(static_cast<long>(cmpc::PlanStatus::Infeasible), s.answer, what.c_str());
+      ++refused_after;
+    }
+  }
+  if (refused_after > 0) std::printf("\n%s: %d appends after tick %lld refused infeasible", what.c_str(), refused_after,
+                                     static_cast<long long>(first_fail));
   LONGS_EQUAL_TEXT(cfg.ticks, static_cast<long>(pln.state_ticks[static_cast<std::size_t>(cmpc::proto::LoopState::Running)]),
                    what.c_str());
   for (int a = 0; a < 2; ++a) {

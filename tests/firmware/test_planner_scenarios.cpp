@@ -33,13 +33,14 @@ namespace {
 // boxes to feasibility_tol (1e-11 m) and the slew limit never leaves them: 1e-9 m is 1000 times
 // that, far below the 0.1 mm the plans carry.
 constexpr double kRegionTol = 1e-9;   // m
-constexpr double kRestSpeed = 1e-3;   // m/s at the run's end, surface at rest (measured <= 4e-4)
+constexpr double kRestSpeed = 3e-3;   // m/s at the run's end, surface at rest (measured <= 1.1e-3),
+                                      // and still slowing (check_slowing)
 constexpr double kSineSpeed = 5e-2;   // m/s at the run's end, the paper's sine (measured <= 1.1e-2)
 
 const std::vector<std::string> kAtRest = {"scenario.kind=none", "x.a_min=-0.04", "x.a_max=0.04", "y.a_min=-0.22",
                                           "y.a_max=0.22"};
 
-SilResult run(const std::string& scenario, std::vector<std::string> sets) {
+SilResult run_scenario(const std::string& scenario, std::vector<std::string> sets) {
   sets.push_back("controller.kind=c1");
   sets.push_back("planner.scenario=" + scenario);
   const cmpc::sil::HostConfig hc = cmpc_fw_test::paper(sets);
@@ -50,22 +51,30 @@ bool walking(LoopState s) { return s == LoopState::Running || s == LoopState::St
 
 // The ZMP inside the active region at every tick of a walking state; returns the ticks compared.
 std::size_t check_regions(const SilResult& r, const std::string& what) {
-  std::size_t n = 0;
-  double worst = 0.0;
+  std::size_t n = 0, ran = 0;
+  double worst = 0.0, differ = 0.0;
   for (const PlanTick& t : r.plan_ticks) {
     if (!walking(t.state)) continue;
     ++n;
-    for (int a = 0; a < 2; ++a) worst = std::fmax(worst, std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]));
+    for (int a = 0; a < 2; ++a) {
+      worst = std::fmax(worst, std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]));
+      if (!t.ran[a]) continue;
+      // The region recorded is the one the controller's QP had for slice 0 (its box).
+      const cmpc::sim::TickRecord& q = r.runs[static_cast<std::size_t>(a)].ticks[static_cast<std::size_t>(t.k)];
+      differ = std::fmax(differ, std::fmax(std::fabs(q.region_lo - t.region_lo[a]), std::fabs(q.region_hi - t.region_hi[a])));
+      ++ran;
+    }
   }
   std::printf("\n%s: %zu ticks, ZMP outside the active region by %.3g m at most", what.c_str(), n, worst);
+  CHECK_TEXT(ran > n, (what + ": the controllers ran (both axes) in most ticks").c_str());
+  DOUBLES_EQUAL(0.0, differ, kRegionTol);
   CHECK_TEXT(worst <= kRegionTol, what.c_str());
   CHECK_TEXT(n * 10 >= r.plan_ticks.size() * 9, (what + ": walking states in at least 90% of the ticks").c_str());
   return n;
 }
 
-// No safe stop, and every plan answered as its kind must be (`restart_refusal`: the answer a
-// walk from standing may get instead of accepted, see StartStop).
-void check_answers(const SilResult& r, const std::string& what, int restart_refusal = -1) {
+// No safe stop, and every plan answered as its kind must be.
+void check_answers(const SilResult& r, const std::string& what) {
   LONGS_EQUAL_TEXT(0, static_cast<long>(r.loop.safe_stop_entries), what.c_str());
   LONGS_EQUAL_TEXT(0, static_cast<long>(r.state_ticks[static_cast<std::size_t>(LoopState::SafeStop)]), what.c_str());
   CHECK_TEXT(!r.plans.empty(), what.c_str());
@@ -74,7 +83,6 @@ void check_answers(const SilResult& r, const std::string& what, int restart_refu
     const int got = p.answer;
     const std::string line = what + ": plan " + std::to_string(p.plan_id) + " " + cmpc::tools::to_string(p.kind) +
                              " answered " + std::to_string(got);
-    if (p.kind == PlanKind::Walk && p.first_index > 1 && got == restart_refusal) continue;
     LONGS_EQUAL_TEXT(want < 0 ? 0 : want, got, line.c_str());
   }
 }
@@ -90,6 +98,16 @@ std::vector<cmpc::tools::ScriptStep> accepted_steps(const SilResult& r) {
     }
   }
   return s;
+}
+
+// At rest the COM is still slowing at tick k: its speed at most 0.8 of 0.3 s before (measured
+// 0.24 to 0.54).
+void check_slowing(const SilResult& r, std::int64_t k, const std::string& what) {
+  const PlanTick& now = r.plan_ticks.at(static_cast<std::size_t>(k));
+  const PlanTick& before = r.plan_ticks.at(static_cast<std::size_t>(k - 30));
+  const double v = std::hypot(now.com_vel[0], now.com_vel[1]), u = std::hypot(before.com_vel[0], before.com_vel[1]);
+  std::printf(" (%.3g m/s 0.3 s before)", u);
+  CHECK_TEXT(v <= 0.8 * u, (what + ": the COM slows down").c_str());
 }
 
 // After the last accepted step's double stance: standing with an empty queue on its two last
@@ -116,11 +134,12 @@ void check_stands(const SilResult& r, const std::string& what, double max_speed)
   const double v = std::hypot(last.com_vel[0], last.com_vel[1]);
   std::printf("; stands from %.2f s, COM speed at %.2f s %.3g m/s", end, last.plan_t, v);
   CHECK_TEXT(v <= max_speed, what.c_str());
+  if (max_speed == kRestSpeed) check_slowing(r, last.k, what);
 }
 
 void walk_and_stop(const std::string& scenario, const std::vector<std::string>& sets, double max_speed,
                    const std::string& what) {
-  const SilResult r = run(scenario, sets);
+  const SilResult r = run_scenario(scenario, sets);
   check_regions(r, what);
   check_answers(r, what);
   check_stands(r, what, max_speed);
@@ -142,7 +161,7 @@ const SentPlan& only(const SilResult& r, PlanKind k) {
 // (its steps are the ones walked: the refused plan's never became feet).
 void refused(const std::string& scenario, PlanKind kind, const std::vector<std::string>& sets, double max_speed) {
   const std::string what = scenario + (sets == kAtRest ? " at rest" : " sine");
-  const SilResult r = run(scenario, sets);
+  const SilResult r = run_scenario(scenario, sets);
   check_regions(r, what);
   check_answers(r, what);
   check_stands(r, what, max_speed);
@@ -179,7 +198,7 @@ TEST(PlannerScenarios, TurnSine) { walk_and_stop("turn", {}, kSineSpeed, "turn s
 TEST(PlannerScenarios, SideStepAtRest) { walk_and_stop("side_step", kAtRest, kRestSpeed, "side_step at rest"); }
 TEST(PlannerScenarios, InPlaceAtRest) { walk_and_stop("in_place", kAtRest, kRestSpeed, "in_place at rest"); }
 TEST(PlannerScenarios, ReplanAtRest) {
-  const SilResult r = run("replan", kAtRest);
+  const SilResult r = run_scenario("replan", kAtRest);
   check_regions(r, "replan at rest");
   check_answers(r, "replan at rest");
   check_stands(r, "replan at rest", kRestSpeed);
@@ -197,25 +216,30 @@ TEST(PlannerScenarios, InfeasibleIsRefused) { refused("infeasible", PlanKind::In
 TEST(PlannerScenarios, InfeasibleIsRefusedSine) { refused("infeasible", PlanKind::Infeasible, {}, kSineSpeed); }
 
 // Walk, stand with an empty queue, walk again: the second walk is sent into the empty queue at
-// ActiveStep, T_init ahead of its start, once the robot stands.
-TEST(PlannerScenarios, StartStopStandsWithAnEmptyQueue) {
-  const SilResult r = run("start_stop", kAtRest);
+// ActiveStep, restart_lead (1 s) ahead of its start, after a pause of 2 s; then stand again.
+TEST(PlannerScenarios, StartStopAtRest) {
+  const SilResult r = run_scenario("start_stop", kAtRest);
   check_regions(r, "start_stop at rest");
-  check_answers(r, "start_stop at rest", 4);
-  // Standing with nothing queued for most of the pause (1 s), the COM at rest.
+  check_answers(r, "start_stop at rest");
+  check_stands(r, "start_stop at rest", kRestSpeed);
+  // Walk 1 ends at 1.6 s, walk 2 is sent at 2.6 s (pause 2 s, restart_lead 1 s): standing with
+  // nothing queued in between, the COM coming to rest.
   std::size_t standing = 0;
-  double speed = 0.0;
   for (const PlanTick& t : r.plan_ticks)
-    if (t.k >= 190 && t.k < 230) {  // 1.9 .. 2.3 s: walk 1 ends at 1.6 s, walk 2 is sent at 2.35 s
-      standing += t.state == LoopState::Standing && t.queued == 0 ? 1 : 0;
-      speed = std::fmax(speed, std::hypot(t.com_vel[0], t.com_vel[1]));
-    }
-  LONGS_EQUAL(40, static_cast<long>(standing));
-  CHECK(speed <= kRestSpeed);
+    if (t.k >= 170 && t.k < 260) standing += t.state == LoopState::Standing && t.queued == 0 ? 1 : 0;
+  LONGS_EQUAL(90, static_cast<long>(standing));
+  const PlanTick& t = r.plan_ticks.at(259);
+  const double v = std::hypot(t.com_vel[0], t.com_vel[1]);
+  std::printf("; COM speed %.3g m/s at 2.59 s", v);
+  CHECK(v <= kRestSpeed);
+  check_slowing(r, 259, "start_stop at rest, standing");
   const SentPlan* second = nullptr;
   for (const SentPlan& p : r.plans)
     if (p.kind == PlanKind::Walk && p.first_index > 1 && second == nullptr) second = &p;
   CHECK(second != nullptr);
   LONGS_EQUAL(10, second->first_index);  // 8 steps and the closing one before it
-  std::printf("; the second walk answered %u", second->answer);
+  LONGS_EQUAL(260, second->tick_sent);
+  LONGS_EQUAL(0, second->answer);
+  CHECK(r.state_ticks[static_cast<std::size_t>(LoopState::Running)] > 250);  // both walks
 }
+TEST(PlannerScenarios, StartStopSine) { walk_and_stop("start_stop", {}, kSineSpeed, "start_stop sine"); }

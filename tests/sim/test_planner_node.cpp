@@ -302,7 +302,7 @@ TEST(PlannerNode, TurnFeetFollowTheArcAndCloseSideBySide) {
 TEST(PlannerNode, StartStopSendsTheSecondWalkAtActiveStepFromAnEmptyQueue) {
   PlannerConfig p = scenario(PlannerScenario::StartStop);
   p.steps = 4;
-  p.pause = 1.0;
+  p.pause = 1.5;
   const GaitParams<double> g;
   Rig r(p, g, 4.0);
   r.run(4.0);
@@ -310,9 +310,10 @@ TEST(PlannerNode, StartStopSendsTheSecondWalkAtActiveStepFromAnEmptyQueue) {
   CHECK_EQUAL(2u, plans.size());
   CHECK(plans[1].kind == PlanKind::Walk);
   CHECK_EQUAL(6, plans[1].first_index);  // after 4 steps and the closing step
-  // Standing: walk 1 ends at 0.25 + 5 x 0.15 = 1.0 s; walk 2 starts 1 s later, sent T_init ahead.
-  CHECK_EQUAL(2000, plans[1].start_ms);
-  CHECK_EQUAL(175, plans[1].tick_sent);
+  // Standing: walk 1 ends at 0.25 + 5 x 0.15 = 1.0 s; walk 2 starts 1.5 s later, sent
+  // restart_lead (1 s) ahead.
+  CHECK_EQUAL(2500, plans[1].start_ms);
+  CHECK_EQUAL(150, plans[1].tick_sent);
   CHECK_EQUAL(2u, check_all_assembled(r));
   CHECK_EQUAL(0, plans[1].answer);
   CHECK_EQUAL(0, r.controller.queue().count());

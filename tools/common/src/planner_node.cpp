@@ -160,14 +160,14 @@ void PlannerNode::decide(std::int64_t k, std::int64_t now_ns) {
   const std::int32_t last = script_.walk_last(walk_);
   if (!walk_sent_) {
     if (now_ns < retry_after_ns_) return;
-    const std::int64_t lead = std::llround(script_.gait.T_init * 1e3);
+    const std::int64_t lead = std::llround(script_.config.restart_lead * 1e3);
     if (walk_ > 0) {
-      // A later walk starts from standing: the queue is empty and the start is T_init ahead.
+      // A later walk starts from standing: the queue is empty and the start restart_lead ahead.
       if (!has_status_ || status_.steps_left != 0) return;
       if (clock_ms(now_ns) < script_.step(first_of_walk).start_ms - lead) return;
     }
-    // A walk sent again after a refusal starts T_init from now (its steps and the later walks'
-    // moved by as much): the same start would be late.
+    // A walk sent again after a refusal starts restart_lead from now (its steps and the later
+    // walks' moved by as much): the same start would be late.
     if (has_status_ && clock_ms(now_ns) + lead > script_.step(first_of_walk).start_ms) {
       const std::int64_t shift = clock_ms(now_ns) + lead - script_.step(first_of_walk).start_ms;
       for (std::size_t i = static_cast<std::size_t>(first_of_walk - 1); i < script_.steps.size(); ++i)

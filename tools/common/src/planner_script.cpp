@@ -170,8 +170,8 @@ PlannerScript build_script(const PlannerConfig& p, const GaitParams<double>& gai
     case PlannerScenario::StartStop: {
       add_walk(s, plan, t, t.init_ms, p.steps, 0.0, 0.0, 1, straight);
       const std::int64_t pause_ms = grid_ms("planner.pause", p.pause);
-      if (pause_ms <= t.init_ms)
-        throw ScriptError("planner.pause", "must be longer than gait.T_init (the second walk is sent T_init ahead)");
+      if (pause_ms <= grid_ms("planner.restart_lead", p.restart_lead))
+        throw ScriptError("planner.pause", "must be longer than planner.restart_lead (the second walk is sent that far ahead)");
       add_walk(s, plan, t, s.steps.back().end_ms() + pause_ms, p.steps, s.steps.back().x, 0.0, 1, straight);
       break;
     }

@@ -202,6 +202,18 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   if (planner) {
     res.plans = planner->plans();
     res.planner = planner->counters();
+    // The node read each answer a period late: the tick that answered is the first from the
+    // plan's own whose PlanStatus carries it (lock-step: frames sent before tick k reach tick k).
+    for (tools::SentPlan& p : res.plans) {
+      if (p.answer == tools::kNoAnswer) continue;
+      for (std::size_t k = static_cast<std::size_t>(p.tick_sent); k < res.plan_ticks.size(); ++k) {
+        const proto::PlanStatusMsg& st = res.plan_ticks[k].status;
+        if (st.plan_id == p.plan_id && st.answer == p.answer) {
+          p.answer_tick = static_cast<std::int64_t>(k);
+          break;
+        }
+      }
+    }
   }
 
   if (!o.out_dir.empty()) {

@@ -79,6 +79,7 @@ std::string planner_radius(double v) { return within(v, PL::kRadiusMin, PL::kRad
 std::string planner_angle(double v) { return within(v, -PL::kAngleMax, PL::kAngleMax); }
 std::string planner_side(double v) { return within(v, -PL::kSideStepMax, PL::kSideStepMax); }
 std::string planner_pause(double v) { return within(v, 0.0, PL::kPauseMax); }
+std::string planner_lead(double v) { return within(v, PL::kLeadMin, PL::kLeadMax); }
 std::string planner_event(double v) { return within(v, 0.0, PL::kEventMax); }
 std::string planner_stride(double v) { return within(v, -PL::kStrideMax, PL::kStrideMax); }
 std::string planner_offset(double v) { return within(v, PL::kOffsetMin, PL::kOffsetMax); }
@@ -279,6 +280,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"planner.turn_angle", double_field([](SimConfig& c) -> double& { return c.planner.turn_angle; }, planner_angle)},
       {"planner.side_step", double_field([](SimConfig& c) -> double& { return c.planner.side_step; }, planner_side)},
       {"planner.pause", double_field([](SimConfig& c) -> double& { return c.planner.pause; }, planner_pause)},
+      {"planner.restart_lead", double_field([](SimConfig& c) -> double& { return c.planner.restart_lead; }, planner_lead)},
       {"planner.event_at", double_field([](SimConfig& c) -> double& { return c.planner.event_at; }, planner_event)},
       {"planner.replan_stride", double_field([](SimConfig& c) -> double& { return c.planner.replan_stride; }, planner_stride)},
       {"planner.infeasible_offset", double_field([](SimConfig& c) -> double& { return c.planner.infeasible_offset; }, planner_offset)},
@@ -517,11 +519,11 @@ std::string to_toml(const SimConfig& c) {
   const tools::PlannerConfig& pl = c.planner;
   const tools::PlannerConfig q{};
   if (pl.scenario != q.scenario || pl.steps != q.steps || pl.turn_radius != q.turn_radius || pl.turn_angle != q.turn_angle ||
-      pl.side_step != q.side_step || pl.pause != q.pause || pl.event_at != q.event_at || pl.replan_stride != q.replan_stride ||
+      pl.side_step != q.side_step || pl.pause != q.pause || pl.restart_lead != q.restart_lead || pl.event_at != q.event_at || pl.replan_stride != q.replan_stride ||
       pl.infeasible_offset != q.infeasible_offset || pl.settle != q.settle)
     out << "\n[planner]\nscenario = \"" << tools::to_string(pl.scenario) << "\"\nsteps = " << pl.steps
         << "\nturn_radius = " << d(pl.turn_radius) << "\nturn_angle = " << d(pl.turn_angle) << "\nside_step = " << d(pl.side_step)
-        << "\npause = " << d(pl.pause) << "\nevent_at = " << d(pl.event_at) << "\nreplan_stride = " << d(pl.replan_stride)
+        << "\npause = " << d(pl.pause) << "\nrestart_lead = " << d(pl.restart_lead) << "\nevent_at = " << d(pl.event_at) << "\nreplan_stride = " << d(pl.replan_stride)
         << "\ninfeasible_offset = " << d(pl.infeasible_offset) << "\nsettle = " << d(pl.settle) << "\n";
   return out.str();
 }

@@ -14,7 +14,9 @@ namespace cmpc::tools {
 //   side_step    steps sideways by side_step per step of each foot, x unchanged
 //   in_place     stepping in place
 //   start_stop   a straight walk of `steps` and a closing step, `pause` s standing with an empty
-//                queue, the same walk again
+//                queue, the same walk again (sent restart_lead before its start: the paper's cost
+//                leaves a stopped robot's DCM near its support's edge, and 0.25 s of lead is then
+//                too little to start, the closed form says)
 //   replan       at event_at the steps from the next-but-one on are replaced by a walk of stride
 //                replan_stride (same number of steps) and a closing step
 //   late / partial / overlap / infeasible: a straight walk of `steps` with a closing step, and at
@@ -59,7 +61,9 @@ struct PlannerConfig {
   double turn_radius = 0.5;        // m, of the walk's centre line
   double turn_angle = 1.5707963;   // rad, heading change along the arc (> 0 left)
   double side_step = 0.02;         // m per step of each foot (> 0 left)
-  double pause = 1.0;              // s standing between start_stop's walks
+  double pause = 2.0;              // s standing between start_stop's walks (> restart_lead)
+  double restart_lead = 1.0;       // s: a walk from standing (start_stop's second, or a walk sent
+                                   // again after a refusal) starts this long after it is sent
   double event_at = 0.7;           // s (plan clock): the re-plan or the refused plan is sent
   double replan_stride = 0.025;    // m, the re-planned walk's stride
   double infeasible_offset = 0.5;  // m, how far (x) the infeasible plan's steps are moved
@@ -73,6 +77,7 @@ struct PlannerLimits {
   static constexpr double kAngleMax = 3.14;                          // rad (FootYaw carries +-3.142)
   static constexpr double kSideStepMax = 0.5;                        // m
   static constexpr double kPauseMax = 60.0, kEventMax = 3600.0;      // s
+  static constexpr double kLeadMin = 0.01, kLeadMax = 10.0;          // s
   static constexpr double kStrideMax = 0.5;                          // m
   static constexpr double kOffsetMin = 0.01, kOffsetMax = 10.0;      // m
   static constexpr double kSettleMax = 60.0;                         // s

@@ -102,7 +102,8 @@ struct SilResult {
   std::int64_t compute_median_ns = 0, compute_p99_ns = 0, compute_max_ns = 0;
   std::uint64_t iteration_cap_hits = 0;
   std::vector<std::string> files;
-  // Planner runs: every plan the planner node sent (with its answer) and every tick.
+  // Planner runs: every plan the planner node sent (with its answer; answer_tick the controller's
+  // tick that answered it) and every tick.
   std::vector<tools::SentPlan> plans;
   std::vector<PlanTick> plan_ticks;
   tools::PlannerCounters planner{};
