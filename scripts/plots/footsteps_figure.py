@@ -66,12 +66,18 @@ def main():
             refused.append(s)
 
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
-    # The regions the controller used, tick by tick (x and y intervals: an axis-aligned box).
-    for t in ticks[::2]:
-        x0, x1 = float(t["region_x_lo"]), float(t["region_x_hi"])
-        y0, y1 = float(t["region_y_lo"]), float(t["region_y_hi"])
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="tab:green", edgecolor="none", alpha=0.04))
-    ax.plot([], [], color="tab:green", alpha=0.4, lw=6, label="active ZMP region (per tick)")
+    # The regions the controller used (x and y intervals: an axis-aligned box), each distinct one
+    # once: the stance feet's boxes, the double stances' moving boxes, the standing box.
+    seen = set()
+    for t in ticks:
+        box = tuple(round(float(t[k]), 6) for k in ("region_x_lo", "region_x_hi", "region_y_lo", "region_y_hi"))
+        if box in seen:
+            continue
+        seen.add(box)
+        x0, x1, y0, y1 = box
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="tab:green", edgecolor="tab:green",
+                               lw=0.3, alpha=0.12))
+    ax.plot([], [], color="tab:green", alpha=0.4, lw=6, label="active ZMP region (each tick's)")
     # The first stance feet (before the plan's first step).
     first = ticks[0]
     for side in ("left", "right"):

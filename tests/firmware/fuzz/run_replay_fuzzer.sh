@@ -25,7 +25,7 @@ sources=(tests/firmware/fuzz/fuzz_replay.cpp tools/sil/src/replay.cpp tools/sil/
          tools/can/src/candump.cpp tools/sim/src/sim_config.cpp tools/sim/src/surface_motion.cpp
          tools/sim/src/closed_loop.cpp tools/sim/src/closed_loop_n20.cpp tools/sim/src/closed_loop_n50.cpp
          tools/sim/src/closed_loop_n100.cpp tools/sim/src/closed_loop_n200.cpp tools/sim/src/run_cost.cpp
-         tools/sim/src/start_policy.cpp
+         tools/sim/src/start_policy.cpp tools/common/src/planner_script.cpp
          firmware/linux/src/fw_config.cpp firmware/src/fusion.cpp hal/protocol/src/can_protocol.cpp
          hal/protocol/src/protocol_filters.cpp hal/protocol/src/plan_assembler.cpp core/src/core_instantiations.cpp)
 objs=()

@@ -14,6 +14,10 @@
 // --out DIR is claimed before the bus is opened (tools/common output_dir.hpp, as cmpc-sil): locked
 // for the run, a non-empty DIR refused without --force, with --force the previous run's files
 // (its manifest, every top-level .csv) removed first; the CSVs are listed in DIR/.cmpc-files.
+// A planner scenario (planner.* keys, [planner]): the planner node on a second socket of the same
+// interface sends the gait as footstep plans before each period's burst and reads PlanStatus; the
+// firmware must run with gait.source = planner (cmpc-fw --set gait.source=planner; host_loop.sh
+// --fw-set gait.source=planner). --out gets plan.csv and plan_steps.csv too.
 // Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config (a
 // non-empty --out without --force), 3 CAN interface missing or unusable, or --out in use by another
 // run, 4 the run is not valid: the plant's state left what RobotState carries (its frames could not
@@ -35,6 +39,7 @@
 #include "cmpc_hal/socketcan_bus.hpp"
 #include "cmpc_sil/host_config.hpp"
 #include "cmpc_sil/plant_node.hpp"
+#include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/run_cost.hpp"
 #include "cmpc_sim/scenario_runner.hpp"
 #include "cmpc_tools/cli.hpp"
@@ -116,6 +121,18 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
 
   cmpc::sil::PlantNode plant(hc, opened.bus);
+  // The planner on its own socket: the plant's socket does not receive its own frames.
+  cmpc::hal::SocketCanOpenResult planner_bus;
+  std::unique_ptr<cmpc::tools::PlannerNode> planner;
+  if (hc.has_planner()) {
+    planner_bus = cmpc::hal::SocketCanBus::open(iface.c_str());
+    if (!planner_bus.ok()) {
+      char line[160];
+      std::fprintf(stderr, "cmpc-plant: planner: %s\n", cmpc::hal::describe(planner_bus, line, sizeof line));
+      return 3;
+    }
+    planner = std::make_unique<cmpc::tools::PlannerNode>(hc.loop.protocol, planner_bus.bus, hc.planner);
+  }
   cmpc::hal::LinuxMonotonicClock clock;
   const double dt = hc.sim.dt();
   const auto period = static_cast<std::int64_t>(std::llround(dt * 1e9));
@@ -149,6 +166,7 @@ int main(int argc, char** argv) {
     const double t = static_cast<double>(k) * dt;
     cmpc::sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
     const std::uint64_t statuses = plant.counters().statuses;
+    if (planner) planner->poll(k, clock.now_ns());  // before the burst: its frames reach this period
     plant.publish(k, lockstep);
     if (lockstep) {
       bool got = false;
@@ -189,6 +207,11 @@ int main(int argc, char** argv) {
       cmpc::sim::write_trace_csv(claim->path(name), runs[axis == cmpc::Axis::X ? 0 : 1]);
       claim->record(name);
     }
+    if (planner) {
+      std::vector<std::string> files;
+      cmpc::sil::write_plan_outputs(out, planner->plans(), nullptr, files);
+      for (const std::string& f : files) claim->record(f);
+    }
     claim->write_manifest();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cmpc-plant: %s\n", e.what());
@@ -202,6 +225,7 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected),
               static_cast<unsigned long long>(status_timeouts), static_cast<double>(clock.now_ns() - t0) * 1e-9,
               static_cast<double>(k) * dt);
+  if (planner) std::printf("cmpc-plant %s\n", cmpc::sil::planner_summary(planner->plans(), planner->counters()).c_str());
   if (plant.state_encode_failures() > 0) {
     // Past RobotState's range the firmware no longer sees the plant: the run is not valid.
     std::fprintf(stderr, "cmpc-plant: the run is not valid: the plant's state left what RobotState carries at t = %.2f s "

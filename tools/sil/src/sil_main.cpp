@@ -211,6 +211,8 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(r.loop.safe_stop_entries),
                   static_cast<unsigned long long>(r.plant.rx_rejected), static_cast<unsigned long long>(injected));
       print_loop_summary(cmpc::sim::to_string(id), r);
+      if (hc.has_planner())
+        std::printf("%s %s\n", cmpc::sim::to_string(id), cmpc::sil::planner_summary(r.plans, r.planner).c_str());
       if (r.state_encode_failures > 0) {
         // Past the protocol's range the loop no longer sees the plant: no verdict on the controller.
         std::fprintf(stderr,

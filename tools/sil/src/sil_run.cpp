@@ -218,7 +218,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
 
   if (!o.out_dir.empty()) {
     write_axis_traces(o.out_dir, run.sim, id, res.runs, res.files);
-    if (planner) write_plan_outputs(o.out_dir, res, res.files);
+    if (planner) write_plan_outputs(o.out_dir, res.plans, &res.plan_ticks, res.files);
     recorder.commit();
     res.files.push_back("bus.log");
   }
@@ -243,13 +243,30 @@ const char* answer_name(std::uint8_t a) {
 }
 }  // namespace
 
-void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<std::string>& files) {
+std::string planner_summary(const std::vector<tools::SentPlan>& plans, const tools::PlannerCounters& c) {
+  std::uint64_t by_answer[9] = {};
+  for (const tools::SentPlan& p : plans) ++by_answer[p.answer < 8 ? p.answer : 8];
+  std::string s = "planner: " + std::to_string(plans.size()) + " plans sent, answers";
+  bool any = false;
+  for (int a = 0; a < 9; ++a) {
+    if (by_answer[a] == 0) continue;
+    s += std::string(any ? "," : "") + " " + (a < 8 ? proto::kPlanAnswerNames[a] : "none") + " " + std::to_string(by_answer[a]);
+    any = true;
+  }
+  if (!any) s += " none";
+  s += "; heartbeats " + std::to_string(c.heartbeats) + ", frames " + std::to_string(c.frames_sent) + ", send failures " +
+       std::to_string(c.send_failures) + ", unanswered " + std::to_string(c.unanswered);
+  return s;
+}
+
+void write_plan_outputs(const std::string& dir, const std::vector<tools::SentPlan>& sent, const std::vector<PlanTick>* ticks_in,
+                        std::vector<std::string>& files) {
   tools::AtomicFile plans(dir + "/plan.csv");
   plans.printf("plan_id,kind,tick_sent,first_index,steps,start_time,frames_planned,frames_sent,answer,answer_tick,"
                "expected\n");
   tools::AtomicFile steps(dir + "/plan_steps.csv");
   steps.printf("plan_id,kind,answer,index,foot,x,y,yaw,start_time,t_ss,t_ds\n");
-  for (const tools::SentPlan& p : r.plans) {
+  for (const tools::SentPlan& p : sent) {
     const int e = tools::expected_answer(p.kind);
     plans.printf("%u,%s,%lld,%d,%zu,%.3f,%d,%d,%s,%lld,%s\n", p.plan_id, tools::to_string(p.kind),
                  static_cast<long long>(p.tick_sent), p.first_index, p.steps.size(), static_cast<double>(p.start_ms) * 1e-3,
@@ -261,11 +278,16 @@ void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<
                    static_cast<double>(s.start_ms) * 1e-3, static_cast<double>(s.t_ss_ms) * 1e-3,
                    static_cast<double>(s.t_ds_ms) * 1e-3);
   }
+  plans.commit();
+  steps.commit();
+  files.push_back("plan.csv");
+  files.push_back("plan_steps.csv");
+  if (ticks_in == nullptr) return;
   tools::AtomicFile ticks(dir + "/plan_ticks.csv");
   ticks.printf("k,t,plan_t,state,ran,active_step,steps_left,walking,plan_id,answer,queued,stance,zmp_x,zmp_y,"
                "applied_x,applied_y,com_x,com_y,com_vel_x,com_vel_y,region_x_lo,region_x_hi,region_y_lo,region_y_hi,"
                "left_x,left_y,right_x,right_y\n");
-  for (const PlanTick& t : r.plan_ticks)
+  for (const PlanTick& t : *ticks_in)
     ticks.printf("%lld,%.17g,%.17g,%s,%d,%u,%u,%d,%u,%s,%d,%c,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                  "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                  static_cast<long long>(t.k), t.t, t.plan_t, proto::to_string(t.state), t.ran[0] && t.ran[1] ? 1 : 0,
@@ -273,10 +295,8 @@ void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<
                  answer_name(t.status.answer), t.queued, t.stance, t.zmp[0], t.zmp[1], t.applied[0], t.applied[1],
                  t.com[0], t.com[1], t.com_vel[0], t.com_vel[1], t.region_lo[0], t.region_hi[0], t.region_lo[1],
                  t.region_hi[1], t.left[0], t.left[1], t.right[0], t.right[1]);
-  plans.commit();
-  steps.commit();
   ticks.commit();
-  for (const char* f : {"plan.csv", "plan_steps.csv", "plan_ticks.csv"}) files.push_back(f);
+  files.push_back("plan_ticks.csv");
 }
 
 SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions& o) {

@@ -120,8 +120,13 @@ SilResult run_sil(const HostConfig& c, sim::ControllerKind id, const SilOptions&
 void write_axis_traces(const std::string& dir, const sim::SimConfig& c, sim::ControllerKind id,
                        const std::vector<sim::AxisRunResult>& runs, std::vector<std::string>& files);
 
-// plan.csv (a row per plan sent), plan_steps.csv (a row per step of each plan) and plan_ticks.csv
-// (a row per tick) of a planner run into dir, appending their names to `files`.
-void write_plan_outputs(const std::string& dir, const SilResult& r, std::vector<std::string>& files);
+// plan.csv (a row per plan sent) and plan_steps.csv (a row per step of each plan) of a planner run
+// into dir, and plan_ticks.csv (a row per tick) when `ticks` is given (cmpc-sil; cmpc-plant does not
+// see the controller's queue), appending their names to `files`.
+// One line: plans sent, their answers by name, heartbeats, unanswered.
+std::string planner_summary(const std::vector<tools::SentPlan>& plans, const tools::PlannerCounters& c);
+
+void write_plan_outputs(const std::string& dir, const std::vector<tools::SentPlan>& plans,
+                        const std::vector<PlanTick>* ticks, std::vector<std::string>& files);
 
 }  // namespace cmpc::sil
