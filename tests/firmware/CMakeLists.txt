@@ -136,3 +136,8 @@ endif()
 # configured gait.
 cmpc_add_fw_suite(firmware_planner_scenarios test_planner_scenarios.cpp)
 cmpc_add_fw_suite(firmware_planner_matches_configured test_planner_matches_configured.cpp)
+if(TARGET cmpc-sil)
+  add_test(NAME firmware_planner_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/planner_cli_test.sh $<TARGET_FILE:cmpc-sil>
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml ${PROJECT_SOURCE_DIR}/scripts/plots/footsteps_figure.py)
+endif()
