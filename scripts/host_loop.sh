@@ -15,7 +15,9 @@
 #   and cmpc-replay --lockstep reproduces it). Without it both run free on their own clocks.
 # Defaults: --can vcan0, --build build/host-release, --out results/host_loop,
 #           scenario.kind=sine, controller.kind=c1 (override with --set, e.g. --set
-#           scenario.kind=random; a C2 run needs --fw-set controller.kind=c2 too).
+#           scenario.kind=random; a C2 run needs --fw-set controller.kind=c2 too). A planner
+#           scenario (--set planner.scenario=turn: cmpc-plant's planner node sends the footsteps)
+#           needs --fw-set gait.source=planner too.
 # Set up vcan once (root):  modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
 # Watch it meanwhile:       candump -t d vcan0    or    cansniffer -c vcan0
 # Decode the log:          tests/vm/decode_log_canmatrix.py --dbc hal/protocol/cmpc.dbc --log OUT/bus.log --csv OUT/bus.csv
