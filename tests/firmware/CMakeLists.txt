@@ -136,8 +136,9 @@ endif()
 # configured gait.
 cmpc_add_fw_suite(firmware_planner_scenarios test_planner_scenarios.cpp)
 cmpc_add_fw_suite(firmware_planner_matches_configured test_planner_matches_configured.cpp)
-if(TARGET cmpc-sil)
+if(TARGET cmpc-sil AND TARGET cmpc-replay)
   add_test(NAME firmware_planner_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/planner_cli_test.sh $<TARGET_FILE:cmpc-sil>
-                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml ${PROJECT_SOURCE_DIR}/scripts/plots/footsteps_figure.py)
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml ${PROJECT_SOURCE_DIR}/scripts/plots/footsteps_figure.py
+                   $<TARGET_FILE:cmpc-replay>)
 endif()

@@ -5,9 +5,10 @@
 # refused naming start.policy; a run writes plan.csv, plan_steps.csv and plan_ticks.csv (listed in
 # the manifest) with every plan answered as its kind must be; footsteps_figure.py draws it (a PNG)
 # and says which file is missing for a run without a planner (exit 2).
-# Usage: planner_cli_test.sh <cmpc-sil> <robot-nao.toml> <footsteps_figure.py>
+# cmpc-replay of a planner run's bus.log (the plans are on it) reproduces its setpoints exactly.
+# Usage: planner_cli_test.sh <cmpc-sil> <robot-nao.toml> <footsteps_figure.py> <cmpc-replay>
 set -u
-sil=$1 robot=$2 plot=$3
+sil=$1 robot=$2 plot=$3 replay=$4
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 . "$(dirname "$0")/cli_expect.sh"
@@ -38,6 +39,10 @@ awk -F, 'NR > 1 && $9 != $11 { bad = 1; print "plan " $1 " " $2 ": " $9 " (expec
 grep -q ',overlap,.*,in_single_stance,' "$dir/run/plan.csv" || fail "no refused overlap plan in plan.csv"
 grep -q "planner: .* answers accepted [0-9]*, in_single_stance 1;" "$dir/out.txt" || fail "no planner line: $(cat "$dir/out.txt")"
 [ "$(wc -l < "$dir/run/plan_ticks.csv")" -eq 261 ] || fail "plan_ticks.csv: not a row per tick (260)"
+
+expect 0 "$replay" "$dir/run/bus.log" --set planner.scenario=overlap --set controller.kind=c1 --out "$dir/replay"
+grep -q "260 setpoints replayed, 260 in the log, 260 compared, 0 unmatched: largest difference 0 m" "$dir/out.txt" ||
+  fail "the replay differs: $(cat "$dir/out.txt")"
 
 expect 0 /usr/bin/python3 "$plot" --run "$dir/run" --out "$dir/run.png"
 [ "$(head -c 8 "$dir/run.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "not a PNG"

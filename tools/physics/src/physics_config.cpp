@@ -67,6 +67,9 @@ PhysicsConfig load_physics_config(const std::string& file, const std::vector<std
   }
   PhysicsConfig c;
   c.host = sil::load_host_config(file, host_sets);
+  // No planner node runs beside the MuJoCo plant: a planner scenario is refused, not ignored.
+  if (c.host.has_planner())
+    throw sim::ConfigError("planner.scenario", "cmpc-physics walks the configured gait; planner scenarios run in cmpc-sil and cmpc-plant");
   PhysicsOptions& p = c.phys;
   for (const auto& [key, v] : own) {
     if (key == "physics.model") {
