@@ -9,7 +9,11 @@
 //   with its previous plan (its last feet are the previous plan's, never the refused plan's);
 // - after the plan ends the robot stands on its last two feet with an empty queue and its COM
 //   comes to rest (at rest: |v| <= kRestSpeed at the run's end; with the sine: |v| <= kSineSpeed).
-// Cost: 14 runs of 2.5 to 5 s of robot time, about 1 s in all in host-release.
+// - a planner that goes silent mid-walk: the robot walks the steps it has queued (Finishing) and
+//   stands, never further (ignored for now: the firmware's slew limit on Running -> Finishing,
+//   see the test).
+// Cost: 15 runs of 2.5 to 6 s of robot time, 0.2 s in all in host-release, 1.7 s in host-debug.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -53,11 +57,16 @@ bool walking(LoopState s) { return s == LoopState::Running || s == LoopState::St
 std::size_t check_regions(const SilResult& r, const std::string& what) {
   std::size_t n = 0, ran = 0;
   double worst = 0.0, differ = 0.0;
+  std::int64_t worst_k = -1;
   for (const PlanTick& t : r.plan_ticks) {
     if (!walking(t.state)) continue;
     ++n;
     for (int a = 0; a < 2; ++a) {
-      worst = std::fmax(worst, std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]));
+      const double out = std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]);
+      if (out > worst) {
+        worst = out;
+        worst_k = t.k;
+      }
       if (!t.ran[a]) continue;
       // The region recorded is the one the controller's QP had for slice 0 (its box).
       const cmpc::sim::TickRecord& q = r.runs[static_cast<std::size_t>(a)].ticks[static_cast<std::size_t>(t.k)];
@@ -66,6 +75,8 @@ std::size_t check_regions(const SilResult& r, const std::string& what) {
     }
   }
   std::printf("\n%s: %zu ticks, ZMP outside the active region by %.3g m at most", what.c_str(), n, worst);
+  if (worst_k >= 0) std::printf(" (tick %lld, %s)", static_cast<long long>(worst_k),
+                                cmpc::proto::to_string(r.plan_ticks[static_cast<std::size_t>(worst_k)].state));
   CHECK_TEXT(ran > n, (what + ": the controllers ran (both axes) in most ticks").c_str());
   DOUBLES_EQUAL(0.0, differ, kRegionTol);
   CHECK_TEXT(worst <= kRegionTol, what.c_str());
@@ -243,3 +254,49 @@ TEST(PlannerScenarios, StartStopAtRest) {
   CHECK(r.state_ticks[static_cast<std::size_t>(LoopState::Running)] > 250);  // both walks
 }
 TEST(PlannerScenarios, StartStopSine) { walk_and_stop("start_stop", {}, kSineSpeed, "start_stop sine"); }
+
+// The planner silent from 0.6 s (no heartbeat, no plan): after the planner timeout (300 ms) the
+// loop finishes the steps it has queued (at most 16) and stands on the last two, never further;
+// the ZMP stays inside the active region throughout.
+// IGNORED until the firmware stops rate-limiting the setpoint on Running -> Finishing (and the
+// other changes among Running, Standing, Finishing, which keep the controller as the setpoint's
+// source): on main ControlLoop::on_transition sets slewing_ for them, the setpoint then lags the
+// walking ZMP at zmp_slew_m_per_s (0.5 m/s), leaves the region by 0.06 m at tick 130 and the robot
+// falls sideways into a safe stop (states running > finishing > holding > safe_stop). With that
+// transition left unlimited (tried locally, not committed) it passes: finishing from tick 81,
+// standing from tick 295, ZMP outside the region by 0 m, COM speed 4.4e-4 m/s at the end.
+IGNORE_TEST(PlannerScenarios, SilentPlannerFinishesTheQueuedStepsAndStands) {
+  std::vector<std::string> sets = kAtRest;
+  sets.push_back("controller.kind=c1");
+  sets.push_back("planner.scenario=straight");
+  sets.push_back("gait.steps=30");  // the run: 0.25 + 30 x 0.15 = 4.75 s
+  const cmpc::sil::HostConfig hc = cmpc_fw_test::paper(sets);
+  cmpc::sil::SilOptions o = cmpc_fw_test::quiet();
+  o.events = {cmpc_fw_test::event(60, cmpc::sil::SilEvent::Kind::Planner, 0)};
+  const SilResult r = cmpc::sil::run_sil(hc, cmpc::sim::ControllerKind::Contingency, o);
+  for (std::size_t i = 0; i < r.states_entered.size(); ++i)
+    std::printf("%s%s", i ? " > " : "\nsilent planner: states ", cmpc::proto::to_string(r.states_entered[i]));
+  check_regions(r, "silent planner");
+  LONGS_EQUAL(0, static_cast<long>(r.loop.safe_stop_entries));
+  // The states: running, then finishing once the heartbeat is 300 ms old, then standing.
+  std::int64_t finishing = -1, standing = -1;
+  for (const PlanTick& t : r.plan_ticks) {
+    if (finishing < 0 && t.state == LoopState::Finishing) finishing = t.k;
+    if (finishing >= 0 && standing < 0 && t.state == LoopState::Standing) standing = t.k;
+  }
+  std::printf("; finishing from tick %lld, standing from tick %lld", static_cast<long long>(finishing),
+              static_cast<long long>(standing));
+  CHECK(finishing >= 80 && finishing <= 100);  // the last heartbeat at 0.5 s, the timeout 300 ms
+  CHECK(standing > finishing);
+  // It walked exactly what was queued when the planner went silent: the last accepted step.
+  std::int32_t last = 0;
+  for (const SentPlan& p : r.plans) {
+    CHECK(p.tick_sent < 60);
+    if (p.answer == 0) last = std::max(last, p.first_index + static_cast<std::int32_t>(p.steps.size()) - 1);
+  }
+  const PlanTick& end = r.plan_ticks.back();
+  LONGS_EQUAL(last + 1, end.status.active_step);  // the next step, none queued
+  LONGS_EQUAL(0, end.queued);
+  CHECK(end.state == LoopState::Standing);
+  check_stands(r, "silent planner", kRestSpeed);
+}

@@ -92,6 +92,7 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
   PlantNode plant(run, plant_node);
   std::unique_ptr<tools::PlannerNode> planner;
   if (c.has_planner()) planner = std::make_unique<tools::PlannerNode>(c.loop.protocol, bus->node(3), c.planner);
+  bool planner_on = true;
   loop->start_at(0);
 
   BusRecorder recorder(logger, o.out_dir);  // the bus as DIR/bus.log
@@ -129,12 +130,13 @@ SilResult run_with(const HostConfig& c, sim::ControllerKind id, const SilOptions
         case SilEvent::Kind::EnableRequest: plant.set_enable_request(e.param != 0); break;
         case SilEvent::Kind::Accelerometers: plant.set_accelerometers(e.param != 0); break;
         case SilEvent::Kind::RestartSupervisor: plant.restart_supervisor(static_cast<std::uint8_t>(e.param)); break;
+        case SilEvent::Kind::Planner: planner_on = e.param != 0; break;
       }
     }
     const double t = static_cast<double>(k) * dt;
     sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
     // The planner's frames go before the plant's burst: they reach this tick.
-    if (planner) planner->poll(k, clock.now_ns());
+    if (planner && planner_on) planner->poll(k, clock.now_ns());
     plant.publish(k);
     drain_logger();
     loop->wait_release();

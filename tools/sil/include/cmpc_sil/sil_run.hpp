@@ -24,9 +24,10 @@ namespace cmpc::sil {
 struct SilEvent {
   // Heartbeat: the supervisor's heartbeat off (param 0) or on (1); EnableRequest: its enable
   // request withdrawn (0) or set (1); RestartSupervisor: its alive counters start again at param;
-  // Accelerometers: the plant's accelerometer frames off (0) or on (1).
+  // Accelerometers: the plant's accelerometer frames off (0) or on (1); Planner: the planner node
+  // silent (0: neither heartbeat nor plans) or polled again (1).
   enum class Kind { StopPlant, BusOff, Supervisor, InjectPlant, StallFirmware, Heartbeat, EnableRequest,
-                    RestartSupervisor, Accelerometers };
+                    RestartSupervisor, Accelerometers, Planner };
   std::int64_t k = 0;
   Kind kind = Kind::StopPlant;
   std::int64_t param = 0;  // ns for StopPlant / BusOff / StallFirmware (the tick's extra duration);
