@@ -132,3 +132,13 @@ if(CMPC_ARM_NONE_EABI_GXX)
                    ${CMPC_ARM_NONE_EABI_GXX} ${fw_bm_flags} -c ${PROJECT_SOURCE_DIR}/firmware/src/fusion.cpp
                    -o fw_fusion_cortex_m7.o)
 endif()
+# The planner node's scenarios through cmpc-sil (issue 18), and its straight walk against the
+# configured gait.
+cmpc_add_fw_suite(firmware_planner_scenarios test_planner_scenarios.cpp)
+cmpc_add_fw_suite(firmware_planner_matches_configured test_planner_matches_configured.cpp)
+if(TARGET cmpc-sil AND TARGET cmpc-replay)
+  add_test(NAME firmware_planner_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/planner_cli_test.sh $<TARGET_FILE:cmpc-sil>
+                   ${PROJECT_SOURCE_DIR}/config/robot-nao.toml ${PROJECT_SOURCE_DIR}/scripts/plots/footsteps_figure.py
+                   $<TARGET_FILE:cmpc-replay>)
+endif()
