@@ -198,7 +198,8 @@ class BenchT {
 };
 using Bench = BenchT<Controller>;
 
-// The controller's setpoint (before the rate limit) inside the queue's region of the tick (slice 0), to 1e-9 m, on the ticks the
+// The setpoint sent (after the rate limit: a change among the controller's states is not limited)
+// inside the queue's region of the tick (slice 0), to 1e-9 m, on the ticks the
 // controller solved hard.
 template <typename B>
 void check_zmp_in_region(B& b, const fw::TickReport& r) {
@@ -209,7 +210,7 @@ void check_zmp_in_region(B& b, const fw::TickReport& r) {
     const auto box = b.loop().queue().region(static_cast<decltype(b.loop().queue().foot(Foot::Left).x)>(t),
                                              a == 0 ? Axis::X : Axis::Y);
     const double tol = sizeof(box.lo) == sizeof(float) ? 1e-5 : 1e-9;  // m
-    CHECK(r.target[a] >= box.lo - tol && r.target[a] <= box.hi + tol);
+    CHECK(r.zmp[a] >= box.lo - tol && r.zmp[a] <= box.hi + tol);
   }
 }
 

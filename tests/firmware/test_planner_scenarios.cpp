@@ -258,14 +258,10 @@ TEST(PlannerScenarios, StartStopSine) { walk_and_stop("start_stop", {}, kSineSpe
 // The planner silent from 0.6 s (no heartbeat, no plan): after the planner timeout (300 ms) the
 // loop finishes the steps it has queued (at most 16) and stands on the last two, never further;
 // the ZMP stays inside the active region throughout.
-// IGNORED until the firmware stops rate-limiting the setpoint on Running -> Finishing (and the
-// other changes among Running, Standing, Finishing, which keep the controller as the setpoint's
-// source): on main ControlLoop::on_transition sets slewing_ for them, the setpoint then lags the
-// walking ZMP at zmp_slew_m_per_s (0.5 m/s), leaves the region by 0.06 m at tick 130 and the robot
-// falls sideways into a safe stop (states running > finishing > holding > safe_stop). With that
-// transition left unlimited (tried locally, not committed) it passes: finishing from tick 81,
-// standing from tick 295, ZMP outside the region by 0 m, COM speed 4.4e-4 m/s at the end.
-IGNORE_TEST(PlannerScenarios, SilentPlannerFinishesTheQueuedStepsAndStands) {
+// (Before the fix in ControlLoop::on_transition, Running -> Finishing rate-limited the setpoint: it
+// lagged the walking ZMP at zmp_slew_m_per_s (0.5 m/s), left the region by 0.06 m at tick 130 and
+// the robot fell sideways into a safe stop.)
+TEST(PlannerScenarios, SilentPlannerFinishesTheQueuedStepsAndStands) {
   std::vector<std::string> sets = kAtRest;
   sets.push_back("controller.kind=c1");
   sets.push_back("planner.scenario=straight");

@@ -504,9 +504,10 @@ class ControlLoop {
       }
     }
     // A new source of setpoints after some were sent: rate-limited until it is caught up with.
-    // Running -> Holding keeps the setpoint where it is: no step to limit.
-    if (ever_sent_ && sends_setpoint(state_) && !(before == LoopState::Running && state_ == LoopState::Holding))
-      slewing_ = true;
+    // The controller's states among themselves (Running, Standing, Finishing: the source stays the
+    // controller) and from them to Holding (the setpoint stays where it is): no step to limit.
+    const bool same_source = walking_state(before) && (walking_state(state_) || state_ == LoopState::Holding);
+    if (ever_sent_ && sends_setpoint(state_) && !same_source) slewing_ = true;
   }
 
   double target_for(int a, std::uint16_t& flags) {
