@@ -141,3 +141,83 @@ TEST(ReceiverState, OnlyADataFrameEndsTheBurst) {
   extended.flags = CanFrame::kExtended;
   CHECK_FALSE(is_burst_end(c, extended));
 }
+
+// A node's receiver (ReceiverFor a set of messages) keeps monitors for its set only and judges
+// those messages exactly as the every-message receiver does: over a random stream of every
+// message's frames -- good, corrupted, out of range, repeated, skipped, late -- its verdicts, E2E
+// counters and staleness for the controller's messages equal ProtocolReceiver's; a frame of any
+// other message is NotReceived (counted, nothing else), whose monitor() reads idle.
+TEST(ReceiverState, ANodeReceiverJudgesItsMessagesAsTheFullOneAndRefusesTheRest) {
+  static_assert(ControllerReceiver::kSlots == 12, "the controller receiver keeps 12 monitors");
+  CHECK_EQUAL(12u, message_count(kControllerMessages));
+  CHECK(sizeof(ProtocolReceiver) - sizeof(ControllerReceiver) >= 5 * sizeof(E2eMonitor));
+  for (std::size_t k = 0; k < kMessageCount; ++k)
+    CHECK_EQUAL(received_by_controller(kMessages[k].message), ControllerReceiver::receives(kMessages[k].message));
+  const ProtocolConfig c{};
+  ProtocolReceiver all(c);
+  ControllerReceiver mine(c);
+  all.reset(0);
+  mine.reset(0);
+  std::uint8_t counter[kMessageCount] = {};
+  std::uint64_t state = 18;
+  const auto next = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::uint32_t>(state >> 33);
+  };
+  std::uint64_t foreign = 0;
+  std::int64_t t = 0;
+  for (int i = 0; i < 20000; ++i) {
+    t += static_cast<std::int64_t>(next() % 4000000u);  // 0..4 ms: some messages go stale
+    const Message m = kMessages[next() % kMessageCount].message;
+    TimestampedFrame f;
+    f.rx_time_ns = t;
+    // Counter: mostly the next one, sometimes repeated or jumped.
+    const std::uint32_t r = next() % 16u;
+    counter[index(m)] = static_cast<std::uint8_t>((counter[index(m)] + (r == 0 ? 0u : (r == 1 ? 3u : 1u))) % kCounterModulo);
+    double values[kMaxSignalsPerMessage] = {};
+    for (std::size_t s = 0; s < spec(m).signal_count; ++s) values[s] = signal(m, s).min();
+    CHECK(encode(c, m, values, counter[index(m)], f.frame) == EncodeStatus::Ok);
+    if (next() % 8u == 0) {  // the top bit set: reserved or out of range, CRC good
+      f.frame.data[7] = static_cast<std::uint8_t>(f.frame.data[7] ^ 0x80u);
+      f.frame.data[0] = e2e_crc(f.frame.id, f.frame.data);
+    }
+    if (next() % 16u == 0) f.frame.data[0] ^= 0x5A;  // corrupted
+    DecodedFrame da, dm;
+    const RxVerdict va = all.receive(f, da), vm = mine.receive(f, dm);
+    if (!ControllerReceiver::receives(m)) {
+      CHECK(vm.status == DecodeStatus::NotReceived);
+      CHECK_FALSE(vm.usable());
+      ++foreign;
+    } else {
+      CHECK(va.status == vm.status);
+      CHECK(va.e2e == vm.e2e);
+      CHECK_EQUAL(va.lost, vm.lost);
+      if (va.usable()) CHECK_EQUAL(da.raw[0], dm.raw[0]);
+    }
+    (void)all.poll(t);
+    (void)mine.poll(t);
+  }
+  CHECK(foreign > 1000);
+  CHECK_EQUAL(foreign, mine.counters().not_received);
+  CHECK_EQUAL(0u, all.counters().not_received);
+  for (std::size_t k = 0; k < kMessageCount; ++k) {
+    const Message m = kMessages[k].message;
+    const E2eCounters &a = all.monitor(m).counters(), &b = mine.monitor(m).counters();
+    if (ControllerReceiver::receives(m)) {
+      CHECK(a.ok > 0);
+      CHECK_EQUAL(a.ok, b.ok);
+      CHECK_EQUAL(a.corrupted, b.corrupted);
+      CHECK_EQUAL(a.repeated, b.repeated);
+      CHECK_EQUAL(a.skipped, b.skipped);
+      CHECK_EQUAL(a.lost, b.lost);
+      CHECK_EQUAL(a.wrong_sequence, b.wrong_sequence);
+      CHECK_EQUAL(a.rejected, b.rejected);
+      CHECK_EQUAL(a.stale_events, b.stale_events);
+      CHECK_EQUAL(a.resyncs, b.resyncs);
+      CHECK_EQUAL(all.monitor(m).stale(), mine.monitor(m).stale());
+    } else {
+      CHECK(&mine.monitor(m) == &kIdleMonitor);
+      CHECK_EQUAL(0u, b.ok + b.corrupted + b.rejected + b.stale_events);
+    }
+  }
+}

@@ -93,16 +93,6 @@ std::int64_t extract(const SignalSpec& s, std::uint64_t word) {
   return static_cast<std::int64_t>(bits);
 }
 
-// The checks that need no CRC: what kind of frame, which message, DLC.
-DecodeStatus classify_frame(const ProtocolConfig& config, const hal::CanFrame& frame, Message& m) {
-  if (!valid(config)) return DecodeStatus::BadConfig;
-  // Any flag (extended, remote, error or one this code does not know) makes it not ours.
-  if (frame.flags != 0) return DecodeStatus::NotData;
-  if (!message_for_id(config, frame.id, m)) return DecodeStatus::UnknownId;
-  if (frame.dlc != kFrameDlc) return DecodeStatus::WrongDlc;
-  return DecodeStatus::Ok;
-}
-
 // The checks after a good CRC: reserved bits, then every value.
 DecodeStatus decode_values(Message m, const hal::CanFrame& frame, DecodedFrame& out) {
   const std::uint64_t word = load_le(frame.data);
@@ -124,6 +114,42 @@ DecodeStatus decode_values(Message m, const hal::CanFrame& frame, DecodedFrame& 
 }
 
 }  // namespace
+
+namespace detail {
+
+// The checks that need no CRC: what kind of frame, which message, DLC.
+DecodeStatus classify_frame(const ProtocolConfig& config, const hal::CanFrame& frame, Message& m) {
+  if (!valid(config)) return DecodeStatus::BadConfig;
+  // Any flag (extended, remote, error or one this code does not know) makes it not ours.
+  if (frame.flags != 0) return DecodeStatus::NotData;
+  if (!message_for_id(config, frame.id, m)) return DecodeStatus::UnknownId;
+  if (frame.dlc != kFrameDlc) return DecodeStatus::WrongDlc;
+  return DecodeStatus::Ok;
+}
+
+// Every check first, then the monitor: a frame that fails any of them leaves the message's alive
+// counter and freshness where they were (a CRC-good frame with a bad value cannot make the next
+// genuine frames look repeated, nor keep a silent sender looking alive).
+RxVerdict check_frame(const hal::TimestampedFrame& in, Message m, E2eMonitor& monitor, DecodedFrame& out) {
+  RxVerdict verdict;
+  if (in.frame.data[0] != e2e_crc(in.frame.id, in.frame.data)) {
+    verdict.status = DecodeStatus::CrcMismatch;
+    verdict.e2e = monitor.on_corrupted(in.rx_time_ns);
+    return verdict;
+  }
+  DecodedFrame decoded;
+  verdict.status = decode_values(m, in.frame, decoded);
+  if (verdict.status != DecodeStatus::Ok) {
+    monitor.note_rejected();
+    verdict.e2e = RxClass::Rejected;
+    return verdict;
+  }
+  verdict.e2e = monitor.on_frame(decoded.counter, in.rx_time_ns, verdict.lost);
+  if (verdict.usable()) out = decoded;
+  return verdict;
+}
+
+}  // namespace detail
 
 EncodeStatus encode(const ProtocolConfig& config, Message m, const double* values, std::uint8_t counter,
                     hal::CanFrame& out) {
@@ -149,7 +175,7 @@ EncodeStatus encode(const ProtocolConfig& config, Message m, const double* value
 
 DecodeStatus decode(const ProtocolConfig& config, const hal::CanFrame& frame, DecodedFrame& out) {
   Message m{};
-  const DecodeStatus st = classify_frame(config, frame, m);
+  const DecodeStatus st = detail::classify_frame(config, frame, m);
   if (st != DecodeStatus::Ok) return st;
   if (frame.data[0] != e2e_crc(frame.id, frame.data)) return DecodeStatus::CrcMismatch;
   return decode_values(m, frame, out);
@@ -322,59 +348,6 @@ bool unpack(const DecodedFrame& f, PlannerHeartbeatMsg& out) {
   if (f.message != Message::PlannerHeartbeat) return false;
   out.plan_id = static_cast<std::uint8_t>(f.raw[0]);
   return true;
-}
-
-ProtocolReceiver::ProtocolReceiver(const ProtocolConfig& config) { configure(config); }
-
-void ProtocolReceiver::configure(const ProtocolConfig& config) {
-  config_ = config;
-  counters_ = ReceiverCounters{};
-  for (std::size_t k = 0; k < kMessageCount; ++k) {
-    const Message m = kMessages[k].message;
-    monitors_[k] = E2eMonitor(timeout_ns(config, m), counter_timeout_ns(config, m));
-  }
-}
-
-void ProtocolReceiver::reset(std::int64_t now_ns) {
-  for (E2eMonitor& m : monitors_) m.reset(now_ns);
-}
-
-// Every check first, then the monitor: a frame that fails any of them leaves the message's alive
-// counter and freshness where they were (a CRC-good frame with a bad value cannot make the next
-// genuine frames look repeated, nor keep a silent sender looking alive).
-RxVerdict ProtocolReceiver::receive(const hal::TimestampedFrame& in, DecodedFrame& out) {
-  RxVerdict verdict;
-  Message m{};
-  verdict.status = classify_frame(config_, in.frame, m);
-  switch (verdict.status) {
-    case DecodeStatus::Ok: break;
-    case DecodeStatus::NotData: ++counters_.not_data; return verdict;
-    case DecodeStatus::WrongDlc: ++counters_.wrong_dlc; return verdict;
-    case DecodeStatus::BadConfig: ++counters_.bad_config; return verdict;
-    default: ++counters_.unknown_id; return verdict;
-  }
-  E2eMonitor& monitor = monitors_[index(m)];
-  if (in.frame.data[0] != e2e_crc(in.frame.id, in.frame.data)) {
-    verdict.status = DecodeStatus::CrcMismatch;
-    verdict.e2e = monitor.on_corrupted(in.rx_time_ns);
-    return verdict;
-  }
-  DecodedFrame decoded;
-  verdict.status = decode_values(m, in.frame, decoded);
-  if (verdict.status != DecodeStatus::Ok) {
-    monitor.note_rejected();
-    verdict.e2e = RxClass::Rejected;
-    return verdict;
-  }
-  verdict.e2e = monitor.on_frame(decoded.counter, in.rx_time_ns, verdict.lost);
-  if (verdict.usable()) out = decoded;
-  return verdict;
-}
-
-std::size_t ProtocolReceiver::poll(std::int64_t now_ns) {
-  std::size_t stale = 0;
-  for (E2eMonitor& m : monitors_) stale += m.poll(now_ns) ? 1u : 0u;
-  return stale;
 }
 
 }  // namespace cmpc::proto

@@ -396,6 +396,31 @@ constexpr bool same_name(const char* a, const char* b) {
 // The controller's node name in the table, and whether it receives message m.
 inline constexpr const char* kControllerNode = "CONTROLLER";
 constexpr bool received_by_controller(Message m) { return same_name(spec(m).receiver, kControllerNode); }
+// The table's other receiving nodes.
+inline constexpr const char* kRobotNode = "ROBOT";
+inline constexpr const char* kSupervisorNode = "SUPERVISOR";
+inline constexpr const char* kPlannerNode = "PLANNER";
+
+// A set of the table's messages: bit index(m) for message m.
+using MessageSet = std::uint32_t;
+static_assert(kMessageCount <= 32, "a MessageSet holds one bit per message");
+constexpr MessageSet message_bit(Message m) { return MessageSet{1} << index(m); }
+constexpr bool contains(MessageSet set, Message m) { return (set & message_bit(m)) != 0; }
+constexpr MessageSet kEveryMessage = static_cast<MessageSet>((std::uint64_t{1} << kMessageCount) - 1u);
+constexpr std::size_t message_count(MessageSet set) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < kMessageCount; ++k) n += (set >> k) & 1u;
+  return n;
+}
+// The messages the table addresses to `node` (its receiver column).
+constexpr MessageSet messages_received_by(const char* node) {
+  MessageSet set = 0;
+  for (const MessageSpec& m : kMessages)
+    if (same_name(m.receiver, node)) set |= message_bit(m.message);
+  return set;
+}
+constexpr MessageSet kControllerMessages = messages_received_by(kControllerNode);
+static_assert(message_count(kControllerMessages) == 12, "the controller receives 12 of the table's messages");
 // The message a standard identifier carries; false for an identifier not in the table.
 constexpr bool message_for_id(const ProtocolConfig& config, std::uint32_t id, Message& out) {
   for (const MessageSpec& m : kMessages) {
@@ -430,6 +455,7 @@ enum class DecodeStatus : std::uint8_t {
   OutOfRange = 6,    // a raw value outside its signal's range
   NotFinite = 7,     // a physical value that is not finite
   BadConfig = 8,
+  NotReceived = 9,   // a message of the table that this receiver does not take (not addressed to it)
 };
 
 constexpr const char* to_string(DecodeStatus s) {
@@ -443,6 +469,7 @@ constexpr const char* to_string(DecodeStatus s) {
     case DecodeStatus::OutOfRange: return "out_of_range";
     case DecodeStatus::NotFinite: return "not_finite";
     case DecodeStatus::BadConfig: return "bad_config";
+    case DecodeStatus::NotReceived: return "not_received";
   }
   return "unknown";
 }
@@ -611,33 +638,109 @@ struct ReceiverCounters {
   std::uint64_t not_data = 0;
   std::uint64_t unknown_id = 0;
   std::uint64_t wrong_dlc = 0;
-  std::uint64_t bad_config = 0;  // the receiver's own configuration is invalid
+  std::uint64_t bad_config = 0;    // the receiver's own configuration is invalid
+  std::uint64_t not_received = 0;  // messages of the table outside the receiver's set
 };
 
-// Decoding plus one E2eMonitor per message: classifies each frame (ok, corrupted, repeated,
-// skipped, wrong sequence, rejected), each message as stale after its timeout, and counts every
-// class. A frame moves its message's state (alive counter, freshness) only when everything in it
-// passed: CRC, reserved bits and every value; a rejected frame is counted and nothing else.
-class ProtocolReceiver {
+// A message outside a receiver's set: never fed, all counters zero, never stale.
+inline constexpr E2eMonitor kIdleMonitor{};
+
+namespace detail {
+// The receiver's steps that do not depend on its message set (can_protocol.cpp).
+// Flags, identifier, DLC: which message the frame is, or why it is none.
+DecodeStatus classify_frame(const ProtocolConfig& config, const hal::CanFrame& frame, Message& m);
+// CRC, reserved bits, values, then `monitor` judges the counter; `out` written only when usable.
+RxVerdict check_frame(const hal::TimestampedFrame& in, Message m, E2eMonitor& monitor, DecodedFrame& out);
+}  // namespace detail
+
+// Decoding plus one E2eMonitor per message of the set `Messages` (a MessageSet, fixed at compile
+// time; the slot of each message is a constexpr map): classifies each frame (ok, corrupted,
+// repeated, skipped, wrong sequence, rejected), each message as stale after its timeout, and counts
+// every class. A frame moves its message's state (alive counter, freshness) only when everything in
+// it passed: CRC, reserved bits and every value; a rejected frame is counted and nothing else. A
+// frame of a message outside the set is refused as NotReceived (counted, no monitor: a node's
+// receive filters would not have passed it) and monitor() of such a message is kIdleMonitor.
+// 104 B per monitor: a node keeps monitors for its own messages only (ControllerReceiver below).
+template <MessageSet Messages>
+class ReceiverFor {
+  static_assert(Messages != 0 && (Messages & ~kEveryMessage) == 0, "a receiver takes some of the table's messages");
+
  public:
-  explicit ProtocolReceiver(const ProtocolConfig& config = {});
+  static constexpr MessageSet kReceived = Messages;
+  static constexpr std::size_t kSlots = message_count(Messages);
+
+  explicit ReceiverFor(const ProtocolConfig& config = {}) { configure(config); }
   // As constructed with `config`, in place: no temporary receiver (every monitor) on the stack.
-  void configure(const ProtocolConfig& config);
+  // Out of line: inlined, its loop would sit in the caller's frame (the firmware's configure()).
+  [[gnu::noinline]] void configure(const ProtocolConfig& config) {
+    config_ = config;
+    counters_ = ReceiverCounters{};
+    for (std::size_t k = 0; k < kMessageCount; ++k) {
+      const std::uint8_t s = kSlotOf.slot[k];
+      const Message m = kMessages[k].message;
+      if (s != kNoSlot) monitors_[s] = E2eMonitor(timeout_ns(config, m), counter_timeout_ns(config, m));
+    }
+  }
 
   // Restarts every monitor at `now_ns` (each message must arrive within its timeout from here).
-  void reset(std::int64_t now_ns);
-  RxVerdict receive(const hal::TimestampedFrame& frame, DecodedFrame& out);
+  void reset(std::int64_t now_ns) {
+    for (E2eMonitor& m : monitors_) m.reset(now_ns);
+  }
+  RxVerdict receive(const hal::TimestampedFrame& frame, DecodedFrame& out) {
+    RxVerdict verdict;
+    Message m{};
+    verdict.status = detail::classify_frame(config_, frame.frame, m);
+    switch (verdict.status) {
+      case DecodeStatus::Ok: break;
+      case DecodeStatus::NotData: ++counters_.not_data; return verdict;
+      case DecodeStatus::WrongDlc: ++counters_.wrong_dlc; return verdict;
+      case DecodeStatus::BadConfig: ++counters_.bad_config; return verdict;
+      default: ++counters_.unknown_id; return verdict;
+    }
+    const std::uint8_t s = kSlotOf.slot[index(m)];
+    if (s == kNoSlot) {
+      ++counters_.not_received;
+      verdict.status = DecodeStatus::NotReceived;
+      return verdict;
+    }
+    return detail::check_frame(frame, m, monitors_[s], out);
+  }
   // Updates every message's staleness at `now_ns`; returns how many are stale.
-  std::size_t poll(std::int64_t now_ns);
+  std::size_t poll(std::int64_t now_ns) {
+    std::size_t stale = 0;
+    for (E2eMonitor& m : monitors_) stale += m.poll(now_ns) ? 1u : 0u;
+    return stale;
+  }
 
-  const E2eMonitor& monitor(Message m) const { return monitors_[index(m)]; }
+  static constexpr bool receives(Message m) { return contains(Messages, m); }
+  const E2eMonitor& monitor(Message m) const {
+    const std::uint8_t s = index(m) < kMessageCount ? kSlotOf.slot[index(m)] : kNoSlot;
+    return s == kNoSlot ? kIdleMonitor : monitors_[s];
+  }
   const ReceiverCounters& counters() const { return counters_; }
   const ProtocolConfig& config() const { return config_; }
 
  private:
+  static constexpr std::uint8_t kNoSlot = 0xFF;
+  struct SlotMap {
+    std::uint8_t slot[kMessageCount];
+  };
+  static constexpr SlotMap slot_map() {
+    SlotMap map{};
+    std::uint8_t next = 0;
+    for (std::size_t k = 0; k < kMessageCount; ++k) map.slot[k] = ((Messages >> k) & 1u) != 0 ? next++ : kNoSlot;
+    return map;
+  }
+  static constexpr SlotMap kSlotOf = slot_map();
+
   ProtocolConfig config_;
-  E2eMonitor monitors_[kMessageCount];
+  E2eMonitor monitors_[kSlots];
   ReceiverCounters counters_{};
 };
+
+// Every message of the table: a bus tool's receiver (cmpc-can monitor) and the default.
+using ProtocolReceiver = ReceiverFor<kEveryMessage>;
+// One node's receiver: monitors for the messages the table addresses to it, and no other.
+using ControllerReceiver = ReceiverFor<kControllerMessages>;
 
 }  // namespace cmpc::proto
