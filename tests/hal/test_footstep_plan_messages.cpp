@@ -338,3 +338,55 @@ TEST(PlanAssembler, RandomLossReorderAndInterleavingNeverGiveAPartOrAMix) {
   CHECK(expected_complete > 500);
   CHECK(complete >= expected_complete);
 }
+
+// The plan is read in place: add(f) alone, plan() from Complete until the next add, equal to the
+// copy the two-argument add makes; the assembler keeps the plan in the wire's raw counts (16 B a
+// step) and each field reads as the value the decoder produced, bit for bit.
+TEST(PlanAssembler, ThePlanIsReadInPlaceInRawCountsThatReadAsTheDecodedValues) {
+  CHECK(sizeof(AssembledStep) <= 16);
+  CHECK(sizeof(PlanAssembler) <= 8 + sizeof(AssembledPlan) && sizeof(AssembledPlan) <= 8 + 16 * kMaxPlanSteps);
+  cmpc::tools::SplitMix64 r(7);
+  for (int run = 0; run < 200; ++run) {
+    const int count = r.integer(0, kMaxPlanSteps);
+    const std::vector<CanFrame> frames = plan_frames(static_cast<std::uint8_t>(run % 16),
+                                                     static_cast<std::uint16_t>(r.integer(0, 65535)),
+                                                     r.integer(0, 134217727) * 1e-3, count, r.uniform(-50.0, 50.0));
+    PlanAssembler copying, in_place;
+    AssembledPlan copy;
+    int complete = 0;
+    for (const CanFrame& f : frames) {
+      const DecodedFrame d = decoded(f);
+      const AssemblyStatus a = copying.add(d, copy), b = in_place.add(d);
+      CHECK(a == b);
+      if (b != AssemblyStatus::Complete) continue;
+      ++complete;
+      CHECK(same_plan(copy, in_place.plan()));
+    }
+    LONGS_EQUAL(1, complete);
+    const AssembledPlan& p = in_place.plan();
+    // Every field equals the decoded frame's value (the same double, not merely close).
+    FootstepPlanHeaderMsg h;
+    CHECK(unpack(decoded(frames[0]), h));
+    CHECK(p.start_time_s == h.start_time_s);
+    for (int i = 0; i < count; ++i) {
+      FootstepPlacementMsg pl;
+      FootstepTimingMsg t;
+      CHECK(unpack(decoded(frames[static_cast<std::size_t>(1 + 2 * i)]), pl));
+      CHECK(unpack(decoded(frames[static_cast<std::size_t>(2 + 2 * i)]), t));
+      const AssembledStep& s = p.steps[i];
+      CHECK(s.left == pl.left);
+      CHECK(s.x_m == pl.x_m && s.y_m == pl.y_m);
+      CHECK(s.single_stance_s == t.single_stance_s && s.double_stance_s == t.double_stance_s && s.yaw_rad == t.yaw_rad);
+    }
+    for (int i = count; i < kMaxPlanSteps; ++i) CHECK(p.steps[i].x_m.raw == 0 && p.steps[i].single_stance_s.raw == 0);
+  }
+  // A Complete plan stays readable until the next add; the assembler is empty again.
+  PlanAssembler a;
+  const std::vector<CanFrame> frames = plan_frames(3, 7, 1.5, 2);
+  for (const CanFrame& f : frames) (void)a.add(decoded(f));
+  CHECK_FALSE(a.active());
+  LONGS_EQUAL(2, a.plan().count);
+  DOUBLES_EQUAL(0.10, a.plan().steps[1].x_m, 1e-12);
+  CHECK(a.add(decoded(plan_frames(4, 9, 2.0, 1)[1])) == AssemblyStatus::Pending);
+  CHECK(a.active());
+}
