@@ -183,6 +183,17 @@ def worst_stack(defined, edges, root, indirect=None):
     return total, path, sorted(external), sorted(dynamic)
 
 
+def largest_static(elf, count=6):
+    """The largest objects of .data and .bss as (bytes, demangled name), largest first: where the
+    static RAM goes (the report's breakdown; the stack is the graph's)."""
+    objs = []
+    for line in tool("arm-none-eabi-nm", "--size-sort", "-S", "-C", elf).splitlines():
+        parts = line.split(maxsplit=3)
+        if len(parts) == 4 and parts[2] in "bBdD":
+            objs.append((int(parts[1], 16), parts[3]))
+    return sorted(objs, reverse=True)[:count]
+
+
 def demangle(names):
     try:
         out = subprocess.run(["c++filt"], input="\n".join(names), capture_output=True, text=True, check=True).stdout
@@ -350,6 +361,8 @@ def main():
               "Deepest path: " + " -> ".join(demangle([p.split(' (')[0] for p in worst_path])[:3]) + " -> ...",
               "Tick alone: " + "; ".join(tick_lines) + ".",
               f"Library routines without a .ci graph (counted 0): {', '.join(sorted(externals))}.",
+              "Largest static objects (arm-none-eabi-nm --size-sort -S, .data/.bss): "
+              + ", ".join(f"{n} {b} B" for b, n in largest_static(a.elf)) + ".",
               f"RAM = data + bss + max(graph, high-water) = {ram} B ({ram / 1024:.1f} KiB), budget "
               f"{a.ram_budget} B ({a.ram_budget / 1024:.0f} KiB)."]
     if dynamics:

@@ -147,38 +147,70 @@ TargetPlant plant;
                             a == 0 ? static_cast<std::uint32_t>(rep.compute_ns) : 0u);
 }
 
-template <typename Controller>
-int run(cmpc::bm::Scenario scenario, const char* controller) {
+// The study's walk (core's default gait), s, and its ticks.
+double study_run_time() {
   const cmpc::GaitParams<double> gait{};
-  const double run_time = gait.T_init + gait.steps * (gait.T_ss + gait.T_ds);
-  const double dt = paper::kHorizonTime / kN;
-  const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / dt));
+  return gait.T_init + gait.steps * (gait.T_ss + gait.T_ds);
+}
+constexpr double kDt = paper::kHorizonTime / kN;
 
-  cmpc::proto::ProtocolConfig protocol{};
-  if (!plant.configure(scenario, run_time + paper::kHorizonTime, protocol)) return 5;
-  const cmpc::fw::RobotConfig cfg = study_config(
-      plant, std::is_same<Controller, C1>::value ? cmpc::ControllerKind::Contingency : cmpc::ControllerKind::Regular);
-  if (!cmpc::fw::check_robot_config_for(cfg, cfg.horizon.kind, kN, 1).ok()) return 6;
+// The run's node in node_storage, its loop configured from the study's RobotConfig (checked as the
+// firmware checks it); nullptr when refused. Out of line, as study_settings()
+// and run_ticks(): the RobotConfig (376 B) lives in study_settings()'s frame only, the
+// LoopSettings (416 B) in start_node()'s, the ticks' objects in run_ticks()'s, so that configure()'s
+// deepest path (the images' deepest) stacks on none but the settings.
+[[gnu::noinline]] bool study_settings(cmpc::ControllerKind kind, cmpc::fw::LoopSettings& s, std::uint32_t& bitrate) {
+  const cmpc::fw::RobotConfig cfg = study_config(plant, kind);
+  if (!cmpc::fw::check_robot_config_for(cfg, cfg.horizon.kind, kN, 1).ok()) return false;
   // A float controller decides feasibility at float's tolerance (the configuration's precision
   // default), not at the double one that float cannot resolve.
-  const cmpc::fw::LoopSettings s = cmpc::fw::to_loop_settings<Real>(cfg);
+  s = cmpc::fw::to_loop_settings<Real>(cfg);
+  bitrate = cfg.bus.bitrate;
+  return true;
+}
+template <typename Controller>
+[[gnu::noinline]] Node<Controller>* start_node(cmpc::ControllerKind kind) {
+  cmpc::fw::LoopSettings s;
+  std::uint32_t bitrate = 0;
+  if (!study_settings(kind, s, bitrate)) return nullptr;
   auto* node = new (node_storage) Node<Controller>();
-  if (!node->bus.open(cfg.bus.bitrate)) return 6;
-  if (node->loop.configure(s) != cmpc::fw::LoopStatus::Ok) return 6;
-  const std::int64_t period = node->loop.period_ns();
+  if (!node->bus.open(bitrate) || node->loop.configure(s) != cmpc::fw::LoopStatus::Ok) {
+    node->~Node<Controller>();
+    return nullptr;
+  }
+  return node;
+}
+
+// The loop started at 0, the lock-step ticks 0 .. ticks - 1; 0, or 7 when the plant could not publish.
+template <typename Controller>
+[[gnu::noinline]] int run_ticks(Node<Controller>& node, cmpc::bm::Scenario scenario, const char* controller,
+                                std::int64_t ticks) {
+  const std::int64_t period = node.loop.period_ns();
   cmpc::bm::loopback_set_time(0);
-  node->loop.start_at(0);
+  node.loop.start_at(0);
   int status = 0;
   for (std::int64_t k = 0; k < ticks && status == 0; ++k) {
     cmpc::bm::loopback_set_time(k * period);
     if (!plant.publish(k)) status = 7;
-    node->loop.wait_release();
-    node->loop.run_released();
-    const cmpc::fw::TickReport& rep = node->loop.complete();
+    node.loop.wait_release();
+    node.loop.run_released();
+    const cmpc::fw::TickReport& rep = node.loop.complete();
     plant.consume(k * period);
-    put_tick_lines(scenario, static_cast<double>(k) * dt, controller, rep);
+    put_tick_lines(scenario, static_cast<double>(k) * kDt, controller, rep);
     plant.advance(k);
   }
+  return status;
+}
+
+template <typename Controller>
+int run(cmpc::bm::Scenario scenario, const char* controller) {
+  const double run_time = study_run_time();
+  const auto ticks = static_cast<std::int64_t>(__builtin_llround(run_time / kDt));
+  if (!plant.configure(scenario, run_time + paper::kHorizonTime, cmpc::proto::ProtocolConfig{})) return 5;
+  Node<Controller>* node = start_node<Controller>(
+      std::is_same<Controller, C1>::value ? cmpc::ControllerKind::Contingency : cmpc::ControllerKind::Regular);
+  if (node == nullptr) return 6;
+  const int status = run_ticks(*node, scenario, controller, ticks);
   node->~Node<Controller>();
   return status;
 }

@@ -9,9 +9,14 @@ namespace cmpc::bm {
 
 namespace {
 
-// One direction of the wire: a bounded FIFO (a CAN controller's receive FIFO).
+// One direction of the wire: a bounded FIFO (a CAN controller's receive FIFO). A period's traffic
+// is at most 4 frames each way (plant: heartbeat, RobotStateX/Y, one accelerometer; loop: setpoint,
+// status, diagnostics page, the counters every 10th period) and each end drains it every period:
+// 8 frames hold two periods' worth. A frame that finds the FIFO full is lost and counted (the
+// loop's rx overruns, or a send failure that the image's comparison with the host would show).
+// 24 B a frame, both directions in the image's RAM budget (32 frames until issue 18).
 struct Fifo {
-  static constexpr int kDepth = 32;
+  static constexpr int kDepth = 8;
   cmpc_port_frame slot[kDepth];
   int head = 0, count = 0;
   std::uint32_t overruns = 0;

@@ -26,6 +26,12 @@ struct PlantLinkCounters {
 
 class PlantLink {
  public:
+  // What the plant node receives: the robot's setpoint and the supervisor's messages (the plant
+  // doubles as the supervisor), one E2E monitor each; any other message of the table (a planner's,
+  // the controller's plan status) is traffic for another node, passed over uncounted.
+  static constexpr proto::MessageSet kReceived =
+      proto::messages_received_by(proto::kRobotNode) | proto::messages_received_by(proto::kSupervisorNode);
+  using Receiver = proto::ReceiverFor<kReceived>;
   // Frames read per receive_pending() at most: a period's traffic is a handful of frames, so the
   // budget only bounds the work when a bus floods the plant.
   static constexpr int kReceiveBudget = 1024;
@@ -36,7 +42,7 @@ class PlantLink {
   void reset(const proto::ProtocolConfig& protocol) {
     protocol_ = protocol;
     tx_ = proto::SenderCounters{};
-    rx_ = proto::ProtocolReceiver(protocol);
+    rx_.configure(protocol);  // in place: a temporary receiver would sit on the caller's stack
     counters_ = PlantLinkCounters{};
     status_ = proto::ControllerStatusMsg{};
     setpoint_ = proto::ZmpSetpointMsg{};
@@ -94,7 +100,9 @@ class PlantLink {
     for (int budget = 0; budget < kReceiveBudget; ++budget) {
       if (bus_.receive(f) != hal::ReceiveResult::Frame) break;
       proto::DecodedFrame d;
-      if (!rx_.receive(f, d).usable()) {
+      const proto::RxVerdict v = rx_.receive(f, d);
+      if (v.status == proto::DecodeStatus::NotReceived) continue;  // another node's message
+      if (!v.usable()) {
         ++counters_.rx_rejected;
         continue;
       }
@@ -151,7 +159,7 @@ class PlantLink {
   hal::CanBus& bus_;
   proto::ProtocolConfig protocol_;
   proto::SenderCounters tx_{};
-  proto::ProtocolReceiver rx_;
+  Receiver rx_;
   PlantLinkCounters counters_{};
   proto::ControllerStatusMsg status_{};
   proto::ZmpSetpointMsg setpoint_{};

@@ -48,7 +48,9 @@ class ConsoleOut {
   }
 
  private:
-  static constexpr int kSize = 512;
+  // Two CSV lines (about 65 characters each) per trap: each byte here counts against the loop
+  // image's RAM budget (512 B until issue 18's footstep queue needed the room).
+  static constexpr int kSize = 128;
   char buf_[kSize] = {};  // initialised: a constant-initialised global, no static constructor
   int len_ = 0;
 };
