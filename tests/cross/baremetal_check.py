@@ -194,6 +194,19 @@ def largest_static(elf, count=6):
     return sorted(objs, reverse=True)[:count]
 
 
+def short_name(name):
+    """A demangled name without template arguments, parameters and clone suffixes."""
+    out, depth = [], 0
+    for ch in name.replace("(anonymous namespace)::", "").split(" [clone")[0]:
+        if ch in "<(":
+            depth += 1
+        elif ch in ">)":
+            depth -= 1
+        elif depth == 0:
+            out.append(ch)
+    return "".join(out).replace(" const", "").strip().split(" ")[-1]
+
+
 def demangle(names):
     try:
         out = subprocess.run(["c++filt"], input="\n".join(names), capture_output=True, text=True, check=True).stdout
@@ -358,11 +371,19 @@ def main():
               f"Worst-case stack from the call graph (-fcallgraph-info=su, root {worst_root}): {worst} B; "
               + (f"painted-stack high-water mark after the run: {hwm} B." if not a.no_run else
                "not run: no high-water mark, the graph's bound alone."),
-              "Deepest path: " + " -> ".join(demangle([p.split(' (')[0] for p in worst_path])[:3]) + " -> ...",
-              "Tick alone: " + "; ".join(tick_lines) + ".",
+              "Deepest path (bytes per frame): " + " -> ".join(
+                  f"{short_name(n)} {p.rsplit('(', 1)[-1].rstrip(')')}" if "(" in p else p
+                  for n, p in zip(demangle([p.split(' (')[0] for p in worst_path]), worst_path)) + ".",
               f"Library routines without a .ci graph (counted 0): {', '.join(sorted(externals))}.",
               "Largest static objects (arm-none-eabi-nm --size-sort -S, .data/.bss): "
-              + ", ".join(f"{n} {b} B" for b, n in largest_static(a.elf)) + ".",
+              + ", ".join(f"{n} {b} B" for b, n in largest_static(a.elf)) + "."]
+    if tick_lines:  # an axis tick compiled out of line (else it is inlined into the loop's)
+        lines.insert(len(lines) - 2, "Tick alone: " + "; ".join(tick_lines) + ".")
+    if "sizes" in meta:
+        v = meta["sizes"]
+        lines.append("Sizes on the target (the image's `# sizes` line, sizeof): "
+                     + ", ".join(f"{v[i]} {v[i + 1]} B" for i in range(0, len(v) - 1, 2)) + ".")
+    lines += [
               f"RAM = data + bss + max(graph, high-water) = {ram} B ({ram / 1024:.1f} KiB), budget "
               f"{a.ram_budget} B ({a.ram_budget / 1024:.0f} KiB)."]
     if dynamics:

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "cmpc/axis_controller.hpp"
+#include "cmpc/footstep_queue.hpp"
 #include "cmpc_bm/loopback_port.hpp"
 #include "cmpc_bm/semihosting.hpp"
 #include "cmpc_bm/systick.hpp"
@@ -21,6 +22,7 @@
 #include "cmpc_fw/robot_config.hpp"
 #include "cmpc_hal/baremetal_can.hpp"
 #include "cmpc_hal/can_protocol.hpp"
+#include "cmpc_hal/plan_assembler.hpp"
 #include "cmpc_tools/lip_plant.hpp"
 #include "cmpc_tools/plant_link.hpp"
 #include "cmpc_tools/paper_setup.hpp"
@@ -215,9 +217,49 @@ int run(cmpc::bm::Scenario scenario, const char* controller) {
   return status;
 }
 
+// Where the image's RAM goes, sizeof on the target: `# sizes,name,bytes,...`, listed by the cross
+// check's report (tests/cross/baremetal_check.py). The loop of either controller kind (they share
+// node_storage), its parts, the plant node's, and the footstep plan's objects (issue 18).
+[[gnu::noinline]] void put_sizes() {  // out of line: its table stays off main()'s frame
+  struct Entry {
+    const char* name;
+    std::uint32_t bytes;
+  };
+  using Loop1 = cmpc::fw::ControlLoop<C1, cmpc::fw::TargetComputeStats>;
+  using Loop2 = cmpc::fw::ControlLoop<C2, cmpc::fw::TargetComputeStats>;
+  const Entry sizes[] = {
+      {"loop_c1", sizeof(Loop1)},
+      {"loop_c2", sizeof(Loop2)},
+      {"controller_c1", sizeof(C1)},
+      {"controller_c2", sizeof(C2)},
+      {"protocol_receiver", sizeof(cmpc::proto::ProtocolReceiver)},
+      {"controller_receiver", sizeof(cmpc::proto::ControllerReceiver)},
+      {"e2e_monitor", sizeof(cmpc::proto::E2eMonitor)},
+      {"compute_stats", sizeof(cmpc::fw::TargetComputeStats)},
+      {"loop_settings", sizeof(cmpc::fw::LoopSettings)},
+      {"robot_config", sizeof(cmpc::fw::RobotConfig)},
+      {"target_plant", sizeof(TargetPlant)},
+      {"plant_link", sizeof(cmpc::tools::PlantLink)},
+      {"surface_profile", sizeof(cmpc::bm::TargetSurfaceMotion)},
+      {"footstep_queue", sizeof(cmpc::FootstepQueue<Real>)},
+      {"footstep_plan", sizeof(cmpc::FootstepPlan<Real>)},
+      {"plan_assembler", sizeof(cmpc::proto::PlanAssembler)},
+      {"assembled_plan", sizeof(cmpc::proto::AssembledPlan)},
+  };
+  out.put("# sizes");
+  for (const Entry& e : sizes) {
+    out.put(',');
+    out.put(e.name);
+    out.put(',');
+    out.put_uint(e.bytes);
+  }
+  out.put('\n');
+}
+
 }  // namespace
 
 int main() {
+  put_sizes();
   cmpc::bm::run_image(out, sizeof(Real) == 8, "# image,firmware-loop\n", [](cmpc::bm::Scenario s, bool c1) {
     return c1 ? run<C1>(s, "c1") : run<C2>(s, "c2");
   });
