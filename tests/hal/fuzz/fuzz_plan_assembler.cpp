@@ -4,8 +4,8 @@
 // exercised too), a counter and 8 data bytes; a selector with bit 2 clear builds the frame from the
 // data bytes as field values, so that most records decode. Oracles beyond "no crash, no UB": a
 // plan comes out only whole (its count within 0..16, every value inside its signal's range, the
-// frames it re-encodes to assemble to the same plan), and the assembler never holds a plan that
-// the frames fed to it do not contain.
+// frames it re-encodes to assemble to the same plan, plan() equal to the copy add() made), and the
+// assembler never holds a plan that the frames fed to it do not contain.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -60,6 +60,20 @@ void check_plan(const AssembledPlan& p) {
   if (complete != 1 || out.count != p.count || out.first_index != p.first_index) std::abort();
   for (std::uint8_t i = 0; i < p.count; ++i)
     if (out.steps[i].x_m != p.steps[i].x_m || out.steps[i].single_stance_s != p.steps[i].single_stance_s) std::abort();
+}
+
+// The copy add(f, out) made and the plan the assembler hands out by reference, field by field.
+bool same(const AssembledPlan& a, const AssembledPlan& b) {
+  if (a.plan_id != b.plan_id || a.count != b.count || a.first_index != b.first_index ||
+      a.start_time_s.raw != b.start_time_s.raw)
+    return false;
+  for (std::uint8_t i = 0; i < kMaxPlanSteps; ++i) {
+    const AssembledStep &s = a.steps[i], &t = b.steps[i];
+    if (s.left != t.left || s.x_m.raw != t.x_m.raw || s.y_m.raw != t.y_m.raw || s.yaw_rad.raw != t.yaw_rad.raw ||
+        s.single_stance_s.raw != t.single_stance_s.raw || s.double_stance_s.raw != t.double_stance_s.raw)
+      return false;
+  }
+  return true;
 }
 
 std::uint32_t bits(const std::uint8_t* d, int from, int width) {
@@ -121,7 +135,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (decode(kConfig, f, d) != DecodeStatus::Ok) continue;
     AssembledPlan out;
     const AssemblyStatus st = a.add(d, out);
-    if (st == AssemblyStatus::Complete) check_plan(out);
+    if (st == AssemblyStatus::Complete) {
+      check_plan(out);
+      if (!same(out, a.plan())) std::abort();  // plan() is the plan add() completed
+    }
     if (st == AssemblyStatus::Inconsistent && a.active()) std::abort();
   }
   return 0;
