@@ -183,6 +183,30 @@ def worst_stack(defined, edges, root, indirect=None):
     return total, path, sorted(external), sorted(dynamic)
 
 
+def largest_static(elf, count=6):
+    """The largest objects of .data and .bss as (bytes, demangled name), largest first: where the
+    static RAM goes (the report's breakdown; the stack is the graph's)."""
+    objs = []
+    for line in tool("arm-none-eabi-nm", "--size-sort", "-S", "-C", elf).splitlines():
+        parts = line.split(maxsplit=3)
+        if len(parts) == 4 and parts[2] in "bBdD":
+            objs.append((int(parts[1], 16), parts[3]))
+    return sorted(objs, reverse=True)[:count]
+
+
+def short_name(name):
+    """A demangled name without template arguments, parameters and clone suffixes."""
+    out, depth = [], 0
+    for ch in name.replace("(anonymous namespace)::", "").split(" [clone")[0]:
+        if ch in "<(":
+            depth += 1
+        elif ch in ">)":
+            depth -= 1
+        elif depth == 0:
+            out.append(ch)
+    return "".join(out).replace(" const", "").strip().split(" ")[-1]
+
+
 def demangle(names):
     try:
         out = subprocess.run(["c++filt"], input="\n".join(names), capture_output=True, text=True, check=True).stdout
@@ -347,9 +371,19 @@ def main():
               f"Worst-case stack from the call graph (-fcallgraph-info=su, root {worst_root}): {worst} B; "
               + (f"painted-stack high-water mark after the run: {hwm} B." if not a.no_run else
                "not run: no high-water mark, the graph's bound alone."),
-              "Deepest path: " + " -> ".join(demangle([p.split(' (')[0] for p in worst_path])[:3]) + " -> ...",
-              "Tick alone: " + "; ".join(tick_lines) + ".",
+              "Deepest path (bytes per frame): " + " -> ".join(
+                  f"{short_name(n)} {p.rsplit('(', 1)[-1].rstrip(')')}" if "(" in p else p
+                  for n, p in zip(demangle([p.split(' (')[0] for p in worst_path]), worst_path)) + ".",
               f"Library routines without a .ci graph (counted 0): {', '.join(sorted(externals))}.",
+              "Largest static objects (arm-none-eabi-nm --size-sort -S, .data/.bss): "
+              + ", ".join(f"{n} {b} B" for b, n in largest_static(a.elf)) + "."]
+    if tick_lines:  # an axis tick compiled out of line (else it is inlined into the loop's)
+        lines.insert(len(lines) - 2, "Tick alone: " + "; ".join(tick_lines) + ".")
+    if "sizes" in meta:
+        v = meta["sizes"]
+        lines.append("Sizes on the target (the image's `# sizes` line, sizeof): "
+                     + ", ".join(f"{v[i]} {v[i + 1]} B" for i in range(0, len(v) - 1, 2)) + ".")
+    lines += [
               f"RAM = data + bss + max(graph, high-water) = {ram} B ({ram / 1024:.1f} KiB), budget "
               f"{a.ram_budget} B ({a.ram_budget / 1024:.0f} KiB)."]
     if dynamics:
