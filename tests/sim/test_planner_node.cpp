@@ -123,7 +123,7 @@ class FakeController {
       Footstep<double>& q = p.steps[i];
       q.index = a.first_index + i;
       q.foot = s.left ? Foot::Left : Foot::Right;
-      q.box = turned_foot_box(s.x_m, s.y_m, kHalf, kHalf, s.yaw_rad);
+      q.box = turned_foot_box<double>(s.x_m, s.y_m, kHalf, kHalf, s.yaw_rad);
       q.t_ss = s.single_stance_s;
       q.t_ds = s.double_stance_s;
     }

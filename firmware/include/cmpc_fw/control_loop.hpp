@@ -225,7 +225,7 @@ class ControlLoop {
   const FusionCounters& fusion_counters(int axis) const { return fusion_counters_[axis & 1]; }
   const ScheduleCounters& schedule() const { return sched_.counters(); }
   const Stats& compute() const { return compute_; }
-  const proto::ProtocolReceiver& receiver() const { return rx_; }
+  const proto::ControllerReceiver& receiver() const { return rx_; }
   const Controller& controller(int axis) const { return ctrl_[axis & 1]; }
   const AxisTickOutput<Scalar>& output(int axis) const { return out_[axis & 1]; }
   const LoopSettings& settings() const { return settings_; }
@@ -349,6 +349,12 @@ class ControlLoop {
       ++counters_.frames_received;
       proto::DecodedFrame d;
       const proto::RxVerdict v = rx_.receive(f, d);
+      // Another node's message of the table (a bus without filters): not ours, no fault -- as
+      // before the receiver kept monitors for the controller's messages only.
+      if (v.status == proto::DecodeStatus::NotReceived) {
+        ++counters_.frames_not_ours;
+        continue;
+      }
       if (!v.usable()) {
         reject(f, v, flags);
         continue;
@@ -895,7 +901,7 @@ class ControlLoop {
   LoopSettings settings_{};
   Controller ctrl_[2]{};
   AxisTickOutput<Scalar> out_[2]{};
-  proto::ProtocolReceiver rx_{};
+  proto::ControllerReceiver rx_{};  // E2E monitors for the controller's 12 messages only
   proto::SenderCounters tx_{};
   FixedRateScheduler sched_{};
   StateSlot state_slot_[2]{};

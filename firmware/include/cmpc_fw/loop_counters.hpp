@@ -11,6 +11,7 @@ struct LoopCounters {
   std::uint64_t ticks = 0;
   std::uint64_t frames_received = 0;
   std::uint64_t frames_usable = 0;
+  std::uint64_t frames_not_ours = 0;    // the table's messages to other nodes (no filters on the bus)
   std::uint64_t frames_rejected = 0;    // decode or E2E failed (corrupted, repeated, unknown, ...)
   std::uint64_t receive_errors = 0;
   std::uint64_t state_stale_ticks = 0;  // ticks with a robot state older than state_max_age_ns
