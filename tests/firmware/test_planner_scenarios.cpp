@@ -25,6 +25,7 @@
 // After TestHarness.h, which it needs.
 #include <CppUTest/MemoryLeakWarningPlugin.h>
 
+namespace fw = cmpc::fw;
 using cmpc::proto::LoopState;
 using cmpc::sil::PlanTick;
 using cmpc::sil::SilResult;
@@ -37,6 +38,7 @@ namespace {
 // boxes to feasibility_tol (1e-11 m) and the slew limit never leaves them: 1e-9 m is 1000 times
 // that, far below the 0.1 mm the plans carry.
 constexpr double kRegionTol = 1e-9;   // m
+constexpr double kFootHalf = 0.01;   // m: the paper's feet, d_x / 2 = d_y / 2 (a turned foot's box is smaller)
 constexpr double kRestSpeed = 3e-3;   // m/s at the run's end, surface at rest (measured <= 1.1e-3),
                                       // and still slowing (check_slowing)
 constexpr double kSineSpeed = 5e-2;   // m/s at the run's end, the paper's sine (measured <= 1.1e-2)
@@ -55,13 +57,27 @@ bool walking(LoopState s) { return s == LoopState::Running || s == LoopState::St
 
 // The ZMP inside the active region at every tick of a walking state; returns the ticks compared.
 std::size_t check_regions(const SilResult& r, const std::string& what) {
-  std::size_t n = 0, ran = 0;
+  std::size_t n = 0, ran = 0, slewed = 0;
   double worst = 0.0, differ = 0.0;
   std::int64_t worst_k = -1;
   for (const PlanTick& t : r.plan_ticks) {
     if (!walking(t.state)) continue;
     ++n;
+    const fw::TickReport& rep = r.reports[static_cast<std::size_t>(t.k)];
+    // A rate-limited tick (the change between the controller and Standing's balance law): the
+    // target is the region's, the sent ZMP on its way there from the last one, so it is checked
+    // against the feet down (their bounding box, both feet in contact), not the region's box.
+    const bool slewing = (rep.flags & fw::kFaultSlewing) != 0;
+    if (slewing) ++slewed;
     for (int a = 0; a < 2; ++a) {
+      if (slewing) {
+        CHECK_TEXT(t.stance == 'B', (what + ": slewing with a foot in the air").c_str());
+        const double lo = std::fmin(t.left[a], t.right[a]) - kFootHalf, hi = std::fmax(t.left[a], t.right[a]) + kFootHalf;
+        CHECK_TEXT(t.zmp[a] >= lo - kRegionTol && t.zmp[a] <= hi + kRegionTol, (what + ": slewing off the feet").c_str());
+        CHECK_TEXT(rep.target[a] >= t.region_lo[a] - kRegionTol && rep.target[a] <= t.region_hi[a] + kRegionTol,
+                   (what + ": a target outside the region").c_str());
+        continue;
+      }
       const double out = std::fmax(t.region_lo[a] - t.zmp[a], t.zmp[a] - t.region_hi[a]);
       if (out > worst) {
         worst = out;
@@ -74,7 +90,8 @@ std::size_t check_regions(const SilResult& r, const std::string& what) {
       ++ran;
     }
   }
-  std::printf("\n%s: %zu ticks, ZMP outside the active region by %.3g m at most", what.c_str(), n, worst);
+  std::printf("\n%s: %zu ticks (%zu rate-limited), ZMP outside the active region by %.3g m at most", what.c_str(), n,
+              slewed, worst);
   if (worst_k >= 0) std::printf(" (tick %lld, %s)", static_cast<long long>(worst_k),
                                 cmpc::proto::to_string(r.plan_ticks[static_cast<std::size_t>(worst_k)].state));
   CHECK_TEXT(ran > n, (what + ": the controllers ran (both axes) in most ticks").c_str());

@@ -14,7 +14,9 @@
 //
 // States and what each sends (proto::LoopState; the table in loop_state.hpp):
 //   WaitingForState, Standby, Disabled -> status only, no setpoint
-//   Running  -> core's setpoint on both axes
+//   Running  -> core's setpoint on both axes (Finishing too: a planner's queue, the planner silent)
+//   Standing -> a planner's gait with nothing queued: the balance law (safe_stop.hpp) over the
+//               centre of the box inside both feet
 //   Holding  -> the last setpoint, ZmpSetpoint.Hold set (a robot state older than state_max_age_ns)
 //   SafeStop -> policy FreezeGait (default): the gait clock frozen at entry, the ZMP slewed to the
 //               centre of the support at that instant and kept there, balancing the DCM on fresh
@@ -39,7 +41,8 @@
 // the walk's tick 0 is feasible and the first step comes after the wait.
 // Gait from a planner (settings.gait_source = Planner, contract section 12): the controllers take
 // their boxes from a footstep queue instead of the configured walk. Before any plan the robot
-// stands on the configured walk's feet before its step 1 (Standing: the box inside both feet). A
+// stands on the configured walk's feet before its step 1 (Standing: the safe stop's balance law
+// brings the DCM over the centre of the box inside both feet; the controllers rest). A
 // plan's frames are assembled whole (proto::PlanAssembler) and checked in the tick that completes
 // them -- only in Standing, Running or Finishing, i.e. enabled on fresh inputs -- by core's re-plan
 // rules and the closed form of both axes at that tick's measurement (replan_check.hpp); every
@@ -510,17 +513,20 @@ class ControlLoop {
       }
     }
     // A new source of setpoints after some were sent: rate-limited until it is caught up with.
-    // The controller's states among themselves (Running, Standing, Finishing: the source stays the
-    // controller) and from them to Holding (the setpoint stays where it is): no step to limit.
-    const bool same_source = walking_state(before) && (walking_state(state_) || state_ == LoopState::Holding);
+    // Between the states where core's controller is the source (Running, Finishing) and from any
+    // state that sends to Holding (the setpoint stays where it is): no step to limit. Standing's
+    // source is the balance law, so Standing <-> Running is limited.
+    const bool mpc_before = before == LoopState::Running || before == LoopState::Finishing;
+    const bool mpc_now = state_ == LoopState::Running || state_ == LoopState::Finishing;
+    const bool same_source = (mpc_before && mpc_now) || (sends_setpoint(before) && state_ == LoopState::Holding);
     if (ever_sent_ && sends_setpoint(state_) && !same_source) slewing_ = true;
   }
 
   double target_for(int a, std::uint16_t& flags) {
     switch (state_) {
       case LoopState::Running:
-      case LoopState::Standing:
       case LoopState::Finishing: return run_controller(a, flags);
+      case LoopState::Standing: return standing_target(a);
       case LoopState::SafeStop: return safe_stop_target(a);
       default: return target_[a];  // held (Holding), or not sent
     }
@@ -568,6 +574,17 @@ class ControlLoop {
     const double res = proto::signal(proto::Message::SurfaceAccel0, 0).scale;
     const auto& b = settings_.axis[a].bounds;
     if (m.surface_acc < b.a_min - res || m.surface_acc > b.a_max + res) ++counters_.bound_violations;
+  }
+
+  // Standing with nothing queued: the safe stop's balance law (safe_stop.hpp) on the box inside both
+  // feet, so the DCM and the COM settle over the support's centre (xi_dot = -k (xi - c)) and the ZMP
+  // with them, the next plan starting from the most room there is. (core's cost, smallest ZMP
+  // changes, would leave the DCM where the last step put it, on a stop at the box's edge.)
+  double standing_target(int a) const {
+    const Axis axis = a == 0 ? Axis::X : Axis::Y;
+    const Interval<double> support = fw::stop_support(queue_, static_cast<double>(plan_time(gait_k_)), axis);
+    const AxisMeasurement<double>& m = report_.measurement[a];
+    return balance_zmp(m.com, m.com_vel, m.surface_acc, static_cast<double>(omega_), settings_.safe_stop_gain, support);
   }
 
   double safe_stop_target(int a) const {
