@@ -5,7 +5,8 @@
 // integrates with it. Writes <scenario>_<controller>_<axis>.csv as cmpc-sim run does: zmp as
 // applied, com, com_vel, dcm and surface_acc true; feasible / fallback / outcome / iterations /
 // solve_us from the controller's latest status frame (iterations are the larger axis's, solve_us
-// the firmware's whole previous tick); the columns only the controller knows are 0.
+// the firmware's whole previous tick; feasible only in a state whose controllers tick, Running or
+// Finishing); the columns only the controller knows are 0.
 // --lockstep (with cmpc-fw-lockstep): waits for the firmware's first status frame before tick 0
 // (the start handshake), sends each period's accelerometers before its robot state, and steps only
 // once the firmware's status for that period arrived (or --lockstep-timeout-ms passed, counted
@@ -17,7 +18,12 @@
 // A planner scenario (planner.* keys, [planner]): the planner node on a second socket of the same
 // interface sends the gait as footstep plans before each period's burst and reads PlanStatus; the
 // firmware must run with gait.source = planner (cmpc-fw --set gait.source=planner; host_loop.sh
-// --fw-set gait.source=planner). --out gets plan.csv and plan_steps.csv too.
+// --fw-set gait.source=planner). --out gets plan.csv and plan_steps.csv too. With --lockstep the
+// node runs on the nominal time k dt and, each period, reads the controller's PlanStatus of the
+// tick before (waited for, as the status; the handshake tick's dropped), so its plans and their
+// answers equal cmpc-sil's (plan.csv's answer_tick: the controller's tick that answered, as
+// cmpc-sil's; free-running: the period that read the answer). No PlanStatus after the handshake:
+// exit 1 (the firmware's gait is not a planner's).
 // Exit codes: 0 done, 1 I/O error or (lock-step) no firmware answered, 2 bad option or config (a
 // non-empty --out without --force), 3 CAN interface missing or unusable, or --out in use by another
 // run, 4 the run is not valid: the plant's state left what RobotState carries (its frames could not
@@ -38,6 +44,7 @@
 #include "cmpc_hal/linux_clock.hpp"
 #include "cmpc_hal/socketcan_bus.hpp"
 #include "cmpc_sil/host_config.hpp"
+#include "cmpc_sil/lockstep_socketcan.hpp"
 #include "cmpc_sil/plant_node.hpp"
 #include "cmpc_sil/sil_run.hpp"
 #include "cmpc_sim/run_cost.hpp"
@@ -123,6 +130,7 @@ int main(int argc, char** argv) {
   cmpc::sil::PlantNode plant(hc, opened.bus);
   // The planner on its own socket: the plant's socket does not receive its own frames.
   cmpc::hal::SocketCanOpenResult planner_bus;
+  std::unique_ptr<cmpc::sil::LockstepPlannerBus> planner_lockstep;  // lock-step: the node's socket on nominal time
   std::unique_ptr<cmpc::tools::PlannerNode> planner;
   if (hc.has_planner()) {
     planner_bus = cmpc::hal::SocketCanBus::open(iface.c_str());
@@ -131,7 +139,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cmpc-plant: planner: %s\n", cmpc::hal::describe(planner_bus, line, sizeof line));
       return 3;
     }
-    planner = std::make_unique<cmpc::tools::PlannerNode>(hc.loop.protocol, planner_bus.bus, hc.planner);
+    cmpc::hal::CanBus* node_bus = &planner_bus.bus;
+    if (lockstep) {
+      planner_lockstep = std::make_unique<cmpc::sil::LockstepPlannerBus>(planner_bus.bus, hc.loop.protocol);
+      node_bus = planner_lockstep.get();
+    }
+    planner = std::make_unique<cmpc::tools::PlannerNode>(hc.loop.protocol, *node_bus, hc.planner);
   }
   cmpc::hal::LinuxMonotonicClock clock;
   const double dt = hc.sim.dt();
@@ -145,7 +158,7 @@ int main(int argc, char** argv) {
   const double omega = std::sqrt(hc.sim.g / hc.sim.l);
   const int fd = opened.bus.native_handle();
   const std::int64_t timeout_ns = static_cast<std::int64_t>(lockstep_timeout_ms) * 1000000;
-  std::uint64_t status_timeouts = 0;
+  std::uint64_t status_timeouts = 0, plan_status_timeouts = 0;
   if (lockstep) {
     // The start handshake: the firmware is listening once its first (waiting) status is on the bus.
     bool got = false;
@@ -153,6 +166,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cmpc-plant: --lockstep: no status frame from the firmware on %s within %d ms\n",
                    iface.c_str(), 30 * lockstep_timeout_ms);
       return 1;
+    }
+    // The handshake's tick is the harness's, not one of the run's (cmpc-sil has none): its
+    // PlanStatus is read and dropped. None at all: the firmware's gait is not a planner's.
+    if (planner_lockstep) {
+      if (!planner_lockstep->wait_plan_status(clock, clock.now_ns() + timeout_ns, 0, [] { return g_stop != 0; })) {
+        std::fprintf(stderr, "cmpc-plant: --lockstep: planner.scenario is set but the firmware on %s sent no PlanStatus "
+                     "within %d ms of its first status (run it with gait.source = planner)\n", iface.c_str(),
+                     lockstep_timeout_ms);
+        return 1;
+      }
+      planner_lockstep->discard();
     }
   }
   const std::int64_t t0 = clock.now_ns();
@@ -166,11 +190,19 @@ int main(int argc, char** argv) {
     const double t = static_cast<double>(k) * dt;
     cmpc::sim::PlantState measured[2] = {plant.state(0), plant.state(1)};
     const std::uint64_t statuses = plant.counters().statuses;
-    if (planner) planner->poll(k, clock.now_ns());  // before the burst: its frames reach this period
+    // Before the burst: its frames reach this period. In lock-step on the nominal time k dt (the
+    // plan clock, heartbeats and answer timeouts as in cmpc-sil, however long a period took).
+    if (planner) planner->poll(k, lockstep ? k * period : clock.now_ns());
     plant.publish(k, lockstep);
     if (lockstep) {
       bool got = false;
-      if (!wait_status(plant, fd, clock, statuses, clock.now_ns() + timeout_ns, &got) && !g_stop) ++status_timeouts;
+      const bool status = wait_status(plant, fd, clock, statuses, clock.now_ns() + timeout_ns, &got);
+      if (!status && !g_stop) ++status_timeouts;
+      // The tick's PlanStatus (sent after its status) before the next poll reads the answers.
+      if (status && planner_lockstep &&
+          !planner_lockstep->wait_plan_status(clock, clock.now_ns() + timeout_ns, k * period, [] { return g_stop != 0; }) &&
+          !g_stop)
+        ++plan_status_timeouts;
       plant.end_period(got);
     } else {
       while (!clock.sleep_until(t0 + (k + 1) * period - period / 10) && !g_stop) {
@@ -185,15 +217,19 @@ int main(int argc, char** argv) {
       r.com_vel = measured[a].com_vel;
       r.dcm = measured[a].com + measured[a].com_vel / omega;
       r.surface_acc = plant.surface_acc(a, t);
-      // What the status frame tells: fallback per axis, centre held for either.
+      // What the status frame tells: fallback per axis, centre held for either. The controllers
+      // tick only in Running and Finishing; in another state (Standing's balance law, Holding,
+      // ...) no QP ran, and the tick is written as cmpc-sil writes one (not feasible, centre held).
       const std::uint16_t fl = plant.has_status() ? plant.status().fault_flags : 0;
+      const cmpc::proto::LoopState st = plant.status().state;
+      const bool mpc = plant.has_status() && (st == cmpc::proto::LoopState::Running || st == cmpc::proto::LoopState::Finishing);
       r.fallback = !plant.has_status() || (fl & cmpc::fw::fallback_flag(a)) != 0 ||
-                   plant.status().state == cmpc::proto::LoopState::SafeStop;
-      r.feasible = !r.fallback;
+                   st == cmpc::proto::LoopState::SafeStop;
+      r.feasible = !r.fallback && mpc;
       r.closed_form_feasible = r.feasible;
-      r.outcome = (fl & cmpc::fw::kFaultCentreHeld) ? cmpc::TickOutcome::CentreHeld
-                  : r.fallback                      ? cmpc::TickOutcome::InfeasibleFallback
-                                                    : cmpc::TickOutcome::HardSolved;
+      r.outcome = (fl & cmpc::fw::kFaultCentreHeld) || (!mpc && !r.fallback) ? cmpc::TickOutcome::CentreHeld
+                  : r.fallback                                             ? cmpc::TickOutcome::InfeasibleFallback
+                                                                           : cmpc::TickOutcome::HardSolved;
       r.iterations = plant.has_status() ? static_cast<int>(plant.status().iterations) : 0;
       r.solve_us = plant.has_status() ? static_cast<double>(plant.status().tick_time_us) : 0.0;
       runs[static_cast<std::size_t>(a)].ticks.push_back(r);
@@ -208,8 +244,16 @@ int main(int argc, char** argv) {
       claim->record(name);
     }
     if (planner) {
+      // answer_tick as cmpc-sil's: the controller's tick that answered. In lock-step the node
+      // reads tick j's PlanStatus at period j + 1 (waited for above), so that tick is the period
+      // that read it less one; free-running the two clocks are not aligned and it stays the
+      // period that read the answer.
+      std::vector<cmpc::tools::SentPlan> plans = planner->plans();
+      if (lockstep)
+        for (cmpc::tools::SentPlan& p : plans)
+          if (p.answer != cmpc::tools::kNoAnswer) --p.answer_tick;
       std::vector<std::string> files;
-      cmpc::sil::write_plan_outputs(out, planner->plans(), nullptr, files);
+      cmpc::sil::write_plan_outputs(out, plans, nullptr, files);
       for (const std::string& f : files) claim->record(f);
     }
     claim->write_manifest();
@@ -225,7 +269,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.periods_without_setpoint), static_cast<unsigned long long>(c.rx_rejected),
               static_cast<unsigned long long>(status_timeouts), static_cast<double>(clock.now_ns() - t0) * 1e-9,
               static_cast<double>(k) * dt);
-  if (planner) std::printf("cmpc-plant %s\n", cmpc::sil::planner_summary(planner->plans(), planner->counters()).c_str());
+  if (planner)
+    std::printf("cmpc-plant %s%s\n", cmpc::sil::planner_summary(planner->plans(), planner->counters()).c_str(),
+                lockstep ? (", PlanStatus timeouts " + std::to_string(plan_status_timeouts)).c_str() : "");
   if (plant.state_encode_failures() > 0) {
     // Past RobotState's range the firmware no longer sees the plant: the run is not valid.
     std::fprintf(stderr, "cmpc-plant: the run is not valid: the plant's state left what RobotState carries at t = %.2f s "

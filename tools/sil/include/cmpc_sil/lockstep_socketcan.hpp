@@ -64,6 +64,54 @@ class LockstepBus final : public hal::CanBus {
   std::int64_t now_ns_ = 0;
 };
 
+// The planner node's socket in cmpc-plant --lockstep, so that at period k it reads what cmpc-sil's
+// planner reads: the frames up to the controller's tick k-1, that tick's PlanStatus included, each
+// stamped with the nominal time of the period it came in (cmpc-sil's clock: tick j's frames at
+// j dt). The controller sends PlanStatus after its ControllerStatus, so the plant's wait for the
+// status does not order it: wait_plan_status() reads this socket until it has come.
+class LockstepPlannerBus final : public hal::CanBus {
+ public:
+  LockstepPlannerBus(hal::SocketCanBus& bus, const proto::ProtocolConfig& protocol) : bus_(bus), protocol_(protocol) {}
+  // Reads the socket into the buffer, each frame stamped stamp_ns, until a PlanStatus frame came
+  // (true), the buffer is full, the deadline (real clock) passed or `stop` returns true (false).
+  template <typename Stop>
+  bool wait_plan_status(const hal::LinuxMonotonicClock& real, std::int64_t deadline_ns, std::int64_t stamp_ns, Stop stop) {
+    const std::uint32_t id = proto::can_id(protocol_, proto::Message::PlanStatus);
+    for (;;) {
+      hal::TimestampedFrame f;
+      while (count_ < buf_.size() && bus_.receive(f) == hal::ReceiveResult::Frame) {
+        f.rx_time_ns = stamp_ns;
+        buf_[(head_ + count_++) % buf_.size()] = f;
+        if (f.frame.flags == 0 && f.frame.id == id) return true;
+      }
+      const std::int64_t left = deadline_ns - real.now_ns();
+      if (count_ == buf_.size() || left <= 0 || stop()) return false;
+      pollfd p{bus_.native_handle(), POLLIN, 0};
+      (void)poll(&p, 1, static_cast<int>(left / 1000000 + 1));
+    }
+  }
+  // Forgets what was read (the start handshake's tick, which cmpc-sil's run has not).
+  void discard() { head_ = count_ = 0; }
+  hal::SendResult send(const hal::CanFrame& f) override { return bus_.send(f); }
+  hal::ReceiveResult receive(hal::TimestampedFrame& out) override {
+    if (count_ == 0) return hal::ReceiveResult::Empty;
+    out = buf_[head_];
+    head_ = (head_ + 1) % buf_.size();
+    --count_;
+    return hal::ReceiveResult::Frame;
+  }
+  bool set_filters(const hal::CanFilter* f, std::size_t n) override { return bus_.set_filters(f, n); }
+  hal::BusState state() const override { return bus_.state(); }
+  bool recover() override { return bus_.recover(); }
+  const hal::CanBusStats& stats() const override { return bus_.stats(); }
+
+ private:
+  hal::SocketCanBus& bus_;
+  proto::ProtocolConfig protocol_;
+  std::array<hal::TimestampedFrame, 512> buf_{};
+  std::size_t head_ = 0, count_ = 0;
+};
+
 // Nominal time; sleeping until a release waits for the plant's burst instead. The first release
 // comes at once (a waiting tick whose status frame is the start handshake).
 template <typename Stop>
