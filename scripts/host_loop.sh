@@ -17,7 +17,8 @@
 #           scenario.kind=sine, controller.kind=c1 (override with --set, e.g. --set
 #           scenario.kind=random; a C2 run needs --fw-set controller.kind=c2 too). A planner
 #           scenario (--set planner.scenario=turn: cmpc-plant's planner node sends the footsteps)
-#           needs --fw-set gait.source=planner too.
+#           needs --fw-set gait.source=planner too (with --lockstep its plans and answers are
+#           cmpc-sil's; tests/vm's vm_vcan_host_loop_planner runs that rig in a VM).
 # Set up vcan once (root):  modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
 # Watch it meanwhile:       candump -t d vcan0    or    cansniffer -c vcan0
 # Decode the log:          tests/vm/decode_log_canmatrix.py --dbc hal/protocol/cmpc.dbc --log OUT/bus.log --csv OUT/bus.csv
@@ -39,7 +40,7 @@ while [ $# -gt 0 ]; do
     --duration) duration=$2; shift 2 ;;
     --set) sets+=("$2"); shift 2 ;;
     --lockstep) lockstep=(--lockstep); shift ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "host_loop: unknown argument '$1' (see --help)"; exit 2 ;;
   esac
 done

@@ -84,6 +84,22 @@ else()
   # After the SocketCAN test: the first VM test fills the kernel cache.
   set_tests_properties(vm_vcan_host_loop PROPERTIES TIMEOUT 280 DEPENDS vm_vcan_socketcan RESOURCE_LOCK cmpc_vm_cache
                        SKIP_RETURN_CODE 77)
+  # The same rig with the gait from a planner (issue 18): cmpc-plant's planner node sends the turn
+  # scenario's footsteps as plan messages on a second socket of vcan0, the firmware walks them
+  # (gait.source = planner); besides the checks above, the planner's frames and the controller's
+  # PlanStatus on the bus and the plant's plan.csv are cmpc-sil's (check_planner_log.py). 410 ticks,
+  # the plain run's 130 and the turn's stop.
+  add_test(NAME vm_vcan_host_loop_planner
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_host_loop_test.sh
+                   --fw $<TARGET_FILE:cmpc-fw> --fw-lockstep $<TARGET_FILE:cmpc-fw-lockstep>
+                   --plant $<TARGET_FILE:cmpc-plant> --fw-config ${PROJECT_SOURCE_DIR}/config/robot-nao.toml
+                   --sil $<TARGET_FILE:cmpc-sil> --replay $<TARGET_FILE:cmpc-replay>
+                   --config ${PROJECT_SOURCE_DIR}/config/paper.toml --dbc ${vm_dbc}
+                   --set planner.scenario=turn --fw-set gait.source=planner
+                   --cache ${CMPC_VM_CACHE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/host-loop-planner-work
+                   --artifacts ${CMAKE_BINARY_DIR}/artifacts/host_loop_planner --timeout 300)
+  set_tests_properties(vm_vcan_host_loop_planner PROPERTIES TIMEOUT 420 DEPENDS vm_vcan_socketcan
+                       RESOURCE_LOCK cmpc_vm_cache SKIP_RETURN_CODE 77)
 endif()
 
 # ---- The controller board (issue 21), in the release tree only (emulation is slow; the host-debug

@@ -25,6 +25,11 @@
 # DBC through canmatrix; every ZMP the plant applied is a setpoint of the log; the plant's CSVs
 # match cmpc-sil's (same ticks, ZMP within --zmp-tol, same first infeasible tick); cmpc-replay
 # --lockstep of the log reproduces every logged setpoint (tolerance 0, bit for bit).
+# With a planner scenario (--set planner.scenario=... and --fw-set gait.source=planner: cmpc-plant's
+# planner node sends the gait as footstep plans) also check_planner_log.py: the planner's frames
+# on the bus are cmpc-sil's byte for byte, the controller's PlanStatus are cmpc-sil's tick for
+# tick, and the plant's plan.csv and plan_steps.csv (the plans, their answers and the ticks that
+# answered) are cmpc-sil's.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 fw="" fw_lockstep="" plant="" sil="" replay="" config="" fw_config="" dbc="" cache="" work="" art="" timeout_s=180 zmp_tol=""
@@ -101,11 +106,16 @@ grep '^vm-test: path: QEMU VM' "$work/vm.txt" >/dev/null && where="under emulati
 [ -s "$art/bus.log" ] || fail "no candump log came back from the run"
 ls "$art"/plant/*.csv >/dev/null 2>&1 || fail "the plant wrote no CSVs"
 grep -h . "$art/fw.txt" | tail -n 1 | sed "s/^/host-loop: firmware summary ($where): /"
-grep -h . "$art/plant.txt" | tail -n 1 | sed "s/^/host-loop: plant summary ($where): /"
+# The plant's summary line, and with a planner the planner node's after it.
+grep -h '^cmpc-plant' "$art/plant.txt" | sed "s/^/host-loop: plant summary ($where): /"
 grep -h '^vm-test: boot' "$work/vm.txt" | sed 's/^vm-test: /host-loop: VM /'
 
 set_args=()
-for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
+planner=0
+for kv in "${sets[@]}"; do
+  set_args+=(--set "$kv")
+  case "$kv" in planner.scenario=none) planner=0 ;; planner.scenario=*) planner=1 ;; esac
+done
 /usr/bin/python3 "$here/decode_log_canmatrix.py" --dbc "$dbc" --log "$art/bus.log" --csv "$art/bus_decoded.csv" ||
   fail "the candump log does not decode with $dbc"
 /usr/bin/python3 "$here/check_plant_vs_log.py" "$art/bus_decoded.csv" "$art/plant" ||
@@ -115,6 +125,11 @@ for kv in "${sets[@]}"; do set_args+=(--set "$kv"); done
   fail "cmpc-sil failed: $(tail -n 1 "$art/sil.txt")"
 /usr/bin/python3 "$here/compare_runs.py" "$art/sil" "$art/plant" --zmp-tol "$zmp_tol" ||
   fail "the plant on vcan does not match cmpc-sil (ZMP tolerance $zmp_tol m, same first infeasible tick)"
+if [ $planner -eq 1 ]; then
+  /usr/bin/python3 "$here/check_planner_log.py" --dbc "$dbc" --log "$art/bus.log" --ref-log "$art/sil/bus.log" \
+    --plant "$art/plant" --sil "$art/sil" ||
+    fail "the planner's run on the bus does not equal cmpc-sil's (its frames, PlanStatus or plan.csv)"
+fi
 if "$replay" "$art/bus.log" --lockstep --config "$config" "${set_args[@]}" --fw-config "$stage/fw.toml" --out "$art/replay" >"$art/replay.txt" 2>&1; then
   tail -n 1 "$art/replay.txt" | sed 's/^/host-loop: replay: /'
 else
