@@ -184,19 +184,11 @@ class MpcAxisBase {
   bool configured_ = false;
 };
 
-}  // namespace detail
-
-// C1: contingency MPC with two worst-case branches whose first n elements are shared.
-template <typename T, int N, int n = 1>
-class ContingencyMpc : public detail::MpcAxisBase<T, N> {
-  static_assert(n >= 1 && n <= N, "contingency length n must satisfy 1 <= n <= N");
-  using Base = detail::MpcAxisBase<T, N>;
-
+// The two assemble() front-ends of both formulations around each one's finish() (everything but
+// the boxes; CRTP: Derived::finish(m, z_prev, qp, terms)).
+template <typename Derived, typename T, int N>
+class MpcAssembly : public MpcAxisBase<T, N> {
  public:
-  static constexpr int kHorizon = N;
-  static constexpr int kCoupled = n;
-  static constexpr ControllerKind kKind = ControllerKind::Contingency;
-
   // Fills `qp` for tick k (t_k = k dt), its boxes from the straight-walk planner's queue. On error
   // nothing in `qp` or `terms` is meaningful.
   [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
@@ -204,7 +196,7 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
     const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
     if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
-    return finish(m, z_prev, qp, terms);
+    return static_cast<const Derived&>(*this).finish(m, z_prev, qp, terms);
   }
 
   // The same with the boxes from a given footstep queue (a planner's, contract section 12).
@@ -215,10 +207,24 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
     const Status s = this->check_tick(k, m, z_prev);
     if (s != Status::Ok) return s;
     this->fill_boxes(k, queue, qp);
-    return finish(m, z_prev, qp, terms);
+    return static_cast<const Derived&>(*this).finish(m, z_prev, qp, terms);
   }
+};
+
+}  // namespace detail
+
+// C1: contingency MPC with two worst-case branches whose first n elements are shared.
+template <typename T, int N, int n = 1>
+class ContingencyMpc : public detail::MpcAssembly<ContingencyMpc<T, N, n>, T, N> {
+  static_assert(n >= 1 && n <= N, "contingency length n must satisfy 1 <= n <= N");
+
+ public:
+  static constexpr int kHorizon = N;
+  static constexpr int kCoupled = n;
+  static constexpr ControllerKind kKind = ControllerKind::Contingency;
 
  private:
+  friend class detail::MpcAssembly<ContingencyMpc, T, N>;
   // Everything but the boxes.
   [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
                               TickTerms<T>& terms) const {
@@ -248,32 +254,14 @@ class ContingencyMpc : public detail::MpcAxisBase<T, N> {
 // C2: the paper's modified intrinsically stable MPC: the surface acceleration is assumed to stay at
 // a_k over the horizon (and after it, with the hold tail).
 template <typename T, int N>
-class RegularMpc : public detail::MpcAxisBase<T, N> {
-  using Base = detail::MpcAxisBase<T, N>;
+class RegularMpc : public detail::MpcAssembly<RegularMpc<T, N>, T, N> {
 
  public:
   static constexpr int kHorizon = N;
   static constexpr ControllerKind kKind = ControllerKind::Regular;
 
-  [[nodiscard]] Status assemble(std::int64_t k, const AxisMeasurement<T>& m, T z_prev,
-                                CondensedQp<T, N>& qp, TickTerms<T>& terms) const {
-    const Status s = this->check_tick(k, m, z_prev);
-    if (s != Status::Ok) return s;
-    if (!this->fill_planned_boxes(k, qp)) return Status::InvalidGait;
-    return finish(m, z_prev, qp, terms);
-  }
-
-  template <int Capacity>
-  [[nodiscard]] Status assemble(std::int64_t k, const FootstepQueue<T, Capacity>& queue,
-                                const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
-                                TickTerms<T>& terms) const {
-    const Status s = this->check_tick(k, m, z_prev);
-    if (s != Status::Ok) return s;
-    this->fill_boxes(k, queue, qp);
-    return finish(m, z_prev, qp, terms);
-  }
-
  private:
+  friend class detail::MpcAssembly<RegularMpc, T, N>;
   [[nodiscard]] Status finish(const AxisMeasurement<T>& m, T z_prev, CondensedQp<T, N>& qp,
                               TickTerms<T>& terms) const {
     qp.kind = ControllerKind::Regular;
